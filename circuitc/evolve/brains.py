@@ -6,17 +6,23 @@ nothing outside it), so each output is compiled on its own, once, to a **truth t
 inputs: its distinct comparator atoms (``(> IR2 0.52)`` is the atom ``raw2 > 531``) and its
 delay bits. A step of every (robot, output) pair is then
 
-1. gather both operands of every atom from the raw readings (one fancy index for all pairs and
-   atoms), compare them (one op), and pack the bits with the delay state into a table index;
-2. look the index up in the concatenated tables of all outputs (one fancy index): the entry
-   holds the output bit and the next delay state.
+1. read both operands of every atom (a raw reading or a constant), compare them and pack the
+   bits with the delay state into a table index;
+2. look the index up in the concatenated tables of all outputs: the entry holds the output bit
+   and the next delay state.
+
+Both run in one compiled loop over all (robot, output) pairs (:func:`table_step`): one call per
+time step for the whole population, a few nanoseconds per pair.
 
 An output with more than :data:`MAX_TABLE_INPUTS` inputs (its table would be too large to
 build) goes to the **netlist** path instead: the outputs of all brains taking that path are
 laid out as one array of binary gates and evaluated level by level (height 1, 2, ...), each
 level one vectorised gather-and-combine for all robots. Both paths together cost a bounded
-number of numpy operations per step (the netlist path about six per level, and levels are
-bounded by the depth limit), never one Python call per individual.
+number of calls per step (the netlist path about six numpy operations per level, and levels
+are bounded by the depth limit), never one Python call per individual.
+
+Compiling is cached by output: a PROG output is compiled once per sensor layout, however many
+trees carry it (crossover changes one output of a parent and keeps the others).
 
 Semantics are those of the reference interpreter (raw readings, exact thresholds, delays
 starting at 0); the tests compare the two on random trees and inputs.
@@ -29,12 +35,18 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
+from numba import njit
 
 from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Prog, Sensor
 from circuitc.tree.interpret import RAW_MAX, SensorLayout, flatten, sensor_layout
 
 #: outputs with more atoms + delays than this take the netlist path
 MAX_TABLE_INPUTS = 12
+#: compiled outputs kept per process, by (output, layout, input limit)
+_OUTPUT_CACHE: dict = {}
+_OUTPUT_CACHE_SIZE = 20000
+#: raw-scale constants of thresholds, by (literal, side)
+_RAW_CONST: dict = {}
 
 # netlist node kinds
 _ATOM, _CONST, _DELAY, _GATE = 0, 1, 2, 3
@@ -102,9 +114,13 @@ def _operand(node: Node, layout: SensorLayout, left: bool) -> tuple[int, int, in
     """(column, constant, is_sensor) of a comparator operand on the raw 0..1023 scale."""
     if isinstance(node, Sensor):
         return layout.index(node), 0, 1
-    t = node.value * RAW_MAX
-    # left constant t:  t > raw  <=>  ceil(1023 t) > raw;   right: raw > t  <=>  raw > floor(1023 t)
-    return 0, (math.ceil(t) if left else math.floor(t)), 0
+    key = (node.text, left)
+    hit = _RAW_CONST.get(key)
+    if hit is None:
+        t = node.value * RAW_MAX
+        # left constant t:  t > raw  <=>  ceil(1023 t) > raw;   right: raw > t  <=>  raw > floor(1023 t)
+        hit = _RAW_CONST[key] = (0, (math.ceil(t) if left else math.floor(t)), 0)
+    return hit
 
 
 def _atom_key(node: Compare, layout: SensorLayout):
@@ -210,7 +226,47 @@ def compile_brain(tree: Prog, layout: SensorLayout | None = None, max_inputs: in
     the tree's own :func:`~circuitc.tree.interpret.sensor_layout`)."""
     layout = layout or sensor_layout(tree)
     outs = tree.outputs if isinstance(tree, Prog) else (tree,)
-    return CompiledBrain(layout, tuple(_compile_output(o, layout, max_inputs) for o in outs))
+    return CompiledBrain(layout, tuple(_cached_output(o, layout, max_inputs) for o in outs))
+
+
+def _cached_output(root: Node, layout: SensorLayout, max_inputs: int) -> CompiledOutput:
+    """Return the compiled output *root* over *layout*, compiling it once per process."""
+    key = (root, layout.sensors, max_inputs)
+    hit = _OUTPUT_CACHE.get(key)
+    if hit is None:
+        if len(_OUTPUT_CACHE) >= _OUTPUT_CACHE_SIZE:
+            _OUTPUT_CACHE.clear()
+        hit = _compile_output(root, layout, max_inputs)
+        if hit.table is not None:
+            hit.table.flags.writeable = False
+        _OUTPUT_CACHE[key] = hit
+    return hit
+
+
+@njit(cache=True, nogil=True)
+def table_step(raw, robot, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table, words):
+    """Step every (robot, output) pair i of the table path: ``robot[i]`` runs output ``unit[i]``,
+    whose bit goes to ``bit[i]`` of ``words[robot[i]]``; ``state[i]`` is its delay state (updated).
+
+    Atom k of unit u is ``L > R``: L is ``raw[robot, lcol[u, k]]``, or the constant
+    ``lval[u, k]`` where ``lcol[u, k]`` is -1 (R likewise). The atom bits (bit k) and the state
+    shifted by ``shift[u]`` index the unit's table, which starts at ``offset[u]`` of *table*:
+    an entry is the output bit | next state << 1. *words* must start at 0.
+    """
+    for i in range(robot.size):
+        r = robot[i]
+        u = unit[i]
+        code = 0
+        for k in range(n_atoms[u]):
+            c = lcol[u, k]
+            a = np.int64(raw[r, c]) if c >= 0 else lval[u, k]
+            c = rcol[u, k]
+            b = np.int64(raw[r, c]) if c >= 0 else rval[u, k]
+            if a > b:
+                code |= np.int64(1) << k
+        e = table[offset[u] + (code | (state[i] << shift[u]))]
+        words[r] |= (e & 1) << bit[i]
+        state[i] = e >> 1
 
 
 class PopulationController:
@@ -231,17 +287,18 @@ class PopulationController:
             columns = [list(range(len(b.layout))) for b in self.brains]
         cols = [np.asarray(c, dtype=np.int64) for c in columns]
         self._const_slot: dict[int, int] = {}
-        # (robot, output) pairs of each path
-        t_rows, t_bits, t_units = [], [], []
-        nl_units: list[tuple[int, int, int]] = []  # (brain, output, robot)
-        for r in range(n):
-            b = int(brain_of[r])
-            for o, out in enumerate(self.brains[b].outputs):
-                if out.table is not None:
-                    t_rows.append(r), t_bits.append(o), t_units.append((b, o))
-                else:
-                    nl_units.append((b, o, r))
-        self._build_tables(t_rows, t_bits, t_units, cols)
+        # (robot, output) pairs: robot r runs every output of brain brain_of[r]
+        n_out = np.asarray([b.n_outputs for b in self.brains], np.int64)
+        first = np.concatenate([[0], np.cumsum(n_out)])
+        counts = n_out[brain_of] if n else np.zeros(0, np.int64)
+        pair_robot = np.repeat(np.arange(n, dtype=np.int64), counts)
+        pair_bit = np.arange(len(pair_robot), dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
+        pair_brain = brain_of[pair_robot]
+        tabled = np.asarray([o.table is not None for b in self.brains for o in b.outputs], bool)
+        on_table = tabled[first[pair_brain] + pair_bit] if len(pair_robot) else np.zeros(0, bool)
+        self._build_tables(pair_robot[on_table], pair_bit[on_table], pair_brain[on_table], cols)
+        nl_units = list(zip(pair_brain[~on_table].tolist(), pair_bit[~on_table].tolist(),
+                            pair_robot[~on_table].tolist()))
         self._build_netlists(nl_units, cols)
         self._consts = np.asarray(list(self._const_slot), np.int64)
         self._width = None
@@ -264,33 +321,48 @@ class PopulationController:
         return np.where(ops[:, 2] < 0, ops[:, 0] * M + ops[:, 1], self.n * M + ops[:, 2])
 
     # ------------------------------------------------------------------ table path
-    def _build_tables(self, rows, bits, units, cols) -> None:
-        nr = len(rows)
-        width = max([len(self.brains[b].outputs[o].atoms) for b, o in set(units)] or [0]) or 1
-        zero = self._operand_index(0, 0, 0, 0)
-        left = [[zero] * width for _ in range(nr)]
-        right = [[zero] * width for _ in range(nr)]
-        shift, offset = np.zeros(nr, np.int64), np.zeros(nr, np.int64)
-        offsets, pieces, total = {}, [], 0
-        for unit in dict.fromkeys(units):
-            offsets[unit] = total
-            table = self.brains[unit[0]].outputs[unit[1]].table
-            pieces.append(table)
-            total += len(table)
-        for i, (r, unit) in enumerate(zip(rows, units)):
-            out = self.brains[unit[0]].outputs[unit[1]]
-            c = cols[unit[0]]
+    def _build_tables(self, robots: np.ndarray, bits: np.ndarray, brains: np.ndarray, cols) -> None:
+        """Lay out the table path: one unit per distinct (brain, output), its atoms' operands in
+        reading columns (-1 for a constant) and its table's place in one concatenated table."""
+        units: dict[tuple[int, int], int] = {}
+        pair_unit = np.empty(len(robots), np.int64)
+        for i, key in enumerate(zip(brains.tolist(), bits.tolist())):
+            u = units.get(key)
+            if u is None:
+                u = units[key] = len(units)
+            pair_unit[i] = u
+        outs = [self.brains[b].outputs[o] for b, o in units]
+        width = max([len(o.atoms) for o in outs] or [0]) or 1
+        U = max(len(outs), 1)
+        lcol = np.full((U, width), -1, np.int64)
+        rcol = np.full((U, width), -1, np.int64)
+        lval = np.zeros((U, width), np.int64)
+        rval = np.zeros((U, width), np.int64)
+        n_atoms = np.zeros(U, np.int64)
+        offset = np.zeros(U, np.int64)
+        pieces, at, placed = [], 0, {}
+        for u, ((b, _), out) in enumerate(zip(units, outs)):
+            c = cols[b]
             for k, (lcl, lconst, ls, rcl, rconst, rs) in enumerate(out.atoms):
-                left[i][k] = self._operand_index(r, int(c[lcl]) if ls else 0, lconst, ls)
-                right[i][k] = self._operand_index(r, int(c[rcl]) if rs else 0, rconst, rs)
-            shift[i] = len(out.atoms)
-            offset[i] = offsets[unit]
-        self._t_shape = (nr, width)
-        self._t_ops = (np.asarray(left, np.int64).reshape(-1, 3), np.asarray(right, np.int64).reshape(-1, 3))
-        self._t_weight = np.int64(1) << np.arange(width, dtype=np.int64)
-        self._t_robot = np.asarray(rows, np.int64)
-        self._t_bit = np.asarray(bits, np.int64)
-        self._t_shift, self._t_offset = shift, offset
+                if ls:
+                    lcol[u, k] = c[lcl]
+                else:
+                    lval[u, k] = lconst
+                if rs:
+                    rcol[u, k] = c[rcl]
+                else:
+                    rval[u, k] = rconst
+            n_atoms[u] = len(out.atoms)
+            # outputs shared by several brains share one copy of their table
+            if id(out) not in placed:
+                placed[id(out)] = at
+                pieces.append(out.table)
+                at += len(out.table)
+            offset[u] = placed[id(out)]
+        self._t_robot = np.ascontiguousarray(robots, np.int64)
+        self._t_bit = np.ascontiguousarray(bits, np.int64)
+        self._t_unit = pair_unit
+        self._t_units = (n_atoms, lcol, lval, rcol, rval, n_atoms.copy(), offset)
         self._t_table = np.concatenate(pieces).astype(np.int64) if pieces else np.zeros(1, np.int64)
 
     # ------------------------------------------------------------------ netlist path
@@ -363,10 +435,8 @@ class PopulationController:
             self._nl_state = np.zeros(len(self._nl["d_out"]), bool)
 
     def _prepare(self, M: int) -> None:
-        """Turn operand coordinates into flat indices for raw readings of width *M*."""
+        """Turn the netlist path's operand coordinates into flat indices for readings of width *M*."""
         self._width = M
-        if len(self._t_robot):
-            self._t_flat = tuple(self._flat(ops, M) for ops in self._t_ops)
         if self._nl is not None:
             self._nl_flat = tuple(self._flat(ops, M) for ops in self._nl["ops"])
 
@@ -375,19 +445,18 @@ class PopulationController:
         raw = np.asarray(raw)
         if raw.shape[0] != self.n:
             raise ValueError(f"expected readings for {self.n} robots, got {raw.shape[0]}")
-        if raw.shape[1] != self._width:
-            self._prepare(raw.shape[1])
-        # every operand, sensor or constant, is read from one flat array
-        ext = np.concatenate([raw.ravel().astype(np.int64, copy=False), self._consts])
         words = np.zeros(self.n, np.int64)
         if len(self._t_robot):
-            li, ri = self._t_flat
-            bits = (ext.take(li) > ext.take(ri)).reshape(self._t_shape)
-            code = (bits @ self._t_weight) | (self._t_state << self._t_shift)
-            entry = self._t_table.take(self._t_offset + code)
-            words += np.bincount(self._t_robot, weights=(entry & 1) << self._t_bit, minlength=self.n).astype(np.int64)
-            self._t_state = entry >> 1
+            if raw.ndim != 2 or not np.issubdtype(raw.dtype, np.integer):
+                raw = np.asarray(raw, np.int64).reshape(self.n, -1)
+            n_atoms, lcol, lval, rcol, rval, shift, offset = self._t_units
+            table_step(raw, self._t_robot, self._t_unit, self._t_bit, self._t_state, n_atoms, lcol, lval, rcol,
+                       rval, shift, offset, self._t_table, words)
         if self._nl is not None:
+            if raw.shape[1] != self._width:
+                self._prepare(raw.shape[1])
+            # every operand, sensor or constant, is read from one flat array
+            ext = np.concatenate([raw.ravel().astype(np.int64, copy=False), self._consts])
             nl = self._nl
             li, ri = self._nl_flat
             v = np.empty(nl["size"], bool)
