@@ -44,7 +44,7 @@ from circuitc.tree.interpret import RAW_MAX, SensorLayout, flatten, sensor_layou
 MAX_TABLE_INPUTS = 12
 #: compiled outputs kept per process, by (output, layout, input limit)
 _OUTPUT_CACHE: dict = {}
-_OUTPUT_CACHE_SIZE = 20000
+_OUTPUT_CACHE_SIZE = 12288
 #: raw-scale constants of thresholds, by (literal, side)
 _RAW_CONST: dict = {}
 

@@ -178,30 +178,65 @@ def ramped_half_and_half(rngs: Sequence[np.random.Generator], rules: TreeRules) 
 
 @dataclass(frozen=True)
 class Point:
-    """A place in a tree: the path of child indices from the root, the node there, and the
-    number of edges from the root to it."""
+    """A place in a tree: the path of child indices from the root, the node there, the number
+    of edges from the root to it, and the depth of the subtree under it."""
 
     path: tuple[int, ...]
     node: Node
     depth: int
+    height: int = 0
 
     @property
     def boolean(self) -> bool:
         return isinstance(self.node, (Gate, Compare))
 
 
-def points(tree: Node) -> list[Point]:
-    """Return every non-root point of *tree* in pre-order."""
-    out: list[Point] = []
-    stack: list[tuple[Node, tuple[int, ...]]] = [(tree, ())]
+#: the points of recently bred trees, by id (each entry keeps its tree, so an id is never stale)
+_POINTS: dict[int, tuple[Node, list[Point], list[Point], list[Point], int, int]] = {}
+_POINTS_SIZE = 4096
+
+
+def _points_of(tree: Node) -> tuple[list[Point], list[Point], list[Point], int, int]:
+    """Return (all, Boolean, operand) non-root points of *tree* in pre-order, its size and its
+    depth, computed once per tree object (a parent is picked by many tournaments)."""
+    hit = _POINTS.get(id(tree))
+    if hit is not None and hit[0] is tree:
+        return hit[1:]
+    # pre-order, then heights children-first (in reverse pre-order every child precedes its parent)
+    order: list[tuple[Node, tuple[int, ...], int]] = []
+    stack: list[tuple[Node, tuple[int, ...], int]] = [(tree, (), -1)]
     while stack:
-        node, path = stack.pop()
-        if path:
-            out.append(Point(path, node, len(path)))
+        node, path, parent = stack.pop()
+        index = len(order)
+        order.append((node, path, parent))
         kids = children_of(node)
         for k in range(len(kids) - 1, -1, -1):
-            stack.append((kids[k], path + (k,)))
-    return out
+            stack.append((kids[k], path + (k,), index))
+    height = [0] * len(order)
+    for i in range(len(order) - 1, 0, -1):
+        parent = order[i][2]
+        if height[i] + 1 > height[parent]:
+            height[parent] = height[i] + 1
+    pts = [Point(path, node, len(path), height[i]) for i, (node, path, _) in enumerate(order) if path]
+    boolean = [p for p in pts if isinstance(p.node, (Gate, Compare))]
+    operand = [p for p in pts if not isinstance(p.node, (Gate, Compare))]
+    if len(_POINTS) >= _POINTS_SIZE:
+        _POINTS.clear()
+    entry = (tree, pts, boolean, operand, len(order), height[0])
+    _POINTS[id(tree)] = entry
+    return entry[1:]
+
+
+def size_and_depth(tree: Node) -> tuple[int, int]:
+    """Return the size (every node) and depth (edges) of *tree*, as
+    :func:`circuitc.tree.validate.size` and :func:`~circuitc.tree.validate.depth` count them."""
+    info = _points_of(tree)
+    return info[3], info[4]
+
+
+def points(tree: Node) -> list[Point]:
+    """Return every non-root point of *tree* in pre-order."""
+    return list(_points_of(tree)[0])
 
 
 def heights(node: Node) -> int:
@@ -230,8 +265,10 @@ def replace_at(tree: Node, path: tuple[int, ...], new: Node) -> Node:
     return current
 
 
-def _pick(rng: np.random.Generator, pts: list[Point], boolean: bool) -> Point | None:
-    same = [p for p in pts if p.boolean == boolean]
+def _pick(rng: np.random.Generator, tree: Node, boolean: bool) -> Point | None:
+    """Return a uniformly drawn point of *tree* of the given class (None, drawing nothing, when
+    it has none)."""
+    same = _points_of(tree)[1 if boolean else 2]
     if not same:
         return None
     return same[int(rng.integers(len(same)))]
@@ -245,14 +282,13 @@ def crossover(rng: np.random.Generator, a: Prog, b: Prog, max_depth: int = 13) -
     The class (Boolean or operand) is Boolean with probability :data:`BOOLEAN_POINT_RATE`.
     The child is at most *max_depth* deep; after :data:`RETRIES` failed draws, *a* itself.
     """
-    pa, pb = points(a), points(b)
     for _ in range(RETRIES):
         boolean = rng.random() < BOOLEAN_POINT_RATE
-        x = _pick(rng, pa, boolean)
-        y = _pick(rng, pb, boolean)
+        x = _pick(rng, a, boolean)
+        y = _pick(rng, b, boolean)
         if x is None or y is None:
             continue
-        if x.depth + heights(y.node) > max_depth:
+        if x.depth + y.height > max_depth:
             continue
         return replace_at(a, x.path, y.node)
     return a
@@ -286,7 +322,7 @@ def averaging(rng: np.random.Generator, a: Prog, b: Prog, terms: Terminals) -> P
     """
     def classes(tree: Prog) -> dict[str, list[Point]]:
         out: dict[str, list[Point]] = {}
-        for p in points(tree):
+        for p in _points_of(tree)[2]:
             if isinstance(p.node, Const):
                 out.setdefault("threshold", []).append(p)
             elif isinstance(p.node, Sensor) and p.node.positioned:
@@ -322,9 +358,8 @@ def mutate(rng: np.random.Generator, tree: Prog, rules: TreeRules) -> Prog:
     most :data:`MUTATION_DEPTH` deep and within ``rules.max_depth`` overall; an operand point
     gets a random operand.
     """
-    pts = points(tree)
     boolean = rng.random() < BOOLEAN_POINT_RATE
-    x = _pick(rng, pts, boolean) or _pick(rng, pts, not boolean)
+    x = _pick(rng, tree, boolean) or _pick(rng, tree, not boolean)
     if x.boolean:
         room = min(MUTATION_DEPTH, rules.max_depth - x.depth)
         if room < 1:

@@ -52,7 +52,6 @@ from circuitc.evolve.select import ranking, tournament
 from circuitc.individual import Individual, save_individual
 from circuitc.tasks.config import Task, task_from_dict
 from circuitc.tasks.tomlout import dumps
-from circuitc.tree.validate import depth, size
 
 #: hall-of-fame entries evaluated again to choose best.json
 FINAL_CANDIDATES = 10
@@ -258,11 +257,11 @@ def _one_generation(task: Task, executor, state: RunState) -> None:
     for i, (pop, fit) in enumerate(zip(state.populations, fits)):
         order = ranking(fit)
         b = int(order[0])
-        sizes = [size(m.brain) for m in pop]
+        sizes = [gp.size_and_depth(m.brain)[0] for m in pop]
         state.log.append({
             "generation": g, "island": i, "size": len(pop), "best": float(fit[b]), "mean": float(np.mean(fit)),
             "median": float(np.median(fit)), "worst": float(np.max(fit)), "best_tree_size": sizes[b],
-            "mean_tree_size": float(np.mean(sizes)), "best_depth": depth(pop[b].brain),
+            "mean_tree_size": float(np.mean(sizes)), "best_depth": gp.size_and_depth(pop[b].brain)[1],
             "unique": len(set(pop)), "migrated": 0})
         if best_overall is None or fit[b] < best_overall[2]:
             best_overall = (i, pop[b], float(fit[b]))

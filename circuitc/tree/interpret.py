@@ -58,15 +58,23 @@ class SensorLayout:
         return [s.name for s in self.sensors]
 
 
+def _fixed_layout(light: bool) -> SensorLayout:
+    sensors = [Sensor.fixed(SensorKind.IR, k) for k in range(FIXED_SENSOR_COUNT)]
+    if light:
+        sensors += [Sensor.fixed(SensorKind.LIGHT, k) for k in range(FIXED_SENSOR_COUNT)]
+    return SensorLayout(tuple(sensors))
+
+
+#: the two fixed-body layouts (IR only; IR then LIGHT), built once: layouts are immutable
+_FIXED_LAYOUTS = {False: _fixed_layout(False), True: _fixed_layout(True)}
+
+
 def sensor_layout(tree: Node) -> SensorLayout:
     """Return the input layout of *tree* (see :class:`SensorLayout`)."""
     used = distinct_sensors(tree)
     if any(s.positioned for s in used):
         return SensorLayout(tuple(used))
-    sensors = [Sensor.fixed(SensorKind.IR, k) for k in range(FIXED_SENSOR_COUNT)]
-    if any(s.kind is SensorKind.LIGHT for s in used):
-        sensors += [Sensor.fixed(SensorKind.LIGHT, k) for k in range(FIXED_SENSOR_COUNT)]
-    return SensorLayout(tuple(sensors))
+    return _FIXED_LAYOUTS[any(s.kind is SensorKind.LIGHT for s in used)]
 
 
 def delay_count(tree: Node) -> int:
