@@ -250,6 +250,12 @@ class Batch:
             self.front_idx[idx, :len(valid)] = valid
             self.front_count[idx] = len(valid)
         self._lut_rays = int(self.ir_lut.sum()) * K
+        # the same mounts and rays, laid out for sense_ir's vectorised segment loop
+        self._mount_x = np.ascontiguousarray(self.ir_mount[:, :, 0])
+        self._mount_y = np.ascontiguousarray(self.ir_mount[:, :, 1])
+        self._mount_r2 = np.ascontiguousarray(self.ir_mount[:, :, 2])
+        self._ray_x = np.ascontiguousarray(self.ir_rays[:, :, :, 0].transpose(0, 2, 1).reshape(n, K * mi))
+        self._ray_y = np.ascontiguousarray(self.ir_rays[:, :, :, 1].transpose(0, 2, 1).reshape(n, K * mi))
         self.has_light_sensor = self.n_light > 0
         self.channels = np.r_[np.arange(m), VIRTUAL_CHANNEL_BASE + np.arange(mv)].astype(np.int64)
 
@@ -331,7 +337,8 @@ class Batch:
         count = kernels.sense_ir(self.x, self.y, self.th, self._seg, self._cand_seg, self._n_cand_seg, self._circ,
                                  self._cand_circ, self._n_cand_circ, self.radius, self.reach, self._near_margin,
                                  self.n_ir, self.ir_mount, self.ir_rays, self.ir_lut, _WEIGHTS, self._near,
-                                 self._resp, self._lut_at, self._lut_x, self._lut_cos)
+                                 self._resp, self._lut_at, self._lut_x, self._lut_cos, self._mount_x, self._mount_y,
+                                 self._mount_r2, self._ray_x, self._ray_y)
         # the incidence angles of the look-up-table rays: numpy's arccos, as the table was read with
         angle = np.arccos(self._lut_cos[:count]) if count else self._lut_cos[:0]
         t = self._table

@@ -237,9 +237,10 @@ def broadphase(x, y, seg, seg_lo, seg_hi, circ, n_circ, reach, cand_seg, n_cand_
 
 # ----------------------------------------------------------------------------- IR sensing
 
-@_jit
+@njit(cache=True, nogil=True, error_model="numpy")
 def sense_ir(x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, radius, reach, near_margin,
-             n_ir, mount, rays, is_lut, weights, near, resp, lut_at, lut_x, lut_cos):
+             n_ir, mount, rays, is_lut, weights, near, resp, lut_at, lut_x, lut_cos, mount_x, mount_y, mount_r2,
+             ray_x, ray_y):
     """Cast every IR ray of every robot; return how many look-up-table rays see something.
 
     For robot i, each candidate surface (:func:`broadphase`) within ``reach[i]`` of its centre,
@@ -249,6 +250,12 @@ def sense_ir(x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, 
     directions) at it. A ray keeps its nearest hit, and on ties the largest incidence cosine.
     ``near[i]`` is set when a candidate lies within ``near_margin[i]`` of the body's surface.
 
+    The same figures laid out for the segment loop, which runs over all rays of a robot at once
+    (branch-free, so the compiler vectorises it; every ray still does :func:`ray_segment`'s
+    arithmetic in its order, and a ray of a sensor out of range changes nothing, as if skipped):
+    ``mount_x``, ``mount_y``, ``mount_r2`` [n, mi] are the mounts' columns of *mount*, and
+    ``ray_x``, ``ray_y`` [n, K * mi] the rays' directions, ray t of sensor q at ``t * mi + q``.
+
     A ray that sees something (x = distance / range < 1) of an analytic sensor adds
     ``weights[t] * analytic_ir(x)`` to the sensor's response ``resp[i, q]`` (the largest of its
     rays', 0 for none); one of a look-up-table sensor is listed instead: ``lut_at[k]`` = (i, q, t),
@@ -257,18 +264,18 @@ def sense_ir(x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, 
     """
     mi = mount.shape[1]
     K = rays.shape[2]
-    best_d = np.empty((mi, K))
-    best_c = np.empty((mi, K))
+    best_d = np.empty(K * mi)  # ray t of sensor q at t * mi + q
+    best_c = np.empty(K * mi)
+    in_range = np.empty(mi, dtype=np.bool_)
     count = 0
     for i in range(x.size):
         px, py, r = x[i], y[i], radius[i]
         c = math.cos(th[i])
         s = math.sin(th[i])
         nq = n_ir[i]
-        for q in range(nq):
-            for t in range(K):
-                best_d[q, t] = _INF
-                best_c[q, t] = 0.0
+        for k in range(K * mi):
+            best_d[k] = _INF
+            best_c[k] = 0.0
         close = False
         lim = reach[i]
         margin = near_margin[i]
@@ -289,17 +296,41 @@ def sense_ir(x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, 
             bay = c * ry - s * rx
             bux = c * ux + s * uy
             buy = c * uy - s * ux
+            two = not one
+            # which sensors are within range of the segment (point_segment_sq, inlined)
             for q in range(nq):
-                mx, my = mount[i, q, 0], mount[i, q, 1]
-                if not point_segment_sq(mx, my, bax, bay, bux, buy, L) <= mount[i, q, 2]:
-                    continue
-                for t in range(K):
-                    sd, cs = ray_segment(mx, my, rays[i, q, t, 0], rays[i, q, t, 1], bax, bay, bux, buy, L, one)
-                    if sd < best_d[q, t]:
-                        best_d[q, t] = sd
-                        best_c[q, t] = cs
-                    elif sd == best_d[q, t] and sd < _INF:
-                        best_c[q, t] = fmax(best_c[q, t], cs)
+                mx = mount_x[i, q]
+                my = mount_y[i, q]
+                tt = (mx - bax) * bux + (my - bay) * buy
+                tt = fmin(fmax(tt, 0.0), L)
+                ex = (mx - bax) - tt * bux
+                ey = (my - bay) - tt * buy
+                in_range[q] = ex * ex + ey * ey <= mount_r2[i, q]
+            # every ray at once: ray_segment, inlined without branches
+            for t in range(K):
+                base = t * mi
+                for q in range(nq):
+                    lane = base + q
+                    mx = mount_x[i, q]
+                    my = mount_y[i, q]
+                    dx = ray_x[i, lane]
+                    dy = ray_y[i, lane]
+                    wx = bax - mx
+                    wy = bay - my
+                    den = dx * buy - dy * bux
+                    cs = abs(den)
+                    facing = (den < -_PARALLEL) | ((den > _PARALLEL) & two)
+                    inv = 1.0 / den
+                    sd = (wx * buy - wy * bux) * inv
+                    td = (wx * dy - wy * dx) * inv
+                    hit = in_range[q] & facing & (sd >= 0.0) & (td >= 0.0) & (td <= L)
+                    sd = sd if hit else _INF
+                    bd = best_d[lane]
+                    bc = best_c[lane]
+                    nearer = sd < bd
+                    tie = (sd == bd) & (sd < _INF)
+                    best_c[lane] = cs if nearer else (fmax(bc, cs) if tie else bc)
+                    best_d[lane] = sd if nearer else bd
         for k in range(n_cand_circ[i]):
             j = cand_circ[i, k]
             cx, cy, cr = circ[i, j, 0], circ[i, j, 1], circ[i, j, 2]
@@ -323,17 +354,19 @@ def sense_ir(x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, 
                     continue
                 for t in range(K):
                     sd, cs = ray_circle(mx, my, rays[i, q, t, 0], rays[i, q, t, 1], bcx, bcy, cr)
-                    if sd < best_d[q, t]:
-                        best_d[q, t] = sd
-                        best_c[q, t] = cs
-                    elif sd == best_d[q, t] and sd < _INF:
-                        best_c[q, t] = fmax(best_c[q, t], cs)
+                    lane = t * mi + q
+                    if sd < best_d[lane]:
+                        best_d[lane] = sd
+                        best_c[lane] = cs
+                    elif sd == best_d[lane] and sd < _INF:
+                        best_c[lane] = fmax(best_c[lane], cs)
         near[i] = close
         for q in range(nq):
             rng = mount[i, q, 3]
             v = 0.0
             for t in range(K):
-                xt = best_d[q, t] / rng
+                lane = t * mi + q
+                xt = best_d[lane] / rng
                 if not xt < 1.0:
                     continue
                 if is_lut[i, q]:
@@ -341,7 +374,7 @@ def sense_ir(x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, 
                     lut_at[count, 1] = q
                     lut_at[count, 2] = t
                     lut_x[count] = xt
-                    lut_cos[count] = fmin(fmax(best_c[q, t], 0.0), 1.0)
+                    lut_cos[count] = fmin(fmax(best_c[lane], 0.0), 1.0)
                     count += 1
                 else:
                     v = fmax(v, analytic_ir(xt) * weights[t])
