@@ -154,7 +154,9 @@ class Batch:
             if poses.shape != (n, 3) or not np.all(np.isfinite(poses)):
                 raise ValueError(f"start_poses must be a finite [{n}, 3] array of (x, y, heading)")
         poses = np.asarray(poses, dtype=np.float64).reshape(n, 3)
-        self.keys = np.array([robot_key(s) for s in seeds], dtype=np.uint64)
+        self.keys = np.empty(n, dtype=np.uint64)
+        for seed, idx in _groups(seeds):  # robots of one trial share its seed object
+            self.keys[idx] = robot_key(seed)
         self.x, self.y, self.th = poses[:, 0].copy(), poses[:, 1].copy(), poses[:, 2].copy()
         self.wl = np.zeros(n)
         self.wr = np.zeros(n)

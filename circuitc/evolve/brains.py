@@ -38,13 +38,16 @@ import numpy as np
 from numba import njit
 
 from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Prog, Sensor
-from circuitc.tree.interpret import RAW_MAX, SensorLayout, flatten, sensor_layout
+from circuitc.tree.interpret import RAW_MAX, SensorLayout, flatten, layout_of_sensors
+from circuitc.tree.validate import distinct_sensors, sensor_order_key
 
 #: outputs with more atoms + delays than this take the netlist path
 MAX_TABLE_INPUTS = 12
 #: compiled outputs kept per process, by (output, layout, input limit)
 _OUTPUT_CACHE: dict = {}
 _OUTPUT_CACHE_SIZE = 12288
+#: each output's distinct sensors, by output
+_OUTPUT_SENSORS: dict = {}
 #: raw-scale constants of thresholds, by (literal, side)
 _RAW_CONST: dict = {}
 
@@ -224,14 +227,30 @@ def _netlist(order, children, layout, atom_index) -> Netlist:
 def compile_brain(tree: Prog, layout: SensorLayout | None = None, max_inputs: int = MAX_TABLE_INPUTS) -> CompiledBrain:
     """Compile *tree* for :class:`PopulationController`, over the inputs of *layout* (default:
     the tree's own :func:`~circuitc.tree.interpret.sensor_layout`)."""
-    layout = layout or sensor_layout(tree)
     outs = tree.outputs if isinstance(tree, Prog) else (tree,)
+    layout = layout or _layout_of(outs)
     return CompiledBrain(layout, tuple(_cached_output(o, layout, max_inputs) for o in outs))
+
+
+def _layout_of(outs: Sequence[Node]) -> SensorLayout:
+    """Return :func:`~circuitc.tree.interpret.sensor_layout` of the tree with outputs *outs*,
+    from each output's distinct sensors (cached: most outputs are shared with a parent)."""
+    seen: dict[tuple, Sensor] = {}
+    for o in outs:
+        used = _OUTPUT_SENSORS.get(o)
+        if used is None:
+            if len(_OUTPUT_SENSORS) >= _OUTPUT_CACHE_SIZE:
+                _OUTPUT_SENSORS.clear()
+            used = _OUTPUT_SENSORS[o] = tuple(distinct_sensors(o))
+        for sensor in used:
+            # the first occurrence in the tree's pre-order, as distinct_sensors keeps it
+            seen.setdefault(sensor.key, sensor)
+    return layout_of_sensors(sorted(seen.values(), key=sensor_order_key))
 
 
 def _cached_output(root: Node, layout: SensorLayout, max_inputs: int) -> CompiledOutput:
     """Return the compiled output *root* over *layout*, compiling it once per process."""
-    key = (root, layout.sensors, max_inputs)
+    key = (root, layout, max_inputs)
     hit = _OUTPUT_CACHE.get(key)
     if hit is None:
         if len(_OUTPUT_CACHE) >= _OUTPUT_CACHE_SIZE:

@@ -223,7 +223,7 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
     robots_of, cols_of = [], []
     spec_cache: dict = {}
     for ctrl_layout, body in zip(layouts, bodies):
-        key = (body, ctrl_layout.sensors)
+        key = (body, ctrl_layout)
         if key not in spec_cache:
             spec_cache[key] = robot_for(body, ctrl_layout, light=light)
         robot, cols = spec_cache[key]

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -176,8 +176,7 @@ def ramped_half_and_half(rngs: Sequence[np.random.Generator], rules: TreeRules) 
 
 # ----------------------------------------------------------------------------- points
 
-@dataclass(frozen=True)
-class Point:
+class Point(NamedTuple):
     """A place in a tree: the path of child indices from the root, the node there, the number
     of edges from the root to it, and the depth of the subtree under it."""
 
@@ -192,13 +191,15 @@ class Point:
 
 
 #: the points of recently bred trees, by id (each entry keeps its tree, so an id is never stale)
-_POINTS: dict[int, tuple[Node, list[Point], list[Point], list[Point], int, int]] = {}
-_POINTS_SIZE = 4096
+_POINTS: dict[int, tuple[Node, list[Point], list[Point], list[Point]]] = {}
+#: the size and depth of recently logged trees, by id (likewise)
+_SHAPES: dict[int, tuple[Node, int, int]] = {}
+_CACHE_SIZE = 4096
 
 
-def _points_of(tree: Node) -> tuple[list[Point], list[Point], list[Point], int, int]:
-    """Return (all, Boolean, operand) non-root points of *tree* in pre-order, its size and its
-    depth, computed once per tree object (a parent is picked by many tournaments)."""
+def _points_of(tree: Node) -> tuple[list[Point], list[Point], list[Point]]:
+    """Return (all, Boolean, operand) non-root points of *tree* in pre-order, computed once
+    per tree object (a parent is picked by many tournaments)."""
     hit = _POINTS.get(id(tree))
     if hit is not None and hit[0] is tree:
         return hit[1:]
@@ -217,12 +218,16 @@ def _points_of(tree: Node) -> tuple[list[Point], list[Point], list[Point], int, 
         parent = order[i][2]
         if height[i] + 1 > height[parent]:
             height[parent] = height[i] + 1
-    pts = [Point(path, node, len(path), height[i]) for i, (node, path, _) in enumerate(order) if path]
-    boolean = [p for p in pts if isinstance(p.node, (Gate, Compare))]
-    operand = [p for p in pts if not isinstance(p.node, (Gate, Compare))]
-    if len(_POINTS) >= _POINTS_SIZE:
+    boolean, operand = [], []
+    pts = []
+    for i in range(1, len(order)):
+        node, path, _ = order[i]
+        p = Point(path, node, len(path), height[i])
+        pts.append(p)
+        (boolean if isinstance(node, (Gate, Compare)) else operand).append(p)
+    if len(_POINTS) >= _CACHE_SIZE:
         _POINTS.clear()
-    entry = (tree, pts, boolean, operand, len(order), height[0])
+    entry = (tree, pts, boolean, operand)
     _POINTS[id(tree)] = entry
     return entry[1:]
 
@@ -230,8 +235,22 @@ def _points_of(tree: Node) -> tuple[list[Point], list[Point], list[Point], int, 
 def size_and_depth(tree: Node) -> tuple[int, int]:
     """Return the size (every node) and depth (edges) of *tree*, as
     :func:`circuitc.tree.validate.size` and :func:`~circuitc.tree.validate.depth` count them."""
-    info = _points_of(tree)
-    return info[3], info[4]
+    hit = _SHAPES.get(id(tree))
+    if hit is not None and hit[0] is tree:
+        return hit[1], hit[2]
+    count, deepest = 0, 0
+    stack = [(tree, 0)]
+    while stack:
+        node, d = stack.pop()
+        count += 1
+        if d > deepest:
+            deepest = d
+        if not isinstance(node, (Sensor, Const)):
+            stack.extend((c, d + 1) for c in node.children)
+    if len(_SHAPES) >= _CACHE_SIZE:
+        _SHAPES.clear()
+    _SHAPES[id(tree)] = (tree, count, deepest)
+    return count, deepest
 
 
 def points(tree: Node) -> list[Point]:

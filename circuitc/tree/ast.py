@@ -68,7 +68,8 @@ class _Interior:
     __slots__ = ()
 
     def _init_hash(self) -> None:
-        object.__setattr__(self, "_hash", hash((type(self).__name__, self.op, tuple(hash(c) for c in self.children))))
+        # the op's spelling (a str, whose hash Python caches) rather than the enum member
+        object.__setattr__(self, "_hash", hash((type(self).__name__, self.op._value_, tuple(map(hash, self.children)))))
 
     def __hash__(self) -> int:
         return self._hash
@@ -105,6 +106,10 @@ class Const:
     text: str
     pos: Pos | None = field(default=None, compare=False, repr=False)
 
+    def __hash__(self) -> int:
+        # equal constants have equal literals; a str hash is cached, a Fraction's is not
+        return hash(self.text)
+
     @staticmethod
     def of(value: Fraction | int | str) -> "Const":
         """Return a Const for *value*; a Fraction or int gets a canonical decimal text."""
@@ -128,6 +133,10 @@ class Sensor:
     position: Fraction | None = None
     text: str | None = None
     pos: Pos | None = field(default=None, compare=False, repr=False)
+
+    def __hash__(self) -> int:
+        # consistent with equality (equal sensors have equal kind, index and literal), and cheap
+        return hash((self.kind._value_, self.index, self.text))
 
     @property
     def positioned(self) -> bool:

@@ -44,6 +44,10 @@ class SensorLayout:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_index", {s.key: i for i, s in enumerate(self.sensors)})
+        object.__setattr__(self, "_hash", hash(self.sensors))
+
+    def __hash__(self) -> int:
+        return self._hash
 
     def __len__(self) -> int:
         return len(self.sensors)
@@ -71,7 +75,12 @@ _FIXED_LAYOUTS = {False: _fixed_layout(False), True: _fixed_layout(True)}
 
 def sensor_layout(tree: Node) -> SensorLayout:
     """Return the input layout of *tree* (see :class:`SensorLayout`)."""
-    used = distinct_sensors(tree)
+    return layout_of_sensors(distinct_sensors(tree))
+
+
+def layout_of_sensors(used: Sequence[Sensor]) -> SensorLayout:
+    """Return the input layout of a tree whose distinct sensors, in input order
+    (:func:`~circuitc.tree.validate.distinct_sensors`), are *used*."""
     if any(s.positioned for s in used):
         return SensorLayout(tuple(used))
     return _FIXED_LAYOUTS[any(s.kind is SensorKind.LIGHT for s in used)]
