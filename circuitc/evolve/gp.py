@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 
@@ -176,32 +176,86 @@ def ramped_half_and_half(rngs: Sequence[np.random.Generator], rules: TreeRules) 
 
 # ----------------------------------------------------------------------------- points
 
-@dataclass(frozen=True)
-class Point:
-    """A place in a tree: the path of child indices from the root, the node there, and the
-    number of edges from the root to it."""
+class Point(NamedTuple):
+    """A place in a tree: the path of child indices from the root, the node there, the number
+    of edges from the root to it, and the depth of the subtree under it."""
 
     path: tuple[int, ...]
     node: Node
     depth: int
+    height: int = 0
 
     @property
     def boolean(self) -> bool:
         return isinstance(self.node, (Gate, Compare))
 
 
-def points(tree: Node) -> list[Point]:
-    """Return every non-root point of *tree* in pre-order."""
-    out: list[Point] = []
-    stack: list[tuple[Node, tuple[int, ...]]] = [(tree, ())]
+#: the points of recently bred trees, by id (each entry keeps its tree, so an id is never stale)
+_POINTS: dict[int, tuple[Node, list[Point], list[Point], list[Point]]] = {}
+#: the size and depth of recently logged trees, by id (likewise)
+_SHAPES: dict[int, tuple[Node, int, int]] = {}
+_CACHE_SIZE = 4096
+
+
+def _points_of(tree: Node) -> tuple[list[Point], list[Point], list[Point]]:
+    """Return (all, Boolean, operand) non-root points of *tree* in pre-order, computed once
+    per tree object (a parent is picked by many tournaments)."""
+    hit = _POINTS.get(id(tree))
+    if hit is not None and hit[0] is tree:
+        return hit[1:]
+    # pre-order, then heights children-first (in reverse pre-order every child precedes its parent)
+    order: list[tuple[Node, tuple[int, ...], int]] = []
+    stack: list[tuple[Node, tuple[int, ...], int]] = [(tree, (), -1)]
     while stack:
-        node, path = stack.pop()
-        if path:
-            out.append(Point(path, node, len(path)))
+        node, path, parent = stack.pop()
+        index = len(order)
+        order.append((node, path, parent))
         kids = children_of(node)
         for k in range(len(kids) - 1, -1, -1):
-            stack.append((kids[k], path + (k,)))
-    return out
+            stack.append((kids[k], path + (k,), index))
+    height = [0] * len(order)
+    for i in range(len(order) - 1, 0, -1):
+        parent = order[i][2]
+        if height[i] + 1 > height[parent]:
+            height[parent] = height[i] + 1
+    boolean, operand = [], []
+    pts = []
+    for i in range(1, len(order)):
+        node, path, _ = order[i]
+        p = Point(path, node, len(path), height[i])
+        pts.append(p)
+        (boolean if isinstance(node, (Gate, Compare)) else operand).append(p)
+    if len(_POINTS) >= _CACHE_SIZE:
+        _POINTS.clear()
+    entry = (tree, pts, boolean, operand)
+    _POINTS[id(tree)] = entry
+    return entry[1:]
+
+
+def size_and_depth(tree: Node) -> tuple[int, int]:
+    """Return the size (every node) and depth (edges) of *tree*, as
+    :func:`circuitc.tree.validate.size` and :func:`~circuitc.tree.validate.depth` count them."""
+    hit = _SHAPES.get(id(tree))
+    if hit is not None and hit[0] is tree:
+        return hit[1], hit[2]
+    count, deepest = 0, 0
+    stack = [(tree, 0)]
+    while stack:
+        node, d = stack.pop()
+        count += 1
+        if d > deepest:
+            deepest = d
+        if not isinstance(node, (Sensor, Const)):
+            stack.extend((c, d + 1) for c in node.children)
+    if len(_SHAPES) >= _CACHE_SIZE:
+        _SHAPES.clear()
+    _SHAPES[id(tree)] = (tree, count, deepest)
+    return count, deepest
+
+
+def points(tree: Node) -> list[Point]:
+    """Return every non-root point of *tree* in pre-order."""
+    return list(_points_of(tree)[0])
 
 
 def heights(node: Node) -> int:
@@ -230,8 +284,10 @@ def replace_at(tree: Node, path: tuple[int, ...], new: Node) -> Node:
     return current
 
 
-def _pick(rng: np.random.Generator, pts: list[Point], boolean: bool) -> Point | None:
-    same = [p for p in pts if p.boolean == boolean]
+def _pick(rng: np.random.Generator, tree: Node, boolean: bool) -> Point | None:
+    """Return a uniformly drawn point of *tree* of the given class (None, drawing nothing, when
+    it has none)."""
+    same = _points_of(tree)[1 if boolean else 2]
     if not same:
         return None
     return same[int(rng.integers(len(same)))]
@@ -245,14 +301,13 @@ def crossover(rng: np.random.Generator, a: Prog, b: Prog, max_depth: int = 13) -
     The class (Boolean or operand) is Boolean with probability :data:`BOOLEAN_POINT_RATE`.
     The child is at most *max_depth* deep; after :data:`RETRIES` failed draws, *a* itself.
     """
-    pa, pb = points(a), points(b)
     for _ in range(RETRIES):
         boolean = rng.random() < BOOLEAN_POINT_RATE
-        x = _pick(rng, pa, boolean)
-        y = _pick(rng, pb, boolean)
+        x = _pick(rng, a, boolean)
+        y = _pick(rng, b, boolean)
         if x is None or y is None:
             continue
-        if x.depth + heights(y.node) > max_depth:
+        if x.depth + y.height > max_depth:
             continue
         return replace_at(a, x.path, y.node)
     return a
@@ -286,7 +341,7 @@ def averaging(rng: np.random.Generator, a: Prog, b: Prog, terms: Terminals) -> P
     """
     def classes(tree: Prog) -> dict[str, list[Point]]:
         out: dict[str, list[Point]] = {}
-        for p in points(tree):
+        for p in _points_of(tree)[2]:
             if isinstance(p.node, Const):
                 out.setdefault("threshold", []).append(p)
             elif isinstance(p.node, Sensor) and p.node.positioned:
@@ -322,9 +377,8 @@ def mutate(rng: np.random.Generator, tree: Prog, rules: TreeRules) -> Prog:
     most :data:`MUTATION_DEPTH` deep and within ``rules.max_depth`` overall; an operand point
     gets a random operand.
     """
-    pts = points(tree)
     boolean = rng.random() < BOOLEAN_POINT_RATE
-    x = _pick(rng, pts, boolean) or _pick(rng, pts, not boolean)
+    x = _pick(rng, tree, boolean) or _pick(rng, tree, not boolean)
     if x.boolean:
         room = min(MUTATION_DEPTH, rules.max_depth - x.depth)
         if room < 1:
