@@ -171,6 +171,39 @@ class Aig:
                 sup[n] = 1 << pos[n]
         return sup
 
+    def supergates(self) -> tuple[list[int], dict[int, list[int]]]:
+        """Return ``(roots, leaves)``: the AND supergates and their leaf literals.
+
+        A root is a reachable AND node that is an output, is used complemented, or has several
+        fanouts; its supergate expands non-complemented single-fanout AND fanins. Leaves are
+        literals of inputs, constants or other roots. Roots come in topological order.
+        """
+        fo = self.fanout_counts()
+        mark = self.reachable()
+        absorbed = [False] * self.size
+        for n in range(self.size):
+            if mark[n] and self.is_and(n):
+                for lit in (self.f0[n], self.f1[n]):
+                    c = lit >> 1
+                    if not (lit & 1) and self.is_and(c) and fo[c] == 1:
+                        absorbed[c] = True
+        for lit in self.outputs:
+            absorbed[lit >> 1] = False
+        roots = [n for n in range(self.size) if mark[n] and self.is_and(n) and not absorbed[n]]
+        leaves: dict[int, list[int]] = {}
+        for r in roots:
+            out: list[int] = []
+            stack = [self.f1[r], self.f0[r]]
+            while stack:
+                lit = stack.pop()
+                if not (lit & 1) and absorbed[lit >> 1]:
+                    stack.append(self.f1[lit >> 1])
+                    stack.append(self.f0[lit >> 1])
+                else:
+                    out.append(lit)
+            leaves[r] = out
+        return roots, leaves
+
     def check(self) -> "Aig":
         """Check the invariants (fanins before nodes, literals in range, hashing); return self.
 

@@ -197,30 +197,7 @@ class Netlist:
         """
         n_state = len(aig.outputs) - n_outputs
         net = cls(layout, n_state)
-        fo = aig.fanout_counts()
-        mark = aig.reachable()
-        absorbed = [False] * aig.size
-        for n in range(aig.size):
-            if mark[n] and aig.is_and(n):
-                for l in (aig.f0[n], aig.f1[n]):
-                    c = l >> 1
-                    if not (l & 1) and aig.is_and(c) and fo[c] == 1:
-                        absorbed[c] = True
-        for l in aig.outputs:
-            absorbed[l >> 1] = False
-        roots = [n for n in range(aig.size) if mark[n] and aig.is_and(n) and not absorbed[n]]
-        leaves: dict[int, list[int]] = {}
-        for r in roots:
-            out: list[int] = []
-            stack = [aig.f1[r], aig.f0[r]]
-            while stack:
-                l = stack.pop()
-                if not (l & 1) and absorbed[l >> 1]:
-                    stack.append(aig.f1[l >> 1])
-                    stack.append(aig.f0[l >> 1])
-                else:
-                    out.append(l)
-            leaves[r] = out
+        roots, leaves = aig.supergates()
         demand = {r: [0, 0] for r in roots}
         for l in aig.outputs:
             if (l >> 1) in demand:

@@ -498,41 +498,6 @@ def multi_output_flat(aig: Aig, theory: Theory, options: Options = Options(),
     return new.cleanup()
 
 
-def supergates(aig: Aig) -> tuple[list[int], dict[int, list[int]]]:
-    """Return ``(roots, leaves)``: the AND supergates of *aig* and their leaf literals.
-
-    A root is an AND node that is an output, is used complemented, or has several fanouts; its
-    supergate expands non-complemented single-fanout AND fanins. Leaves are literals of inputs,
-    constants or other roots. Roots come in topological order.
-    """
-    fo = aig.fanout_counts()
-    mark = aig.reachable()
-    absorbed = [False] * aig.size
-    for n in range(aig.size):
-        if mark[n] and aig.is_and(n):
-            for l in (aig.f0[n], aig.f1[n]):
-                c = l >> 1
-                if not (l & 1) and aig.is_and(c) and fo[c] == 1:
-                    absorbed[c] = True
-    for l in aig.outputs:
-        absorbed[l >> 1] = False
-    roots = [n for n in range(aig.size) if mark[n] and aig.is_and(n) and not absorbed[n]]
-    leaves: dict[int, list[int]] = {}
-    for r in roots:
-        out: list[int] = []
-        stack = [aig.f1[r], aig.f0[r]]
-        while stack:
-            l = stack.pop()
-            c = l >> 1
-            if not (l & 1) and aig.is_and(c) and absorbed[c]:
-                stack.append(aig.f1[c])
-                stack.append(aig.f0[c])
-            else:
-                out.append(l)
-        leaves[r] = out
-    return roots, leaves
-
-
 def share_ands(aig: Aig) -> Aig:
     """Rebuild the AND supergates so that literal pairs common to several are built once.
 
@@ -541,7 +506,7 @@ def share_ands(aig: Aig) -> Aig:
     first. Never adds AND nodes (a supergate of k leaves still costs k - 1, minus the pairs it
     shares), and folds supergates holding a literal and its complement to false.
     """
-    roots, leaves = supergates(aig)
+    roots, leaves = aig.supergates()
     # symbols: ("l", old literal) or ("p", pair id)
     groups: dict[int, set] = {}
     for r in roots:
