@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Callable, Sequence
 
 import numpy as np
 from pyeda.boolalg import picosat
@@ -173,23 +174,7 @@ class _BitEncoder:
 
     def encode(self, net: Netlist) -> list[int]:
         """Literals of the outputs then the next-state drivers of *net*."""
-        cnf = self.cnf
-        lit: dict[int, int] = {}
-        for g in net.topological():
-            k = g.kind
-            if k == "delay":
-                lit[g.id] = self.state[g.slot]
-            elif k == "const":
-                lit[g.id] = cnf.TRUE if g.value else cnf.FALSE
-            elif k == "cmp":
-                lit[g.id] = self.comparator(g.atom)
-            elif k == "not":
-                lit[g.id] = -lit[g.fanins[0]]
-            elif k == "and":
-                lit[g.id] = cnf.and_(lit[f] for f in g.fanins)
-            else:
-                lit[g.id] = cnf.or_(lit[f] for f in g.fanins)
-        return [lit[o] for o in net.outputs] + [lit[d] for d in net.next_state()]
+        return _encode_gates(self.cnf, net, self.state, self.comparator)
 
 
 def _compatible(a: Netlist, b: Netlist) -> None:
@@ -283,6 +268,27 @@ def _prove_bits(a: Netlist, b: Netlist, start: float) -> Proof:
     return Proof(False, _counterexample(a, b, raw, state), "bits", time.perf_counter() - start, detail)
 
 
+
+def _encode_gates(cnf: "_Cnf", net: Netlist, state: Sequence[int], comparator: Callable) -> list[int]:
+    """Tseitin-encode *net*'s gates into *cnf*: delay k reads ``state[k]``, a comparator gate
+    ``comparator(atom)``. Return the literals of the outputs, then of the next-state drivers."""
+    lit: dict[int, int] = {}
+    for g in net.topological():
+        k = g.kind
+        if k == "delay":
+            lit[g.id] = state[g.slot]
+        elif k == "const":
+            lit[g.id] = cnf.TRUE if g.value else cnf.FALSE
+        elif k == "cmp":
+            lit[g.id] = comparator(g.atom)
+        elif k == "not":
+            lit[g.id] = -lit[g.fanins[0]]
+        elif k == "and":
+            lit[g.id] = cnf.and_(lit[f] for f in g.fanins)
+        else:
+            lit[g.id] = cnf.or_(lit[f] for f in g.fanins)
+    return [lit[o] for o in net.outputs] + [lit[d] for d in net.next_state()]
+
 def _prove_atoms(a: Netlist, b: Netlist, start: float) -> Proof:
     atoms = sorted({g.atom for net in (a, b) for g in net.comparators()}, key=lambda x: x.sort_key)
     theory = Theory(atoms)
@@ -292,22 +298,7 @@ def _prove_atoms(a: Netlist, b: Netlist, start: float) -> Proof:
 
     def encode(net: Netlist) -> list[int]:
         """Literals of the outputs then next states of *net*, over atom variables."""
-        lit: dict[int, int] = {}
-        for g in net.topological():
-            k = g.kind
-            if k == "delay":
-                lit[g.id] = state_var[g.slot]
-            elif k == "const":
-                lit[g.id] = cnf.TRUE if g.value else cnf.FALSE
-            elif k == "cmp":
-                lit[g.id] = atom_var[g.atom]
-            elif k == "not":
-                lit[g.id] = -lit[g.fanins[0]]
-            elif k == "and":
-                lit[g.id] = cnf.and_(lit[f] for f in g.fanins)
-            else:
-                lit[g.id] = cnf.or_(lit[f] for f in g.fanins)
-        return [lit[o] for o in net.outputs] + [lit[d] for d in net.next_state()]
+        return _encode_gates(cnf, net, state_var, atom_var.__getitem__)
 
     diffs = [cnf.xor(x, y) for x, y in zip(encode(a), encode(b))]
     diffs = [d for d in diffs if d != cnf.FALSE]

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from circuitc.body import json_type
 from circuitc.errors import CircuitcError
 from circuitc.evolve.gp import FUNCTIONS, Terminals, TreeRules
 from circuitc.tree.ast import SensorKind
@@ -205,16 +206,10 @@ def _range(lo, hi) -> str:
 
 
 def _tname(value: Any) -> str:
-    if isinstance(value, bool):
-        return "a boolean"
-    if isinstance(value, (int, float)):
-        return "a number"
-    if isinstance(value, str):
-        return "a string"
-    if isinstance(value, list):
-        return "an array"
     if isinstance(value, Mapping):
         return "a table"
+    if value is None or isinstance(value, (bool, int, float, str, list)):
+        return json_type(value)
     return type(value).__name__
 
 
