@@ -14,8 +14,9 @@ are saturated) or, with a motor table, an integer index into its rows of (left, 
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
+import numba
 import numpy as np
 
 from sim import kernels, physics
@@ -26,6 +27,9 @@ from sim.lut import load_table
 from sim.noise import NOISE_LEVEL, VIRTUAL_CHANNEL_BASE, WHEEL_CHANNELS, robot_key
 from sim.sensors import RAY_OFFSETS, RAY_WEIGHTS, RAYS_PER_SENSOR
 from sim.world import Layout, WorldSpec, load_world, start_pose
+
+if TYPE_CHECKING:
+    from sim.policy import TablePolicy
 
 #: the control period, seconds (our choice: the Khepera's usual 100 ms sensing/motor cycle)
 DEFAULT_DT = 0.1
@@ -170,10 +174,6 @@ class Batch:
         self._near = np.zeros(n, dtype=bool)
         self._values = np.zeros((n, self.m + self.mv))  # readings before noise
         self._resp = np.zeros((n, self._n_ir_cols))
-        rays = max(1, self._lut_rays)
-        self._lut_at = np.zeros((rays, 3), dtype=np.int64)
-        self._lut_x = np.zeros(rays)
-        self._lut_cos = np.zeros(rays)
         self._motion = np.zeros((5, n))
         self.visited = np.zeros((n, max(1, int(self.grid_n.prod(axis=1).max()))), dtype=bool)
         self._n_visited = np.zeros(n, dtype=np.int64)
@@ -251,7 +251,6 @@ class Batch:
             valid = [f for f in front if 0 <= f < len(r.sensors)]
             self.front_idx[idx, :len(valid)] = valid
             self.front_count[idx] = len(valid)
-        self._lut_rays = int(self.ir_lut.sum()) * K
         # the same mounts and rays, laid out for sense_ir's vectorised segment loop
         self._mount_x = np.ascontiguousarray(self.ir_mount[:, :, 0])
         self._mount_y = np.ascontiguousarray(self.ir_mount[:, :, 1])
@@ -336,24 +335,20 @@ class Batch:
         if self.steps >= self._broadphase_until:
             self._broadphase()
         values = self._values
-        count = kernels.sense_ir(self.x, self.y, self.th, self._seg, self._cand_seg, self._n_cand_seg, self._circ,
-                                 self._cand_circ, self._n_cand_circ, self.radius, self.reach, self._near_margin,
-                                 self.n_ir, self.ir_mount, self.ir_rays, self.ir_lut, _WEIGHTS, self._near,
-                                 self._resp, self._lut_at, self._lut_x, self._lut_cos, self._mount_x, self._mount_y,
-                                 self._mount_r2, self._ray_x, self._ray_y)
-        # the incidence angles of the look-up-table rays: numpy's arccos, as the table was read with
-        angle = np.arccos(self._lut_cos[:count]) if count else self._lut_cos[:0]
         t = self._table
         table, nd, na, scale = (t.flat, t.values.shape[0], t.values.shape[1], t.angle_scale) if t is not None else (_NO_TABLE, 2, 2, 1.0)
-        kernels.finish_ir(count, self._lut_at, self._lut_x, angle, table, nd, na, scale, _WEIGHTS, self._resp,
-                          self.n_ir, self.ir_slot, values)
+        kernels.sense_ir(0, self.n, self.x, self.y, self.th, self._seg, self._cand_seg, self._n_cand_seg, self._circ,
+                         self._cand_circ, self._n_cand_circ, self.radius, self.reach, self._near_margin, self.n_ir,
+                         self.ir_mount, self.ir_rays, self.ir_lut, _WEIGHTS, self._near, self._resp, table, nd, na,
+                         scale, self._mount_x, self._mount_y, self._mount_r2, self._ray_x, self._ray_y)
+        kernels.ir_values(0, self.n, self._resp, self.n_ir, self.ir_slot, values)
         if self._any_light:
-            kernels.light_readings(self.x, self.y, self.th, self._light_on, self.n_light, self.light_body,
+            kernels.light_readings(0, self.n, self.x, self.y, self.th, self._light_on, self.n_light, self.light_body,
                                    self.light_slot, self.lights, self.n_lights, self._seg, self._seg_lo, self._seg_hi,
                                    self._circ, self._n_circ, values)
         obs = np.empty((self.n, self.m), dtype=np.int32)
         virtual = np.empty((self.n, self.mv), dtype=np.int32)
-        kernels.readings(values, self.keys, self.steps, self.channels, self.noise, obs, virtual)
+        kernels.readings(0, self.n, values, self.keys, self.steps, self.channels, self.noise, obs, virtual)
         self._obs, self._virtual = obs, virtual
         self._obs_step = self.steps
         return obs
@@ -364,7 +359,7 @@ class Batch:
         Margins grow by the farthest a robot can move in that time (2 D a step: its own motion
         plus push-outs no larger), so the lists hold every surface that can matter.
         """
-        kernels.broadphase(self.x, self.y, self._seg, self._seg_lo, self._seg_hi, self._circ, self._n_circ,
+        kernels.broadphase(0, self.n, self.x, self.y, self._seg, self._seg_lo, self._seg_hi, self._circ, self._n_circ,
                            self._broad_reach, self._cand_seg, self._n_cand_seg, self._cand_circ, self._n_cand_circ)
         self._broadphase_until = self.steps + BROADPHASE_EVERY
 
@@ -385,7 +380,7 @@ class Batch:
                 raise ValueError("the policy returned motor-table indices but the batch has no motor table")
             idx = a.astype(np.int64)
             cmd = np.empty((self.n, 2))
-            i = kernels.table_commands(idx, self.table, self.table_len, cmd)
+            i = kernels.table_commands(0, self.n, idx, self.table, self.table_len, cmd)
             if i >= 0:
                 raise ValueError(f"motor-table index {idx[i]} out of range for robot {i}'s table of {self.table_len[i]} commands")
             return cmd, idx
@@ -410,7 +405,7 @@ class Batch:
         cmd, idx = self.commands_for(action)
         n = self.n
         flags = np.empty((2, n), dtype=bool)
-        kernels.move(cmd, self.keys, self.steps, _WHEEL_CHANNELS, self.noise, self.max_wheel_speed, self.substeps,
+        kernels.move(0, self.n, cmd, self.keys, self.steps, _WHEEL_CHANNELS, self.noise, self.max_wheel_speed, self.substeps,
                      self.h, self.lag_end, self.lag_mean, self.wheel_radius, self.wheel_base, self.radius, self.x,
                      self.y, self.th, self.wl, self.wr, self._near, self._seg, self._cand_seg, self._n_cand_seg,
                      self._circ, self._cand_circ, self._n_cand_circ, self.has_box, self.nbox, self._seg_hi,
@@ -418,13 +413,71 @@ class Batch:
                      _BOX_FRACTIONS, physics.CONTACT_ITERATIONS, physics.BUMP_DEPTH, self._motion, flags[0], flags[1])
         self.steps += 1
         out = np.empty((len(kernels.RECORD_ROWS), n))
-        kernels.records(self._obs, self._virtual, self.is_ir, self.n_virtual, self.front_idx, self.front_count,
+        kernels.records(0, self.n, self._obs, self._virtual, self.is_ir, self.n_virtual, self.front_idx, self.front_count,
                         self._motion, self.dt, self.max_wheel_speed, self.max_turn, self.th, self.bcx, self.bcy,
                         self.box_start, self.has_box, self.x, self.y, self.grid, self.grid_n, self.visited,
                         self._n_visited, out)
         records = dict(zip(kernels.RECORD_ROWS, out))
         records.update(bump=flags[0], box_contact=flags[1], command=cmd, index=idx)
         return records
+
+    def rollout_tables(self, policy: "TablePolicy", steps: int) -> dict[str, np.ndarray]:
+        """Run *steps* control steps under a table policy (:mod:`sim.policy`), all in one compiled
+        call; return the records of every step, arrays [steps, n]: the rows of :meth:`step`'s
+        records (``max_ir`` ... ``coverage``), ``bump``, ``box_contact`` and ``index``.
+
+        The same as calling :meth:`observe`, the policy and :meth:`step` *steps* times, to the
+        last bit (robots run in parallel threads, each on its own rows). Raises ValueError where
+        a policy's index falls outside a robot's motor table (the batch is then unusable).
+        """
+        from sim.policy import TablePolicy
+
+        if not isinstance(policy, TablePolicy) or policy.n != self.n:
+            raise ValueError(f"expected a TablePolicy for {self.n} robots")
+        if self.table is None:
+            raise ValueError("a table policy needs the batch's motor table")
+        steps = int(steps)
+        n = self.n
+        rec = np.empty((steps, len(kernels.RECORD_ROWS), n))
+        bump = np.zeros((steps, n), dtype=bool)
+        touched = np.zeros((steps, n), dtype=bool)
+        index = np.zeros((steps, n), dtype=np.int64)
+        threads = numba.get_num_threads()
+        blocks = np.linspace(0, n, min(threads, n) + 1).astype(np.int64)
+        bad = np.full(len(blocks) - 1, -1, dtype=np.int64)
+        cmd = np.empty((n, 2))
+        if self._obs_step != self.steps:
+            self._obs = np.empty((n, self.m), dtype=np.int32)
+            self._virtual = np.empty((n, self.mv), dtype=np.int32)
+        t = self._table
+        lut, nd, na, scale = (t.flat, t.values.shape[0], t.values.shape[1], t.angle_scale) if t is not None else (_NO_TABLE, 2, 2, 1.0)
+        P = policy
+        kernels.rollout_tables(
+            blocks, steps, self.steps, self._broadphase_until, BROADPHASE_EVERY, self._any_light,
+            self.x, self.y, self.th, self.wl, self.wr, self._seg, self._seg_lo, self._seg_hi, self._circ,
+            self._n_circ, self._broad_reach, self._cand_seg, self._n_cand_seg, self._cand_circ, self._n_cand_circ,
+            self.radius, self.reach, self._near_margin, self.n_ir, self.ir_mount, self.ir_rays, self.ir_lut,
+            _WEIGHTS, self._near, self._resp, lut, nd, na, scale, self._mount_x, self._mount_y, self._mount_r2,
+            self._ray_x, self._ray_y, self.ir_slot, self._values, self._light_on, self.n_light, self.light_body,
+            self.light_slot, self.lights, self.n_lights, self.keys, self.channels, self.noise, self._obs,
+            self._virtual, P.pair_start, P.unit, P.bit, P.state, P.n_atoms, P.lcol, P.lval, P.rcol, P.rval,
+            P.shift, P.offset, P.table, self.table, self.table_len, cmd, _WHEEL_CHANNELS, self.max_wheel_speed,
+            self.substeps, self.h, self.lag_end, self.lag_mean, self.wheel_radius, self.wheel_base, self.has_box,
+            self.nbox, self.bcx, self.bcy, self.bcos, self.bsin, self.bhx, self.bhy, self._box_off, _BOX_FRACTIONS,
+            physics.CONTACT_ITERATIONS, physics.BUMP_DEPTH, self._motion, self.is_ir, self.n_virtual,
+            self.front_idx, self.front_count, self.dt, self.max_turn, self.box_start, self.grid, self.grid_n,
+            self.visited, self._n_visited, rec, bump, touched, index, bad)
+        if (bad >= 0).any():
+            i = int(bad[bad >= 0][0])
+            raise ValueError(f"motor-table index out of range for robot {i}'s table of {self.table_len[i]} commands")
+        for st in range(self.steps, self.steps + steps):
+            if st >= self._broadphase_until:
+                self._broadphase_until = st + BROADPHASE_EVERY
+        self.steps += steps
+        self._obs_step = -1
+        out = {name: rec[:, k] for k, name in enumerate(kernels.RECORD_ROWS)}
+        out.update(bump=bump, box_contact=touched, index=index)
+        return out
 
     # ------------------------------------------------------------------ state
     def poses(self) -> np.ndarray:

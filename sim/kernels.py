@@ -9,11 +9,14 @@ order as the per-robot reference loop (:mod:`sim.reference`), which they match t
 
 Compiled with ``cache=True`` and without ``fastmath``: no reassociation, no fused multiply-adds,
 so a sum or a product is the same double whether numpy, Python or this module computes it.
-``math.sin``/``math.cos`` here call the C library, as numpy's float64 ``sin``/``cos`` and
-Python's ``math`` do. The one function the model takes from numpy alone, ``arccos`` (numpy's own
-SIMD implementation, which the shipped IR table results were made with), stays in numpy:
-:func:`sense_ir` hands the look-up-table rays' incidence cosines back to the caller, who takes
-their arccos and finishes them with :func:`finish_ir`.
+``math.sin``, ``math.cos`` and ``math.acos`` here call the C library, as Python's ``math``
+does (the reference loop uses it), so every machine with the same C library gets the same
+bits, whatever SIMD code its numpy picked.
+
+Every stage loops over a range of robots ``lo ... hi - 1``: :class:`sim.core.Batch` calls each
+once per control step for all robots, and :func:`rollout_tables` runs whole trials of table
+policies (:mod:`sim.policy`) by calling the same stages, step after step, on one block of
+robots per thread.
 
 Geometry conventions: segments are ``(ax, ay, ux, uy, L, one_sided)`` rows (start point, unit
 direction, length, and 1.0 for an edge of a closed counter-clockwise shape, seen from outside
@@ -26,7 +29,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 _jit = njit(cache=True, nogil=True)
 
@@ -200,23 +203,24 @@ def analytic_ir_array(x, out):
 
 
 @_jit
-def lut_ir_array(values, nd, na, x, angle, angle_scale, out):
-    """Fill *out* with :func:`lut_ir` at each (x, angle) pair of the flat arrays."""
+def lut_ir_array(values, nd, na, x, cos_incidence, angle_scale, out):
+    """Fill *out* with :func:`lut_ir` at each (x, arccos of the incidence cosine clipped to
+    [0, 1]) pair of the flat arrays."""
     for i in range(x.size):
-        out[i] = lut_ir(values, nd, na, x[i], angle[i], angle_scale)
+        out[i] = lut_ir(values, nd, na, x[i], math.acos(fmin(fmax(cos_incidence[i], 0.0), 1.0)), angle_scale)
 
 
 # ----------------------------------------------------------------------------- broad phase
 
 @_jit
-def broadphase(x, y, seg, seg_lo, seg_hi, circ, n_circ, reach, cand_seg, n_cand_seg, cand_circ, n_cand_circ):
+def broadphase(lo, hi, x, y, seg, seg_lo, seg_hi, circ, n_circ, reach, cand_seg, n_cand_seg, cand_circ, n_cand_circ):
     """List, per robot, the segments and circles whose distance from its centre is at most
     reach[i], in their row order: ``cand_seg[i, :n_cand_seg[i]]`` and the same for circles.
 
     Robot i's segments are rows ``seg_lo[i] ... seg_hi[i] - 1`` of ``seg[i]``, its circles
     rows ``0 ... n_circ[i] - 1`` of ``circ[i]``.
     """
-    for i in range(x.size):
+    for i in range(lo, hi):
         px, py, lim = x[i], y[i], reach[i]
         k = 0
         for j in range(seg_lo[i], seg_hi[i]):
@@ -238,10 +242,10 @@ def broadphase(x, y, seg, seg_lo, seg_hi, circ, n_circ, reach, cand_seg, n_cand_
 # ----------------------------------------------------------------------------- IR sensing
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def sense_ir(x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, radius, reach, near_margin,
-             n_ir, mount, rays, is_lut, weights, near, resp, lut_at, lut_x, lut_cos, mount_x, mount_y, mount_r2,
-             ray_x, ray_y):
-    """Cast every IR ray of every robot; return how many look-up-table rays see something.
+def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, radius, reach,
+             near_margin, n_ir, mount, rays, is_lut, weights, near, resp, table, nd, na, angle_scale, mount_x,
+             mount_y, mount_r2, ray_x, ray_y):
+    """Cast every IR ray of robots lo ... hi - 1 and write each sensor's response into ``resp[i, q]``.
 
     For robot i, each candidate surface (:func:`broadphase`) within ``reach[i]`` of its centre,
     and not a closed shape's edge seen from more than a body radius behind, is moved into the
@@ -256,19 +260,17 @@ def sense_ir(x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, 
     ``mount_x``, ``mount_y``, ``mount_r2`` [n, mi] are the mounts' columns of *mount*, and
     ``ray_x``, ``ray_y`` [n, K * mi] the rays' directions, ray t of sensor q at ``t * mi + q``.
 
-    A ray that sees something (x = distance / range < 1) of an analytic sensor adds
-    ``weights[t] * analytic_ir(x)`` to the sensor's response ``resp[i, q]`` (the largest of its
-    rays', 0 for none); one of a look-up-table sensor is listed instead: ``lut_at[k]`` = (i, q, t),
-    ``lut_x[k]``, and ``lut_cos[k]`` its incidence cosine clipped to [0, 1], for the caller to
-    take the arccos of and pass to :func:`finish_ir`.
+    A ray that sees something (x = distance / range < 1) adds ``weights[t]`` times its response
+    to the sensor's (the largest of its rays', 0 for none): :func:`analytic_ir` at x, or for a
+    look-up-table sensor (``is_lut[i, q]``) :func:`lut_ir` of the flattened [nd, na] *table* at
+    x and the arccos of the incidence cosine clipped to [0, 1].
     """
     mi = mount.shape[1]
     K = rays.shape[2]
     best_d = np.empty(K * mi)  # ray t of sensor q at t * mi + q
     best_c = np.empty(K * mi)
     in_range = np.empty(mi, dtype=np.bool_)
-    count = 0
-    for i in range(x.size):
+    for i in range(lo, hi):
         px, py, r = x[i], y[i], radius[i]
         c = math.cos(th[i])
         s = math.sin(th[i])
@@ -370,27 +372,18 @@ def sense_ir(x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, 
                 if not xt < 1.0:
                     continue
                 if is_lut[i, q]:
-                    lut_at[count, 0] = i
-                    lut_at[count, 1] = q
-                    lut_at[count, 2] = t
-                    lut_x[count] = xt
-                    lut_cos[count] = fmin(fmax(best_c[lane], 0.0), 1.0)
-                    count += 1
+                    angle = math.acos(fmin(fmax(best_c[lane], 0.0), 1.0))
+                    v = fmax(v, lut_ir(table, nd, na, xt, angle, angle_scale) * weights[t])
                 else:
                     v = fmax(v, analytic_ir(xt) * weights[t])
             resp[i, q] = v
-    return count
 
 
 @_jit
-def finish_ir(count, lut_at, lut_x, lut_angle, table, nd, na, angle_scale, weights, resp, n_ir, ir_slot, values):
-    """Add the look-up-table rays listed by :func:`sense_ir` (``lut_angle``: the arccos of their
-    incidence cosines) to the sensors' responses, then write every robot's IR responses into
-    its row of *values* [n, slots] (zeroed first) at the sensors' slots."""
-    for k in range(count):
-        i, q, t = lut_at[k, 0], lut_at[k, 1], lut_at[k, 2]
-        resp[i, q] = fmax(resp[i, q], lut_ir(table, nd, na, lut_x[k], lut_angle[k], angle_scale) * weights[t])
-    for i in range(values.shape[0]):
+def ir_values(lo, hi, resp, n_ir, ir_slot, values):
+    """Write the IR responses of robots lo ... hi - 1 into their rows of *values* [n, slots]
+    (zeroed first) at the sensors' slots."""
+    for i in range(lo, hi):
         for j in range(values.shape[1]):
             values[i, j] = 0.0
         for q in range(n_ir[i]):
@@ -400,7 +393,7 @@ def finish_ir(count, lut_at, lut_x, lut_angle, table, nd, na, angle_scale, weigh
 # ----------------------------------------------------------------------------- light sensing
 
 @_jit
-def light_readings(x, y, th, lit, n_light, light_body, light_slot, lights, n_lights, seg, seg_lo, seg_hi,
+def light_readings(lo, hi, x, y, th, lit, n_light, light_body, light_slot, lights, n_lights, seg, seg_lo, seg_hi,
                    circ, n_circ, values):
     """Write the light sensors' readings of the robots with ``lit[i]`` into *values* [n, slots].
 
@@ -409,7 +402,7 @@ def light_readings(x, y, th, lit, n_light, light_body, light_slot, lights, n_lig
     beta from the sensor's axis contributes ``intensity * max(cos beta, 0) * h**2 / (h**2 + D**2)``
     unless a segment or circle crosses the line between them; the sum is capped at 1.
     """
-    for i in range(x.size):
+    for i in range(lo, hi):
         if not lit[i]:
             continue
         c = math.cos(th[i])
@@ -468,11 +461,11 @@ def _blocked(ox, oy, tx, ty, seg, lo, hi, circ, nc):
 # ----------------------------------------------------------------------------- noise and quantisation
 
 @_jit
-def readings(values, keys, step, channels, level, obs, virtual):
+def readings(lo, hi, values, keys, step, channels, level, obs, virtual):
     """Quantise every robot's readings (*values* [n, m + mv], before noise) under its noise into
     *obs* [n, m] and *virtual* [n, mv] (int32). A zero reading stays 0 (no noise is drawn)."""
     m = obs.shape[1]
-    for i in range(values.shape[0]):
+    for i in range(lo, hi):
         key = keys[i]
         for j in range(channels.size):
             v = values[i, j]
@@ -488,10 +481,10 @@ def readings(values, keys, step, channels, level, obs, virtual):
 # ----------------------------------------------------------------------------- motion and contacts
 
 @_jit
-def table_commands(idx, table, table_len, cmd):
+def table_commands(lo, hi, idx, table, table_len, cmd):
     """Fill *cmd* [n, 2] with each robot's motor-table row ``table[i, idx[i]]``; return the
     first robot whose index is out of range, or -1."""
-    for i in range(idx.size):
+    for i in range(lo, hi):
         k = idx[i]
         if k < 0 or k >= table_len[i]:
             return i
@@ -589,7 +582,7 @@ def _rect_hits_segment(l1x, l1y, l2x, l2y, hx, hy):
 
 
 @_jit
-def move(cmd, keys, step, wheel_channels, level, max_wheel_speed, substeps, h, lag_end, lag_mean, wheel_radius,
+def move(lo, hi, cmd, keys, step, wheel_channels, level, max_wheel_speed, substeps, h, lag_end, lag_mean, wheel_radius,
          wheel_base, radius, x, y, th, wl, wr, near, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ,
          has_box, nbox, seg_hi, n_circ, bcx, bcy, bcos, bsin, bhx, bhy, box_off, fractions, iterations, bump_depth,
          out, bump, touched):
@@ -603,7 +596,7 @@ def move(cmd, keys, step, wheel_channels, level, max_wheel_speed, substeps, h, l
     wheel-speed integrals, start heading and box position into the rows of *out* [5, n]
     (``SUM_L, SUM_R, TH0, BX0, BY0``), and the *bump* and *touched* flags.
     """
-    for i in range(x.size):
+    for i in range(lo, hi):
         wmax = max_wheel_speed[i]
         key = keys[i]
         tl = cmd[i, 0] * wmax * (1.0 + level * noise(key, step, wheel_channels[0]))
@@ -703,7 +696,7 @@ def _visit(i, x, y, grid, grid_n, visited, n_visited):
 
 
 @_jit
-def records(obs, virtual, is_ir, n_virtual, front_idx, front_count, motion, dt, max_wheel_speed, max_turn, th,
+def records(lo, hi, obs, virtual, is_ir, n_virtual, front_idx, front_count, motion, dt, max_wheel_speed, max_turn, th,
             bcx, bcy, box_start, has_box, x, y, grid, grid_n, visited, n_visited, out):
     """Mark each robot's grid square visited and write its step records into *out* [9, n]
     (rows :data:`RECORD_ROWS`).
@@ -715,7 +708,7 @@ def records(obs, virtual, is_ir, n_virtual, front_idx, front_count, motion, dt, 
     grid), ``visited[i]`` its squares so far and ``n_visited[i]`` their count.
     """
     m = obs.shape[1]
-    for i in range(x.size):
+    for i in range(lo, hi):
         _visit(i, x, y, grid, grid_n, visited, n_visited)
         top = 0
         for j in range(m):
@@ -746,3 +739,92 @@ def records(obs, virtual, is_ir, n_virtual, front_idx, front_count, motion, dt, 
         out[7, i] = ((bcx[i] - motion[BX0, i]) * math.cos(th0) + (bcy[i] - motion[BY0, i]) * math.sin(th0)) * boxed
         cells = grid_n[i, 0] * grid_n[i, 1]
         out[8, i] = np.float64(n_visited[i]) / np.float64(max(cells, 1))
+
+
+# ----------------------------------------------------------------------------- table policies
+
+@_jit
+def table_pair(p, r, raw, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table):
+    """Step pair p of a table policy (:mod:`sim.policy`) on robot r's raw readings ``raw[r]``:
+    update its delay state and return its output bit, placed at the pair's bit of the index."""
+    u = unit[p]
+    code = 0
+    for k in range(n_atoms[u]):
+        c = lcol[u, k]
+        a = np.int64(raw[r, c]) if c >= 0 else lval[u, k]
+        c = rcol[u, k]
+        b = np.int64(raw[r, c]) if c >= 0 else rval[u, k]
+        if a > b:
+            code |= np.int64(1) << k
+    e = table[offset[u] + (code | (state[p] << shift[u]))]
+    state[p] = e >> 1
+    return (e & 1) << bit[p]
+
+
+@_jit
+def table_indices(lo, hi, raw, pair_start, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table,
+                  index):
+    """Write the command index of robots lo ... hi - 1 under their table policies into *index*."""
+    for i in range(lo, hi):
+        k = 0
+        for p in range(pair_start[i], pair_start[i + 1]):
+            k |= table_pair(p, i, raw, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table)
+        index[i] = k
+
+
+# ----------------------------------------------------------------------------- whole trials
+
+@njit(cache=True, nogil=True, parallel=True)
+def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any_light,
+                   x, y, th, wl, wr, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg, n_cand_seg,
+                   cand_circ, n_cand_circ, radius, reach, near_margin, n_ir, mount, rays, is_lut, weights, near,
+                   resp, lut, nd, na, angle_scale, mount_x, mount_y, mount_r2, ray_x, ray_y, ir_slot, values,
+                   light_on, n_light, light_body, light_slot, lights, n_lights, keys, channels, level, obs, virtual,
+                   pair_start, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table,
+                   motor, motor_len, cmd, wheel_channels, max_wheel_speed, substeps, h, lag_end, lag_mean,
+                   wheel_radius, wheel_base, has_box, nbox, bcx, bcy, bcos, bsin, bhx, bhy, box_off, fractions,
+                   iterations, bump_depth, motion, is_ir, n_virtual, front_idx, front_count, dt, max_turn, box_start,
+                   grid, grid_n, visited, n_visited, rec, bump, touched, index, bad):
+    """Run *steps* control steps of every robot under its table policy, a block of robots
+    ``blocks[b] ... blocks[b + 1] - 1`` per thread.
+
+    A step of a block is what :class:`sim.core.Batch` does with ``observe()``, the policy and
+    ``step()``, by the same stages in the same order: the broad phase when the step reaches
+    *broadphase_until* (then every *broadphase_every* steps), the IR rays, the lights (when
+    *any_light*), noise and quantisation, the policies (:func:`table_indices`), the motor
+    table, the motors and contacts, and the records. Step s (absolute step ``step0 + s``)
+    writes ``rec[s]`` [9, n] (rows :data:`RECORD_ROWS`), ``bump[s]``, ``touched[s]`` and
+    ``index[s]``. A block where an index falls outside a robot's motor table stops there,
+    with ``bad[b]`` = that robot (else -1).
+    """
+    for b in prange(blocks.size - 1):
+        lo = blocks[b]
+        hi = blocks[b + 1]
+        until = broadphase_until
+        bad[b] = -1
+        for s in range(steps):
+            st = step0 + s
+            if st >= until:
+                broadphase(lo, hi, x, y, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg, n_cand_seg,
+                           cand_circ, n_cand_circ)
+                until = st + broadphase_every
+            sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, radius, reach,
+                     near_margin, n_ir, mount, rays, is_lut, weights, near, resp, lut, nd, na, angle_scale, mount_x,
+                     mount_y, mount_r2, ray_x, ray_y)
+            ir_values(lo, hi, resp, n_ir, ir_slot, values)
+            if any_light:
+                light_readings(lo, hi, x, y, th, light_on, n_light, light_body, light_slot, lights, n_lights, seg,
+                               seg_lo, seg_hi, circ, n_circ, values)
+            readings(lo, hi, values, keys, st, channels, level, obs, virtual)
+            table_indices(lo, hi, obs, pair_start, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset,
+                          table, index[s])
+            wrong = table_commands(lo, hi, index[s], motor, motor_len, cmd)
+            if wrong >= 0:
+                bad[b] = wrong
+                break
+            move(lo, hi, cmd, keys, st, wheel_channels, level, max_wheel_speed, substeps, h, lag_end, lag_mean,
+                 wheel_radius, wheel_base, radius, x, y, th, wl, wr, near, seg, cand_seg, n_cand_seg, circ, cand_circ,
+                 n_cand_circ, has_box, nbox, seg_hi, n_circ, bcx, bcy, bcos, bsin, bhx, bhy, box_off, fractions,
+                 iterations, bump_depth, motion, bump[s], touched[s])
+            records(lo, hi, obs, virtual, is_ir, n_virtual, front_idx, front_count, motion, dt, max_wheel_speed,
+                    max_turn, th, bcx, bcy, box_start, has_box, x, y, grid, grid_n, visited, n_visited, rec[s])

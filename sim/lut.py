@@ -78,14 +78,13 @@ class IRTable:
     def lookup(self, x: np.ndarray, cos_incidence: np.ndarray) -> np.ndarray:
         """Return responses in [0, 1] at normalised distances *x* and incidence cosines (same shapes).
 
-        Bilinear interpolation (:func:`sim.kernels.lut_ir`) at the angle numpy's arccos gives;
-        distances past the table's end read its last row (0).
+        Bilinear interpolation (:func:`sim.kernels.lut_ir`) at the incidence angle (the C
+        library's arccos); distances past the table's end read its last row (0).
         """
         x, c = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(cos_incidence, dtype=np.float64))
-        angle = np.arccos(np.minimum(np.maximum(c, 0.0), 1.0))
         out = np.empty(x.shape)
         nd, na = self.values.shape
-        kernels.lut_ir_array(self.flat, nd, na, np.ascontiguousarray(x).ravel(), np.ascontiguousarray(angle).ravel(),
+        kernels.lut_ir_array(self.flat, nd, na, np.ascontiguousarray(x).ravel(), np.ascontiguousarray(c).ravel(),
                              self.angle_scale, out.ravel())
         return out
 
@@ -102,11 +101,11 @@ class IRTable:
     def lookup_scalar(self, x: float, cos_incidence: float) -> float:
         """Return the same value as :meth:`lookup` for one ray, in plain Python.
 
-        The angle comes from numpy's arccos, so the table is read at the very same angle.
+        The angle comes from ``math.acos``, the C library's, as in the compiled kernels.
         """
         nd, na = self.values.shape
         fd = min(max(x, 0.0), 1.0) * (nd - 1)
-        fa = float(np.arccos(min(max(cos_incidence, 0.0), 1.0))) * ((na - 1) / (0.5 * np.pi))
+        fa = math.acos(min(max(cos_incidence, 0.0), 1.0)) * ((na - 1) / (0.5 * np.pi))
         i = min(int(fd), nd - 2)
         j = min(int(fa), na - 2)
         u, w = fd - i, fa - j

@@ -21,7 +21,7 @@ uniform in [-1, 1) (:mod:`sim.noise`) and quantised to 10 bits: ``floor(1023 * v
 clipped to 0 ... 1023.
 
 The batched loops that cast the rays, read the lights and quantise are in :mod:`sim.kernels`
-(:func:`~sim.kernels.sense_ir`, :func:`~sim.kernels.finish_ir`,
+(:func:`~sim.kernels.sense_ir`, :func:`~sim.kernels.ir_values`,
 :func:`~sim.kernels.light_readings`, :func:`~sim.kernels.readings`); this module holds the
 model's constants and plain-Python versions of its formulas for the reference loop.
 """

@@ -40,6 +40,8 @@ from numba import njit
 from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Prog, Sensor
 from circuitc.tree.interpret import RAW_MAX, SensorLayout, flatten, layout_of_sensors
 from circuitc.tree.validate import distinct_sensors, sensor_order_key
+from sim.kernels import table_pair
+from sim.policy import TablePolicy
 
 #: outputs with more atoms + delays than this take the netlist path
 MAX_TABLE_INPUTS = 12
@@ -270,22 +272,12 @@ def table_step(raw, robot, unit, bit, state, n_atoms, lcol, lval, rcol, rval, sh
     Atom k of unit u is ``L > R``: L is ``raw[robot, lcol[u, k]]``, or the constant
     ``lval[u, k]`` where ``lcol[u, k]`` is -1 (R likewise). The atom bits (bit k) and the state
     shifted by ``shift[u]`` index the unit's table, which starts at ``offset[u]`` of *table*:
-    an entry is the output bit | next state << 1. *words* must start at 0.
+    an entry is the output bit | next state << 1 (:func:`sim.kernels.table_pair`). *words*
+    must start at 0.
     """
     for i in range(robot.size):
         r = robot[i]
-        u = unit[i]
-        code = 0
-        for k in range(n_atoms[u]):
-            c = lcol[u, k]
-            a = np.int64(raw[r, c]) if c >= 0 else lval[u, k]
-            c = rcol[u, k]
-            b = np.int64(raw[r, c]) if c >= 0 else rval[u, k]
-            if a > b:
-                code |= np.int64(1) << k
-        e = table[offset[u] + (code | (state[i] << shift[u]))]
-        words[r] |= (e & 1) << bit[i]
-        state[i] = e >> 1
+        words[r] |= table_pair(i, r, raw, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table)
 
 
 class PopulationController:
@@ -458,6 +450,16 @@ class PopulationController:
         self._width = M
         if self._nl is not None:
             self._nl_flat = tuple(self._flat(ops, M) for ops in self._nl["ops"])
+
+    def table_policy(self) -> TablePolicy | None:
+        """The controllers as a :class:`sim.policy.TablePolicy` for a compiled rollout, sharing
+        this controller's delay state; None when some output takes the netlist path."""
+        if self._nl is not None:
+            return None
+        n_atoms, lcol, lval, rcol, rval, shift, offset = self._t_units
+        start = np.searchsorted(self._t_robot, np.arange(self.n + 1)).astype(np.int64)
+        return TablePolicy(start, self._t_unit, self._t_bit, self._t_state, n_atoms, lcol, lval, rcol, rval,
+                           shift, offset, self._t_table)
 
     def step(self, raw: np.ndarray) -> np.ndarray:
         """Return the output words ``[n]`` (int64) for raw readings ``[n, M]``, advancing the state."""

@@ -262,6 +262,13 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
 
     acc = _Accumulator(task, batch, R, steps, len(table), record_poses or rollout, stats or record_poses or rollout)
     light_cols = _light_columns(robots, batch.m) if acc.fitness.needs_light else None
+    policy = pop[0].table_policy() if pop is not None and len(pop[1]) == R and not groups else None
+    if policy is not None and not acc.stats and light_cols is None:
+        # the whole trial in one compiled call: the same steps, to the last bit
+        recs = batch.rollout_tables(policy, steps)
+        for t in range(steps):
+            acc.add({k: v[t] for k, v in recs.items()}, None)
+        return acc.results(n, trials, batch)
     words = np.zeros(R, np.int64)
     for _ in range(steps):
         raw = batch.observe()

@@ -37,6 +37,9 @@ def evaluate_chunk(config: dict, digest: str, genomes: Sequence[tuple[str, tuple
     from circuitc.tasks.config import task_from_dict
     from circuitc.tree.parser import parse
 
+    import numba
+
+    numba.set_num_threads(1)  # a chunk per worker: the workers are the parallelism
     task = _TASKS.get(digest)
     if task is None:
         task = task_from_dict(config)

@@ -130,3 +130,27 @@ def test_mistakes_are_reported():
     four = parse("(PROG (> IR2 0.2) (> IR2 0.2) (> IR2 0.2) (> IR2 0.2))")
     with pytest.raises(CircuitcError, match="motor table"):
         evaluate_controllers(task, [four], trials=1)
+
+
+@pytest.mark.parametrize("name", ["obstacle-avoidance", "box-pushing", "exploration", "coevolve-obstacle-avoidance"])
+def test_compiled_rollout_equals_stepping(name, monkeypatch):
+    """Evolution's penalties (``stats=False``: whole trials in one compiled call) are those of
+    the step-by-step loop (``stats=True``), to the last bit, delays and all."""
+    from sim.core import Batch
+
+    rollouts = []
+    original = Batch.rollout_tables
+    monkeypatch.setattr(Batch, "rollout_tables", lambda self, *a: rollouts.append(1) or original(self, *a))
+    task = load_task(name)
+    trees = _trees(task.rules, 24, seed=3)
+    delays = "(PROG (DELAY (> IR1 0.3)) (NOT (DELAY (DELAY (> IR2 IR5)))) (> IR0 0.5))"
+    bodies = None
+    if task.coevolve:
+        delays = "(PROG (DELAY (> IR 0.1 0.3)) (NOT (DELAY (DELAY (> IR 0.5 IR 0.9)))) (> IR 0.0 0.5))"
+        from circuitc.evolve.ga import random_body
+        bodies = [random_body(np.random.default_rng([3, i])) for i in range(len(trees))]
+    trees[0] = parse(delays)
+    fast = evaluate_controllers(task, trees, bodies, trials=2, seed=4, steps=120, stats=False)
+    slow = evaluate_controllers(task, trees, bodies, trials=2, seed=4, steps=120, stats=True)
+    assert rollouts == [1]
+    assert np.array_equal(fast.penalty, slow.penalty)

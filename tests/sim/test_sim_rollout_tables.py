@@ -1,0 +1,105 @@
+"""Batch.rollout_tables: whole trials of table policies in one compiled call, the same to the
+last bit as stepping the batch one control step at a time, whatever the number of threads."""
+
+import numba
+import numpy as np
+import pytest
+
+from sim import kernels
+from sim.core import Batch
+from sim.policy import TablePolicy
+from tests.sim.test_sim_determinism import MIX
+
+MOTORS = np.array([[1, 1], [-1, 1], [1, -1], [-1, -1], [1, 1], [-0.5, 0.5], [0.5, -0.5], [0.5, 0.5]], float)
+
+
+def random_policy(batch: Batch, seed: int, outputs: int = 3, atoms: int = 4, delays: int = 1) -> TablePolicy:
+    """A random table policy: each robot has *outputs* pairs, each its own unit over *atoms*
+    comparisons of its own readings (or constants) and *delays* state bits."""
+    rng = np.random.default_rng(seed)
+    n = batch.n
+    width = [len(r.sensors) for r in batch.robots]
+    units = n * outputs
+    lcol = np.full((units, atoms), -1, np.int64)
+    rcol = np.full((units, atoms), -1, np.int64)
+    lval = rng.integers(0, 1024, (units, atoms))
+    rval = rng.integers(0, 1024, (units, atoms))
+    for u in range(units):
+        w = width[u // outputs]
+        lcol[u] = rng.integers(0, w, atoms)
+        rcol[u] = np.where(rng.random(atoms) < 0.3, rng.integers(0, w, atoms), -1)
+    size = 1 << (atoms + delays)
+    table = np.concatenate([(rng.integers(0, 2, size) | rng.integers(0, 1 << delays, size) << 1) for _ in range(units)])
+    return TablePolicy(pair_start=np.arange(0, units + 1, outputs, dtype=np.int64),
+                       unit=np.arange(units, dtype=np.int64), bit=np.tile(np.arange(outputs), n).astype(np.int64),
+                       state=np.zeros(units, np.int64), n_atoms=np.full(units, atoms, np.int64), lcol=lcol,
+                       lval=lval, rcol=rcol, rval=rval, shift=np.full(units, atoms, np.int64),
+                       offset=np.arange(units, dtype=np.int64) * size, table=table.astype(np.int64))
+
+
+def batch(robots=None) -> Batch:
+    robots, worlds, seeds = zip(*(robots or MIX))
+    return Batch(list(robots), list(worlds), list(seeds), motor_table=MOTORS)
+
+
+def step_by_step(b: Batch, policy: TablePolicy, steps: int) -> dict:
+    out: dict[str, list] = {}
+    index = np.zeros(b.n, np.int64)
+    P = policy
+    for _ in range(steps):
+        raw = b.observe()
+        kernels.table_indices(0, b.n, raw, P.pair_start, P.unit, P.bit, P.state, P.n_atoms, P.lcol, P.lval, P.rcol,
+                              P.rval, P.shift, P.offset, P.table, index)
+        rec = b.step(index.copy())
+        for k, v in rec.items():
+            out.setdefault(k, []).append(np.array(v, copy=True))
+    return {k: np.stack(v) for k, v in out.items()}
+
+
+def final_state(b: Batch) -> np.ndarray:
+    return np.concatenate([b.x, b.y, b.th, b.wl, b.wr, b.bcx, b.bcy, b.visited.ravel()])
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_rollout_equals_stepping(seed):
+    a, b = batch(), batch()
+    pa, pb = random_policy(a, seed), random_policy(b, seed)
+    a.step(np.zeros(a.n, np.int64))  # start mid-run: the broad phase schedule carries over
+    b.step(np.zeros(b.n, np.int64))
+    got = a.rollout_tables(pa, 150)
+    want = step_by_step(b, pb, 150)
+    for k, v in got.items():
+        np.testing.assert_array_equal(v, want[k], err_msg=k)
+    np.testing.assert_array_equal(final_state(a), final_state(b))
+    np.testing.assert_array_equal(pa.state, pb.state)
+    assert a.steps == b.steps == 151
+    # and it goes on stepping from where the rollout left off
+    np.testing.assert_array_equal(a.observe(), b.observe())
+
+
+def test_rollout_does_not_depend_on_threads():
+    runs = []
+    before = numba.get_num_threads()
+    try:
+        for threads in (1, numba.config.NUMBA_NUM_THREADS):
+            numba.set_num_threads(threads)
+            b = batch(MIX * 3)
+            runs.append(b.rollout_tables(random_policy(b, 5), 80))
+    finally:
+        numba.set_num_threads(before)
+    for k in runs[0]:
+        np.testing.assert_array_equal(runs[0][k], runs[1][k], err_msg=k)
+
+
+def test_index_outside_the_motor_table_is_an_error():
+    b = Batch(MIX[0][0], MIX[0][1], [MIX[0][2]], motor_table=MOTORS[:3])
+    policy = random_policy(b, 2)
+    policy.table[:] = 1  # every pair outputs 1: index 7 of a three-command table
+    with pytest.raises(ValueError, match="out of range"):
+        b.rollout_tables(policy, 10)
+
+
+def test_rollout_checks_its_policy():
+    b = batch()
+    with pytest.raises(ValueError, match="TablePolicy"):
+        b.rollout_tables(random_policy(batch(MIX[:2]), 0), 5)
