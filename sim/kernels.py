@@ -762,13 +762,51 @@ def table_pair(p, r, raw, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shi
 
 
 @_jit
+def gate_blocks(i, raw, block_start, block_nodes, block_delays, block_root, block_bit, node_kind, node_a, node_b,
+                node_orf, node_inv, node_lcol, node_lval, node_rcol, node_rval, node_slot, delay_src, gate_state,
+                value):
+    """Evaluate robot i's gate blocks (:mod:`sim.policy`) on its raw readings, node values in
+    *value* (scratch, one per node); update their delays and return their index bits."""
+    k = 0
+    for blk in range(block_start[i], block_start[i + 1]):
+        for j in range(block_nodes[blk, 0], block_nodes[blk, 1]):
+            kind = node_kind[j]
+            if kind == 0:
+                c = node_lcol[j]
+                a = np.int64(raw[i, c]) if c >= 0 else node_lval[j]
+                c = node_rcol[j]
+                b = np.int64(raw[i, c]) if c >= 0 else node_rval[j]
+                value[j] = 1 if a > b else 0
+            elif kind == 1:
+                value[j] = 1 if node_a[j] != 0 else 0
+            elif kind == 2:
+                value[j] = 1 if gate_state[node_slot[j]] != 0 else 0
+            else:
+                p = value[node_a[j]]
+                q = value[node_b[j]]
+                value[j] = ((p & q) | (node_orf[j] & (p | q))) ^ node_inv[j]
+        for d in range(block_delays[blk, 0], block_delays[blk, 1]):
+            gate_state[d] = value[delay_src[d]]
+        k |= value[block_root[blk]] << block_bit[blk]
+    return k
+
+
+@_jit
 def table_indices(lo, hi, raw, pair_start, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table,
+                  block_start, block_nodes, block_delays, block_root, block_bit, node_kind, node_a, node_b, node_orf,
+                  node_inv, node_lcol, node_lval, node_rcol, node_rval, node_slot, delay_src, gate_state, value,
                   index):
-    """Write the command index of robots lo ... hi - 1 under their table policies into *index*."""
+    """Write the command index of robots lo ... hi - 1 under their policies into *index*:
+    the bits of their table pairs (:func:`table_pair`) and of their gate blocks
+    (:func:`gate_blocks`; *value* is scratch space, one entry per node)."""
     for i in range(lo, hi):
         k = 0
         for p in range(pair_start[i], pair_start[i + 1]):
             k |= table_pair(p, i, raw, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table)
+        if block_start[i + 1] > block_start[i]:
+            k |= gate_blocks(i, raw, block_start, block_nodes, block_delays, block_root, block_bit, node_kind, node_a,
+                             node_b, node_orf, node_inv, node_lcol, node_lval, node_rcol, node_rval, node_slot,
+                             delay_src, gate_state, value)
         index[i] = k
 
 
@@ -781,6 +819,8 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
                    resp, lut, nd, na, angle_scale, mount_x, mount_y, mount_r2, ray_x, ray_y, ir_slot, values,
                    light_on, n_light, light_body, light_slot, lights, n_lights, keys, channels, level, obs, virtual,
                    pair_start, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table,
+                   block_start, block_nodes, block_delays, block_root, block_bit, node_kind, node_a, node_b,
+                   node_orf, node_inv, node_lcol, node_lval, node_rcol, node_rval, node_slot, delay_src, gate_state,
                    motor, motor_len, cmd, wheel_channels, max_wheel_speed, substeps, h, lag_end, lag_mean,
                    wheel_radius, wheel_base, has_box, nbox, bcx, bcy, bcos, bsin, bhx, bhy, box_off, fractions,
                    iterations, bump_depth, motion, is_ir, n_virtual, front_idx, front_count, dt, max_turn, box_start,
@@ -800,6 +840,7 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
     for b in prange(blocks.size - 1):
         lo = blocks[b]
         hi = blocks[b + 1]
+        value = np.zeros(node_kind.size, np.int64)
         until = broadphase_until
         bad[b] = -1
         for s in range(steps):
@@ -817,7 +858,9 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
                                seg_lo, seg_hi, circ, n_circ, values)
             readings(lo, hi, values, keys, st, channels, level, obs, virtual)
             table_indices(lo, hi, obs, pair_start, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset,
-                          table, index[s])
+                          table, block_start, block_nodes, block_delays, block_root, block_bit, node_kind, node_a,
+                          node_b, node_orf, node_inv, node_lcol, node_lval, node_rcol, node_rval, node_slot, delay_src,
+                          gate_state, value, index[s])
             wrong = table_commands(lo, hi, index[s], motor, motor_len, cmd)
             if wrong >= 0:
                 bad[b] = wrong

@@ -26,6 +26,7 @@ import os
 import random
 import time
 
+import numba
 import numpy as np
 
 from circuitc.bench import BenchRow
@@ -165,6 +166,9 @@ def run(quick: bool = False) -> list[BenchRow]:
     sizes = QUICK if quick else PAPER
     scale = f"{sizes['islands']} islands x {sizes['population']}, {sizes['generations']} generations, " \
             f"{sizes['trials']} trials x {sizes['steps']} steps, obstacle avoidance"
+    # warm up both (compiled simulator loops loaded, thread pool started), then measure
+    run_circuitc(QUICK)
+    run_deap(QUICK, 1)
     ours, _ = run_circuitc(sizes)
     deap_seconds, counts, _ = run_deap(sizes, 2)
     # per evaluation, times the evaluations of a full run: all new individuals in generation 0,
@@ -172,6 +176,7 @@ def run(quick: bool = False) -> list[BenchRow]:
     per_eval = deap_seconds / sum(counts)
     scaled = per_eval * (counts[0] + (sizes["generations"] - 1) * counts[-1])
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    threads = numba.get_num_threads()
     rows = [
         BenchRow("evolve", f"{'small' if quick else 'paper-scale'} run ({scale})", ours, "s", baseline=scaled,
                  baseline_name="DEAP typed GP, gp.compile, per-individual evaluation",
@@ -179,7 +184,8 @@ def run(quick: bool = False) -> list[BenchRow]:
                  note=f"DEAP ran 2 of {sizes['generations']} generations ({deap_seconds:.1f} s, {counts[0]} then "
                       f"{counts[-1]} evaluations: DEAP evaluates only offspring without a fitness); its time per "
                       f"evaluation is scaled to the {counts[0] + (sizes['generations'] - 1) * counts[-1]} evaluations "
-                      f"of a full run. circuitc ran the whole run, serially. Load average at the end: {load:.2f}. "
+                      f"of a full run. Both measured after a small warm-up run; circuitc ran the whole run in one "
+                      f"process ({threads} numba threads). Load average at the end: {load:.2f}. "
                       "Goal: circuitc under 30 s and at least 20x faster."),
         BenchRow("evolve", "the same run against the 30 s goal", ours, "s", baseline=30.0, baseline_name="goal",
                  higher_is_better=False, note="ratio > 1 means under the goal"),

@@ -385,6 +385,7 @@ class PopulationController:
         kinds, args, args2, orfs, invs, heights = [], [], [], [], [], []
         atom_l, atom_r = [], []
         roots, root_robot, root_bit, d_out, d_in = [], [], [], [], []
+        blocks = []  # per instance: its nodes lo ... hi - 1 and its delays
         base = 0
         for b, o, r in units:
             out = self.brains[b].outputs[o]
@@ -400,6 +401,7 @@ class PopulationController:
                 atom_l.append(self._operand_index(r, int(c[lcl]) if ls else 0, lconst, ls))
                 atom_r.append(self._operand_index(r, int(c[rcl]) if rs else 0, rconst, rs))
             roots.append(base + nl.root), root_robot.append(r), root_bit.append(o)
+            blocks.append((base, base + m, len(d_out), len(d_out) + len(nl.delay_inputs)))
             for s, src in enumerate(nl.delay_inputs):
                 d_out.append(base + int(np.flatnonzero((nl.kind == _DELAY) & (nl.arg == s))[0]))
                 d_in.append(base + src)
@@ -428,7 +430,8 @@ class PopulationController:
             ids = np.flatnonzero((kind == _GATE) & (height == h))
             levels.append((ids, arg[ids], arg2[ids], orf[ids], inv[ids]))
         self._nl = dict(
-            size=len(kind), atom_ids=atom_ids, ops=(al, ar),
+            size=len(kind), kind=kind, arg=arg, arg2=arg2, orf=orf, inv=inv, blocks=np.asarray(blocks, np.int64),
+            atom_ids=atom_ids, ops=(al, ar),
             const_ids=const_ids, const_val=arg[const_ids].astype(bool), levels=levels,
             roots=np.asarray(roots, np.int64), root_robot=np.asarray(root_robot, np.int64),
             root_bit=np.asarray(root_bit, np.int64), d_out=np.asarray(d_out, np.int64),
@@ -443,7 +446,7 @@ class PopulationController:
         """Set every robot's delay state to 0 (the start of a trial)."""
         self._t_state = np.zeros(len(self._t_robot), np.int64)
         if self._nl is not None:
-            self._nl_state = np.zeros(len(self._nl["d_out"]), bool)
+            self._nl_state = np.zeros(len(self._nl["d_out"]), np.int64)
 
     def _prepare(self, M: int) -> None:
         """Turn the netlist path's operand coordinates into flat indices for readings of width *M*."""
@@ -451,15 +454,38 @@ class PopulationController:
         if self._nl is not None:
             self._nl_flat = tuple(self._flat(ops, M) for ops in self._nl["ops"])
 
-    def table_policy(self) -> TablePolicy | None:
-        """The controllers as a :class:`sim.policy.TablePolicy` for a compiled rollout, sharing
-        this controller's delay state; None when some output takes the netlist path."""
-        if self._nl is not None:
-            return None
+    def table_policy(self) -> TablePolicy:
+        """The controllers as a :class:`sim.policy.TablePolicy` for a compiled rollout: the table
+        path's pairs and the netlist path's gate blocks, sharing this controller's delay state."""
         n_atoms, lcol, lval, rcol, rval, shift, offset = self._t_units
         start = np.searchsorted(self._t_robot, np.arange(self.n + 1)).astype(np.int64)
+        gates = {}
+        if self._nl is not None:
+            nl = self._nl
+            size = nl["size"]
+            blocks = nl["blocks"]
+            consts = self._consts
+            node_lcol = np.full(size, -1, np.int64)
+            node_rcol = np.full(size, -1, np.int64)
+            node_lval = np.zeros(size, np.int64)
+            node_rval = np.zeros(size, np.int64)
+            (al, ar), ids = nl["ops"], nl["atom_ids"]
+            for side_col, side_val, ops in ((node_lcol, node_lval, al), (node_rcol, node_rval, ar)):
+                sensor = ops[:, 2] < 0
+                side_col[ids[sensor]] = ops[sensor, 1]
+                side_val[ids[~sensor]] = consts[ops[~sensor, 2]]
+            node_slot = np.zeros(size, np.int64)
+            node_slot[nl["d_out"]] = np.arange(len(nl["d_out"]))
+            gates = dict(
+                block_start=np.searchsorted(nl["root_robot"], np.arange(self.n + 1)).astype(np.int64),
+                block_nodes=np.ascontiguousarray(blocks[:, :2]), block_delays=np.ascontiguousarray(blocks[:, 2:]),
+                block_root=nl["roots"], block_bit=nl["root_bit"], node_kind=nl["kind"].astype(np.int64),
+                node_a=nl["arg"].astype(np.int64), node_b=nl["arg2"].astype(np.int64),
+                node_orf=nl["orf"].astype(np.int64), node_inv=nl["inv"].astype(np.int64), node_lcol=node_lcol,
+                node_lval=node_lval, node_rcol=node_rcol, node_rval=node_rval, node_slot=node_slot,
+                delay_src=nl["d_in"], gate_state=self._nl_state)
         return TablePolicy(start, self._t_unit, self._t_bit, self._t_state, n_atoms, lcol, lval, rcol, rval,
-                           shift, offset, self._t_table)
+                           shift, offset, self._t_table, **gates)
 
     def step(self, raw: np.ndarray) -> np.ndarray:
         """Return the output words ``[n]`` (int64) for raw readings ``[n, M]``, advancing the state."""
@@ -487,7 +513,7 @@ class PopulationController:
             for ids, a, b, o, inv in nl["levels"]:
                 x, y = v.take(a), v.take(b)
                 v[ids] = ((x & y) | (o & (x | y))) ^ inv
-            self._nl_state = v.take(nl["d_in"])
+            self._nl_state[:] = v.take(nl["d_in"])
             contrib = v.take(nl["roots"]).astype(np.int64) << nl["root_bit"]
             words += np.bincount(nl["root_robot"], weights=contrib, minlength=self.n).astype(np.int64)
         return words

@@ -265,9 +265,7 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
     policy = pop[0].table_policy() if pop is not None and len(pop[1]) == R and not groups else None
     if policy is not None and not acc.stats and light_cols is None:
         # the whole trial in one compiled call: the same steps, to the last bit
-        recs = batch.rollout_tables(policy, steps)
-        for t in range(steps):
-            acc.add({k: v[t] for k, v in recs.items()}, None)
+        acc.fitness.add_steps(batch.rollout_tables(policy, steps))
         return acc.results(n, trials, batch)
     words = np.zeros(R, np.int64)
     for _ in range(steps):

@@ -61,6 +61,27 @@ class Penalty:
         self.coverage = rec["coverage"]
         self.steps += 1
 
+    def add_steps(self, recs: dict) -> None:
+        """Add the records of several steps at once (arrays ``[steps, n]``, no light): the same
+        sums, added in the same order, as :meth:`add` step after step."""
+        f = self.spec
+        v = recs["v"]
+        if len(v) == 0:
+            return
+        if f.function == "phototaxis":
+            raise ValueError("phototaxis needs the light readings of each step: use add()")
+        if f.function == "obstacle-avoidance":
+            resp = recs["max_virtual_ir"] if f.response == "virtual-ir" else recs["max_ir"]
+            self.sum = _running_sum(self.sum, f.alpha * resp + f.beta * (1.0 - v) + f.gamma * recs["w"])
+        elif f.function == "box-pushing":
+            self.sum = _running_sum(self.sum, f.alpha * (1.0 - recs["front"]) + f.beta * (1.0 - v)
+                                    + f.gamma * recs["wheel_diff"])
+        if f.bump:
+            self.contact = _running_sum(self.contact, recs["bump"].astype(np.float64))
+        self.speed = _running_sum(self.speed, v)
+        self.coverage = recs["coverage"][-1].copy()
+        self.steps += len(v)
+
     def value(self) -> np.ndarray:
         """Return the penalty of each robot's trial so far ``[n]``."""
         f = self.spec
@@ -69,3 +90,9 @@ class Penalty:
             out = f.alpha * (1.0 - self.coverage) + f.beta * (1.0 - self.speed / steps)
             return out + f.bump * self.contact / steps if f.bump else out
         return self.sum + f.bump * self.contact if f.bump else self.sum.copy()
+
+
+def _running_sum(start: np.ndarray, terms: np.ndarray) -> np.ndarray:
+    """``start + terms[0] + terms[1] + ...`` element-wise, added left to right (an accumulate,
+    never numpy's pairwise summation), so the result is the loop's to the last bit."""
+    return np.add.accumulate(np.concatenate([start[None, :], terms]), axis=0)[-1]

@@ -140,7 +140,8 @@ def test_compiled_rollout_equals_stepping(name, monkeypatch):
 
     rollouts = []
     original = Batch.rollout_tables
-    monkeypatch.setattr(Batch, "rollout_tables", lambda self, *a: rollouts.append(1) or original(self, *a))
+    monkeypatch.setattr(Batch, "rollout_tables",
+                        lambda self, policy, steps: rollouts.append(len(policy.block_root)) or original(self, policy, steps))
     task = load_task(name)
     trees = _trees(task.rules, 24, seed=3)
     delays = "(PROG (DELAY (> IR1 0.3)) (NOT (DELAY (DELAY (> IR2 IR5)))) (> IR0 0.5))"
@@ -150,7 +151,12 @@ def test_compiled_rollout_equals_stepping(name, monkeypatch):
         from circuitc.evolve.ga import random_body
         bodies = [random_body(np.random.default_rng([3, i])) for i in range(len(trees))]
     trees[0] = parse(delays)
+    # one output over more atoms than a table takes: the gate-block path of the rollout
+    sensors = ["IR 0.{:02d}".format(7 * k) for k in range(8)] if task.coevolve else [f"IR{k}" for k in range(8)]
+    wide = " ".join(f"(> {sensors[k % 8]} 0.{10 + 5 * k})" for k in range(14))
+    trees[1] = parse(f"(PROG (OR (AND {wide}) (DELAY (> {sensors[0]} {sensors[3]}))) (> {sensors[1]} 0.5) "
+                     f"(NOT (> {sensors[2]} 0.2)))")
     fast = evaluate_controllers(task, trees, bodies, trials=2, seed=4, steps=120, stats=False)
     slow = evaluate_controllers(task, trees, bodies, trials=2, seed=4, steps=120, stats=True)
-    assert rollouts == [1]
+    assert len(rollouts) == 1 and rollouts[0] >= 2  # one rollout, the wide tree's output in gate blocks
     assert np.array_equal(fast.penalty, slow.penalty)

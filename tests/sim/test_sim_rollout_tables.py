@@ -49,7 +49,10 @@ def step_by_step(b: Batch, policy: TablePolicy, steps: int) -> dict:
     for _ in range(steps):
         raw = b.observe()
         kernels.table_indices(0, b.n, raw, P.pair_start, P.unit, P.bit, P.state, P.n_atoms, P.lcol, P.lval, P.rcol,
-                              P.rval, P.shift, P.offset, P.table, index)
+                              P.rval, P.shift, P.offset, P.table, P.block_start, P.block_nodes, P.block_delays,
+                              P.block_root, P.block_bit, P.node_kind, P.node_a, P.node_b, P.node_orf, P.node_inv,
+                              P.node_lcol, P.node_lval, P.node_rcol, P.node_rval, P.node_slot, P.delay_src,
+                              P.gate_state, np.zeros(len(P.node_kind), np.int64), index)
         rec = b.step(index.copy())
         for k, v in rec.items():
             out.setdefault(k, []).append(np.array(v, copy=True))
