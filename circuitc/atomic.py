@@ -12,17 +12,23 @@ import tempfile
 from pathlib import Path
 from typing import IO, Iterator
 
+from circuitc.errors import CircuitcError
+
 
 @contextlib.contextmanager
 def atomic_open(path: str | os.PathLike, mode: str = "w", encoding: str | None = "utf-8") -> Iterator[IO]:
     """Open a temporary file next to *path* for writing; on clean exit rename it to *path*.
 
     Takes the target path and a write mode (``"w"`` or ``"wb"``); yields the open file. If the
-    body raises, the temporary file is removed and *path* is left untouched.
+    body raises, the temporary file is removed and *path* is left untouched; a file the system
+    will not let us write raises :class:`~circuitc.errors.CircuitcError` naming *path*.
     """
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    except OSError as err:
+        raise CircuitcError(str(target), f"cannot write here: {err.strerror or err}") from None
     binary = "b" in mode
     try:
         with os.fdopen(fd, mode, encoding=None if binary else encoding) as handle:
@@ -31,9 +37,11 @@ def atomic_open(path: str | os.PathLike, mode: str = "w", encoding: str | None =
             os.fsync(handle.fileno())
         os.chmod(tmp, 0o644)
         os.replace(tmp, target)
-    except BaseException:
+    except BaseException as err:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        if isinstance(err, OSError):
+            raise CircuitcError(str(target), f"cannot write here: {err.strerror or err}") from None
         raise
 
 

@@ -96,10 +96,28 @@ def individual_from_dict(data: object, where: str = "individual") -> Individual:
     return Individual(brain=brain, body=body, task=task, fitness=fitness, seed=seed, extra=extra)
 
 
+#: integers in JSON files: at most this many digits (any more and they are no longer numbers
+#: a double can hold)
+MAX_JSON_DIGITS = 300
+
+
+class _NumberTooLong(Exception):
+    pass
+
+
+def _json_int(text: str) -> int:
+    if len(text.lstrip("-")) > MAX_JSON_DIGITS:
+        raise _NumberTooLong(text)
+    return int(text)
+
+
 def parse_json_text(text: str, where: str) -> object:
     """Decode JSON *text*; raise :class:`CircuitcError` at ``where:line:column`` if malformed."""
     try:
-        return json.loads(text)
+        return json.loads(text, parse_int=_json_int)
+    except _NumberTooLong as err:
+        raise CircuitcError(where, f"number {err.args[0][:12]}... has {len(err.args[0])} digits "
+                                   f"(at most {MAX_JSON_DIGITS})") from None
     except json.JSONDecodeError as err:
         raise CircuitcError(f"{where}:{err.lineno}:{err.colno}", f"not valid JSON: {err.msg}") from None
     except RecursionError:

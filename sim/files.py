@@ -17,17 +17,22 @@ def write_atomically(path: str | os.PathLike, write: Callable[[Path], None]) -> 
 
     Takes the target path and a function that writes the whole file at the path it is given;
     returns the target path. If *write* raises, the temporary file is removed and *path* is left
-    as it was.
+    as it was; an ``OSError`` about the temporary file is raised as one about *path*.
     """
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent)
+    except OSError as err:
+        raise OSError(err.errno, err.strerror, str(target)) from None
     os.close(fd)
     try:
         write(Path(tmp))
         os.chmod(tmp, 0o644)
         os.replace(tmp, target)
-    except BaseException:
+    except BaseException as err:
         Path(tmp).unlink(missing_ok=True)
+        if isinstance(err, OSError) and err.filename == tmp:
+            raise OSError(err.errno, err.strerror, str(target)) from None
         raise
     return target

@@ -19,6 +19,8 @@ from sim import geometry as geo
 from sim.errors import SimConfigError
 from sim.noise import substream
 
+#: the largest arena side and wall coordinate, m
+MAX_EXTENT = 1000.0
 TOP_KEYS = ("name", "arena", "walls", "obstacles", "box", "grid", "lights", "start", "random_obstacles", "virtual_ir")
 
 
@@ -199,11 +201,11 @@ def parse_world(config: Mapping[str, Any], where: str = "") -> WorldSpec:
     walls: list[tuple[float, float, float, float]] = []
     bounds = None
     if "arena" in cfg:
-        w, h = _vector(cfg["arena"], 2, at("arena"), positive=True)
+        w, h = _vector(cfg["arena"], 2, at("arena"), positive=True, hi=MAX_EXTENT)
         walls += [(0.0, 0.0, w, 0.0), (w, 0.0, w, h), (w, h, 0.0, h), (0.0, h, 0.0, 0.0)]
         bounds = (0.0, 0.0, w, h)
     for i, seg in enumerate(_list(cfg.get("walls", []), at("walls"))):
-        x1, y1, x2, y2 = _vector(seg, 4, at(f"walls[{i}]"))
+        x1, y1, x2, y2 = _vector(seg, 4, at(f"walls[{i}]"), lo=-MAX_EXTENT, hi=MAX_EXTENT)
         if x1 == x2 and y1 == y2:
             raise SimConfigError(at(f"walls[{i}]"), "a wall needs two distinct end points")
         walls.append((x1, y1, x2, y2))
@@ -273,6 +275,9 @@ def _parse_start(item, where: str, bounds, box) -> StartSpec:
     region = _vector(item.get("region", list(bounds)), 4, f"{where}.region")
     if region[0] >= region[2] or region[1] >= region[3]:
         raise SimConfigError(f"{where}.region", "must be [x0, y0, x1, y1] with x0 < x1 and y0 < y1")
+    if region[0] < bounds[0] or region[1] < bounds[1] or region[2] > bounds[2] or region[3] > bounds[3]:
+        raise SimConfigError(f"{where}.region", f"{list(region)} reaches outside the world's walls "
+                                                f"{[round(b, 6) for b in bounds]}")
     heading = item.get("heading", "random")
     if heading == "random":
         heading = None

@@ -6,6 +6,7 @@ from circuitc.build.resim import DEFAULT_TRIALS, run_resim
 from circuitc.build.sheet import OUTPUT_FILES, make_sheet, plan_build, write_sheet
 from circuitc.cli.inputs import load_controller
 from circuitc.errors import CircuitcError
+from circuitc.cli import options
 
 KITS = ("rcx", "nxt", "ev3")
 
@@ -18,14 +19,14 @@ def register(subparsers) -> None:
                     f"{', '.join(OUTPUT_FILES)} into DIR. Nothing is written if anything is wrong.")
     p.add_argument("file", help="individual .json with an evolved body")
     p.add_argument("--kit", required=True, metavar="KIT", help=f"the LEGO kit: {', '.join(KITS)}")
-    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write the sheet into")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", type=options.output_folder, help="folder to write the sheet into")
     p.add_argument("--multiplexer", action="store_true",
                    help="allow a sensor port multiplexer (a named third-party part) when the brain reads more "
                         "sensors than the brick has ports")
     p.add_argument("--task", help="task to re-simulate both bodies on (default: the individual's)")
     p.add_argument("--trials", type=int, default=DEFAULT_TRIALS, metavar="N",
                    help=f"re-simulation trials on each body (default {DEFAULT_TRIALS})")
-    p.add_argument("--seed", type=int, metavar="S", help="re-simulation seed (default: the individual's, else 0)")
+    p.add_argument("--seed", type=options.seed, metavar="S", help="re-simulation seed (default: the individual's, else 0)")
     p.add_argument("--no-resim", action="store_true", help="skip the re-simulation of the built body")
     p.set_defaults(func=run_build_sheet)
 

@@ -7,6 +7,7 @@ import json
 import sys
 
 from circuitc.errors import CircuitcError
+from circuitc.cli import options
 
 #: config key -> the option that sets it (to name the option in errors)
 OPTION_OF = {
@@ -28,7 +29,7 @@ def _add_task_options(p, generations_help: str = "generations (default: the task
     p.add_argument("--generations", type=int, metavar="N", help=generations_help)
     p.add_argument("--trials", type=int, metavar="N", help="trials per individual and generation (default: the task's)")
     p.add_argument("--steps", type=int, metavar="N", help="time steps per trial (default: the task's)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="the run seed (default: 0)")
+    p.add_argument("--seed", type=options.seed, default=0, metavar="S", help="the run seed (default: 0)")
     group = p.add_mutually_exclusive_group()
     group.add_argument("--workers", type=int, metavar="N", help="evaluate in N local worker processes")
     group.add_argument("--scheduler", metavar="ADDRESS", help="evaluate on the Dask cluster at ADDRESS (tcp://host:8786)")
@@ -45,7 +46,7 @@ def register(subparsers) -> None:
         description=f"Evolve a robot for TASK ({tasks}, or a TOML file). DIR receives config.toml, log.csv, "
                     "checkpoint.json (every generation), best.json and fitness.png.")
     _add_task_options(p)
-    p.add_argument("--out", required=True, metavar="DIR", help="the run folder")
+    p.add_argument("--out", required=True, metavar="DIR", type=options.output_folder, help="the run folder")
     p.add_argument("--resume", action="store_true", help="continue the run in DIR from its checkpoint")
     p.set_defaults(func=run_evolve)
 
@@ -56,7 +57,7 @@ def register(subparsers) -> None:
                     "and its trajectory as trajectory.png. Finished runs are kept: run it again to resume.")
     _add_task_options(p)
     p.add_argument("--runs", type=int, default=10, metavar="N", help="independent runs (default: 10)")
-    p.add_argument("--out", required=True, metavar="DIR", help="the experiment folder (one run-NN folder per run)")
+    p.add_argument("--out", required=True, metavar="DIR", type=options.output_folder, help="the experiment folder (one run-NN folder per run)")
     p.set_defaults(func=run_experiment)
 
     p = subparsers.add_parser(
@@ -68,11 +69,11 @@ def register(subparsers) -> None:
     p.add_argument("--task", help="the task (default: the individual's)")
     p.add_argument("--trials", type=int, metavar="N", help="trials per body (default: the task's test.trials, 100)")
     p.add_argument("--steps", type=int, metavar="N", help="time steps per trial (default: the task's)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the test trials (default: 0)")
+    p.add_argument("--seed", type=options.seed, default=0, metavar="S", help="seed of the test trials (default: 0)")
     p.add_argument("--sizes", metavar="LIST", help="body sizes, cm (default: evolved, 17.5, 25)")
-    p.add_argument("--bases", metavar="LIST", help="wheel bases, cm (default: 5, evolved, = body size)")
+    p.add_argument("--bases", metavar="LIST", help="wheel bases, cm (default: 8, the smallest buildable; evolved; = body size)")
     p.add_argument("--radii", metavar="LIST", help="wheel radii, cm (default: 1, 2, 3, evolved)")
-    p.add_argument("--out", metavar="DIR", help="write coupling.md and coupling.json there")
+    p.add_argument("--out", metavar="DIR", type=options.output_folder, help="write coupling.md and coupling.json there")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     p.set_defaults(func=run_coupling)
 
@@ -80,8 +81,14 @@ def register(subparsers) -> None:
 def load_task_from_args(args):
     """Return the task named by ``args.task`` / ``args.config`` with the command-line overrides."""
     from circuitc.tasks.config import load_task
+    from circuitc.tasks.worlds import check_worlds
 
-    task = load_task(args.task, args.config)
+    task = _with_overrides(load_task(args.task, args.config), args)
+    check_worlds(task)  # before anything is written
+    return task
+
+
+def _with_overrides(task, args):
     overrides = {
         "evolution__islands": args.islands, "evolution__population": args.pop,
         "evolution__generations": args.generations, "evaluation__trials": args.trials,
@@ -155,9 +162,16 @@ def run_experiment(args) -> int:
     return 0
 
 
+#: the body parameter each coupling option gives levels of
+_LEVEL_GENE = {"--sizes": "body_size", "--bases": "wheel_base", "--radii": "wheel_radius"}
+
+
 def _levels(text: str | None, option: str):
+    from circuitc.body import BOUNDS
+
     if text is None:
         return None
+    lo, hi = BOUNDS[_LEVEL_GENE[option]]
     out = []
     for item in text.split(","):
         item = item.strip()
@@ -165,9 +179,12 @@ def _levels(text: str | None, option: str):
             out.append(item)
             continue
         try:
-            out.append(float(item))
+            value = float(item)
         except ValueError:
             raise CircuitcError(option, f"{item!r} is not a number (or 'evolved')") from None
+        if not lo <= value <= hi:
+            raise CircuitcError(option, f"{item} is outside the buildable range {lo:g} ... {hi:g} cm")
+        out.append(value)
     if not out:
         raise CircuitcError(option, "give at least one level")
     return out

@@ -17,6 +17,7 @@ from circuitc.codegen.targets import TARGETS, get_target
 from circuitc.codegen.toolchains import check_target
 from circuitc.errors import CircuitcError
 from circuitc.tree.printer import to_text
+from circuitc.cli import options
 
 
 def register(subparsers) -> None:
@@ -28,10 +29,10 @@ def register(subparsers) -> None:
     p.add_argument("file", help="tree file, individual .json, or - for standard input")
     p.add_argument("--target", "-t", required=True, choices=list(TARGETS), metavar="TARGET",
                    help=f"one of: {', '.join(TARGETS)}")
-    p.add_argument("-o", "--output", required=True, metavar="DIR", help="folder to write the files into")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", type=options.output_folder, help="folder to write the files into")
     p.add_argument("--check", action="store_true",
                    help="compile the output with the target's cross compiler when it is installed")
-    p.add_argument("--sdk", metavar="DIR", help="folder with the target SDK's headers, for checking main.c too")
+    p.add_argument("--sdk", metavar="DIR", type=options.input_folder, help="folder with the target SDK's headers, for checking main.c too")
     p.add_argument("--json", action="store_true", help="print a JSON report, with object sizes per section")
     p.add_argument("--task", metavar="TASK",
                    help="the task whose motor table and control period to use (default: the individual's task, "
@@ -59,7 +60,7 @@ def register(subparsers) -> None:
     p.add_argument("--task", metavar="TASK", help="built-in task or task TOML (default: the individual's task, "
                                                   "else obstacle avoidance for its body)")
     p.add_argument("--trials", type=int, default=5, metavar="N", help="trials per controller (default 5)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the trials (default 0)")
+    p.add_argument("--seed", type=options.seed, default=0, metavar="S", help="seed of the trials (default 0)")
     p.add_argument("--steps", type=int, metavar="T", help="steps per trial (default: the task's)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(func=run_verify)

@@ -10,6 +10,7 @@ from circuitc.atomic import write_bytes, write_text
 from circuitc.cli.inputs import load_controller
 from circuitc.errors import CircuitcError
 from circuitc.tree.printer import to_text
+from circuitc.cli import options
 
 FORMATS = ("blif", "aiger", "verilog", "dot", "svg", "png", "json")
 
@@ -34,7 +35,7 @@ def register(subparsers) -> None:
                     "draw the netlist (or the tree with --graph tree); svg and png need Graphviz.")
     p.add_argument("file", help="tree file, individual .json, or - for standard input")
     p.add_argument("--format", required=True, choices=FORMATS, help="output format")
-    p.add_argument("-o", "--output", required=True, metavar="OUT", help="file to write")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", type=options.output_file, help="file to write")
     p.add_argument("--no-simplify", action="store_true", help="export the tree's own, unsimplified netlist")
     p.add_argument("--graph", choices=("netlist", "tree"), default="netlist",
                    help="for dot/svg/png: draw the netlist (default) or the tree")
@@ -45,7 +46,7 @@ def register(subparsers) -> None:
         description="Draw the tree and the simplified netlist side by side with Graphviz. The format "
                     "follows the extension of OUT (.svg or .png) unless --format is given.")
     p.add_argument("file", help="tree file, individual .json, or - for standard input")
-    p.add_argument("-o", "--output", required=True, metavar="OUT", help="picture to write (.svg or .png)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", type=options.output_file, help="picture to write (.svg or .png)")
     p.add_argument("--format", choices=("svg", "png", "dot"), help="picture format (default: from OUT)")
     p.add_argument("--title", help="caption of the picture (default: the file name)")
     p.set_defaults(func=run_show)

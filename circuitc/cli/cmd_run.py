@@ -8,6 +8,7 @@ from pathlib import Path
 
 from circuitc.cli.cmd_evolve import _add_task_options, _executor, _progress, load_task_from_args
 from circuitc.errors import CircuitcError
+from circuitc.cli import options
 
 
 def register(subparsers) -> None:
@@ -18,7 +19,7 @@ def register(subparsers) -> None:
                     "netlist and compiled C), emit firmware for every target, make the LEGO build sheet and write "
                     "DIR/report.html. A failed stage keeps what earlier stages wrote; --resume carries on.")
     _add_task_options(p)
-    p.add_argument("--out", required=True, metavar="DIR", help="run folder")
+    p.add_argument("--out", required=True, metavar="DIR", type=options.output_folder, help="run folder")
     p.add_argument("--resume", action="store_true", help="carry on an interrupted or failed run in DIR")
     p.add_argument("--kit", default="nxt", choices=("rcx", "nxt", "ev3"), help="LEGO kit of the build sheet (default nxt)")
     p.add_argument("--verify-trials", type=int, default=10, metavar="N",

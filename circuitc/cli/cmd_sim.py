@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from circuitc.errors import CircuitcError
+from circuitc.cli import options
 
 
 def register(subparsers) -> None:
@@ -26,10 +27,10 @@ def register(subparsers) -> None:
                                   ".json file, or inline JSON {\"motor_time_constant\": ...} (default: the file's)")
     p.add_argument("--trials", type=int, default=10, metavar="N", help="trials (default: 10)")
     p.add_argument("--steps", type=int, metavar="N", help="time steps per trial (default: the task's)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the trials (default: 0)")
+    p.add_argument("--seed", type=options.seed, default=0, metavar="S", help="seed of the trials (default: 0)")
     p.add_argument("--test", action="store_true", help="use the task's test world (the coupling test's changed "
                                                        "environments) instead of its training world")
-    p.add_argument("--plot", metavar="OUT.png", help="draw the trajectory of one trial (PNG or SVG)")
+    p.add_argument("--plot", metavar="OUT.png", type=options.picture_file, help="draw the trajectory of one trial (PNG or SVG)")
     p.add_argument("--plot-trial", type=int, default=0, metavar="J", help="the trial --plot draws (default: 0)")
     p.add_argument("--json", action="store_true", help="print the trials as JSON")
     p.set_defaults(func=run)

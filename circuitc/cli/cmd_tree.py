@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import json
+import math
+import re
 import sys
 
 from circuitc.body import BodyPlan
 from circuitc.cli.inputs import load_controller
 from circuitc.errors import CircuitcError
 from circuitc.tree.interpret import evaluate, sensor_layout
-from circuitc.tree.printer import to_json, to_pretty, to_text
+from circuitc.tree.printer import to_json_text, to_pretty, to_text
 
 
 def register(subparsers) -> None:
@@ -44,7 +46,7 @@ def run_parse(args) -> int:
     """Print the canonical text (or JSON AST) of the tree in ``args.file``."""
     tree = load_controller(args.file).tree
     if args.json:
-        print(json.dumps(to_json(tree)))
+        print(to_json_text(tree))
     elif args.pretty:
         print(to_pretty(tree))
     else:
@@ -52,15 +54,25 @@ def run_parse(args) -> int:
     return 0
 
 
+_RAW_ITEM = re.compile(r"[0-9]+\Z", re.ASCII)
+_NORMALIZED_ITEM = re.compile(r"(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z", re.ASCII)
+
+
 def _parse_vector(text: str, option: str, raw: bool) -> list:
     values = []
     for i, item in enumerate(text.split(",")):
         item = item.strip()
-        try:
-            values.append(int(item) if raw else float(item))
-        except ValueError:
-            kind = "an integer 0..1023" if raw else "a number"
-            raise CircuitcError(option, f"item {i + 1} {item!r} is not {kind}") from None
+        if raw:
+            if not _RAW_ITEM.match(item):
+                raise CircuitcError(option, f"item {i + 1} {item!r} is not an integer 0..1023")
+            if int(item) > 1023:
+                raise CircuitcError(option, f"raw reading {item} is outside 0..1023")
+            values.append(int(item))
+        else:
+            value = float(item) if _NORMALIZED_ITEM.match(item) else math.nan
+            if not 0.0 <= value <= 1.0:
+                raise CircuitcError(option, f"item {i + 1} {item!r} is not a number in [0, 1]")
+            values.append(value)
     return values
 
 

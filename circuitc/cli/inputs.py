@@ -35,6 +35,10 @@ def load_controller(path: str | Path) -> ControllerInput:
     if text.lstrip().startswith("{"):
         ind = individual_from_dict(parse_json_text(text, name), where=name)
         summary = validate(ind.brain, ind.body.sensor_rules, where=f"{name}: brain")
+        if ind.extra.get("motor_table") is not None:  # the commands the brain evolved with
+            from circuitc.codegen.motors import check_table
+
+            check_table(ind.extra["motor_table"], len(ind.brain.outputs), where=f"{name}: motor_table")
         return ControllerInput(name, ind.brain, ind.body, ind, summary)
     tree = parse(text, source=name)
     positioned = any(s.positioned for s in distinct_sensors(tree))

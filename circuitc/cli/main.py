@@ -3,7 +3,8 @@
 Each command lives in its own module under :mod:`circuitc.cli` and exposes
 ``register(subparsers)``, which adds its parser and sets ``func`` to the function that runs it.
 ``func(args)`` returns the exit status. A :class:`~circuitc.errors.CircuitcError` anywhere below
-is printed as one line, ``circuitc: error: WHERE: WHAT``, and the command exits with status 2.
+is printed as one line, ``circuitc: error: WHERE: WHAT``, and the command exits with status 2;
+so is an ``OSError`` (a file the system refuses to read or write), naming the file.
 """
 
 from __future__ import annotations
@@ -62,11 +63,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except CircuitcError as err:
         print(f"circuitc: error: {err.one_line()}", file=sys.stderr)
         return EXIT_USAGE
+    except OSError as err:  # a file the system would not let us read or write
+        if isinstance(err, BrokenPipeError):
+            return 0
+        where = err.filename if err.filename is not None else "circuitc"
+        print(f"circuitc: error: {CircuitcError(where, err.strerror or str(err)).one_line()}", file=sys.stderr)
+        return EXIT_USAGE
     except KeyboardInterrupt:
         print("circuitc: error: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:
-        return 0
 
 
 if __name__ == "__main__":

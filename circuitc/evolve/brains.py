@@ -123,8 +123,10 @@ def _operand(node: Node, layout: SensorLayout, left: bool) -> tuple[int, int, in
     hit = _RAW_CONST.get(key)
     if hit is None:
         t = node.value * RAW_MAX
-        # left constant t:  t > raw  <=>  ceil(1023 t) > raw;   right: raw > t  <=>  raw > floor(1023 t)
-        hit = _RAW_CONST[key] = (0, (math.ceil(t) if left else math.floor(t)), 0)
+        # left constant t:  t > raw  <=>  ceil(1023 t) > raw;   right: raw > t  <=>  raw > floor(1023 t);
+        # clamped to -1 ... 1024, which changes no comparison with a raw reading 0 ... 1023
+        c = math.ceil(t) if left else math.floor(t)
+        hit = _RAW_CONST[key] = (0, max(-1, min(RAW_MAX + 1, c)), 0)
     return hit
 
 

@@ -35,6 +35,7 @@ from circuitc.evolve import seeds as seeding
 from circuitc.evolve.brains import PopulationController, compile_brain
 from circuitc.tasks.config import Task
 from circuitc.tasks.fitness import Penalty
+from circuitc.tasks.worlds import world_error
 from circuitc.tree.ast import Prog, SensorKind
 from circuitc.tree.interpret import BatchInterpreter, SensorLayout
 
@@ -214,8 +215,7 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
     try:
         world_spec = load_world(_world_source(task, world))
     except ValueError as err:  # SimConfigError
-        where = getattr(err, "where", "world")
-        raise CircuitcError(f"{task.name}: world: {where}", getattr(err, "what", str(err))) from None
+        raise world_error(task, "world", err) from None
 
     light = any(k is SensorKind.LIGHT for k in task.rules.terminals.kinds)
     # a tree's compiled brain (cached across calls) carries its layout
@@ -232,17 +232,20 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
 
     table = np.asarray(task.motor_table, dtype=np.float64)
     tree_ids = [i for i, c in enumerate(controllers) if isinstance(c, Prog)]
-    for i in tree_ids:
-        outs = len(controllers[i].outputs)
-        if 2 ** outs > len(table):
-            raise CircuitcError("brain", f"the tree has {outs} outputs ({2 ** outs} commands) but task {task.name}'s "
-                                         f"motor table has {len(table)} commands")
+    for c in controllers:
+        outs = len(c.outputs) if isinstance(c, Prog) else getattr(c, "n_outputs", None)
+        if outs is not None and 2 ** outs > len(table):
+            raise CircuitcError("brain", f"the controller has {outs} outputs ({2 ** outs} commands) but task "
+                                         f"{task.name}'s motor table has {len(table)} commands")
 
     # robot r = controller r // trials, trial r % trials
     R = n * trials
     robots = [robots_of[r // trials] for r in range(R)]
     robot_seeds = [tseeds[r % trials] for r in range(R)]
-    world_layouts, starts = _layouts_and_starts(world_spec, robots, tseeds, trials)
+    try:
+        world_layouts, starts = _layouts_and_starts(world_spec, robots, tseeds, trials)
+    except ValueError as err:  # SimConfigError: no room for the robot
+        raise world_error(task, "world", err) from None
     batch = Batch(robots, world_layouts, robot_seeds, motor_table=table, dt=task.dt, start_poses=starts)
 
     pop = None

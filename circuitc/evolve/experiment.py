@@ -38,6 +38,7 @@ from circuitc.evolve.plots import experiment_curve, per_generation
 from circuitc.evolve.run import evaluate_genomes, evolve, read_log
 from circuitc.individual import load_individual, save_individual
 from circuitc.tasks.config import Task
+from circuitc.tasks.worlds import check_worlds
 
 #: spawn-key purpose of the trials that compare the runs' best robots
 COMPARE = 5
@@ -64,6 +65,7 @@ def run_experiment(task: Task, runs: int, out: str | Path, seed: int = 0, execut
     """Run the experiment (see the module docstring); return the summary dict."""
     executor = executor or SerialExecutor()
     out = Path(out)
+    check_worlds(task)
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     logs, bests, seconds = [], [], []

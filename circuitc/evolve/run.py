@@ -52,6 +52,7 @@ from circuitc.evolve.select import ranking, tournament
 from circuitc.individual import Individual, save_individual
 from circuitc.tasks.config import Task, task_from_dict
 from circuitc.tasks.tomlout import dumps
+from circuitc.tasks.worlds import check_worlds
 
 #: hall-of-fame entries evaluated again to choose best.json
 FINAL_CANDIDATES = 10
@@ -203,6 +204,7 @@ def evolve(task: Task, seed: int = 0, out: str | Path | None = None, executor=No
     executor = executor or SerialExecutor()
     folder = Path(out) if out is not None else None
     if folder is not None:
+        check_worlds(task)  # a world that cannot be run is refused before the folder is touched
         state = _open_folder(folder, task, seed, resume)
     else:
         state = initial_state(task, seed)

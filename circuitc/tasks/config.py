@@ -288,7 +288,7 @@ def task_from_config(config: Mapping[str, Any], where: str = "") -> Task:
     steps = ev.integer("steps", 400, lo=1, hi=100000)
     trials = ev.integer("trials", 4, lo=1, hi=10000)
     final_trials = ev.integer("final_trials", 20, lo=0, hi=10000)
-    dt = ev.number("dt", 0.1, positive=True)
+    dt = ev.number("dt", 0.1, hi=1.0, positive=True)
     ev.finish()
 
     fit = _Reader(top.get("fitness", {}), "fitness", where)
@@ -377,12 +377,12 @@ def _read_toml(path: Path, where: str) -> dict:
         raise CircuitcError(where, "no such task file") from None
     except OSError as err:
         raise CircuitcError(where, f"cannot read the task file: {err.strerror}") from None
+    except UnicodeDecodeError:
+        raise CircuitcError(where, "not a UTF-8 text file") from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise CircuitcError(where, f"not valid TOML: {err}") from None
-    except UnicodeDecodeError:
-        raise CircuitcError(where, "not a UTF-8 text file") from None
 
 
 def merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict:

@@ -16,6 +16,7 @@ plain reference) and :class:`BatchInterpreter` evaluates n sensor vectors at onc
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Sequence
@@ -198,8 +199,13 @@ def evaluate_sequence(tree: Node, sequence: Sequence[Sequence[float]], raw: bool
     return words
 
 
+_DBL_MAX = Fraction(sys.float_info.max)
+
+
 def _float_below_or_at(t: Fraction) -> float:
     """Largest double <= t, so that for a double x: x > t  <=>  x > result."""
+    if abs(t) > _DBL_MAX:
+        return _DBL_MAX if t > 0 else -math.inf
     f = float(t)
     if Fraction(f) > t:
         f = math.nextafter(f, -math.inf)
@@ -208,6 +214,8 @@ def _float_below_or_at(t: Fraction) -> float:
 
 def _float_above_or_at(t: Fraction) -> float:
     """Smallest double >= t, so that for a double x: x < t  <=>  x < result."""
+    if abs(t) > _DBL_MAX:
+        return math.inf if t > 0 else -_DBL_MAX
     f = float(t)
     if Fraction(f) < t:
         f = math.nextafter(f, math.inf)

@@ -29,6 +29,9 @@ from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Pos, Prog, Sensor,
 #: deepest nesting of parentheses accepted (evolved trees are at most 13 deep)
 MAX_NESTING = 1000
 
+#: a number literal: at most this many characters, and an exponent of at most this size
+MAX_NUMBER_CHARS = 40
+MAX_EXPONENT = 40
 _NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?\Z")
 _FIXED_SENSOR = re.compile(r"(IR|LIGHT)(0|[1-9]\d*)\Z")
 _ATOM_CHARS = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._+-><=")
@@ -110,9 +113,16 @@ class _Lexer:
 
 
 def _number(token: _Token, lexer: _Lexer) -> Const:
-    if not _NUMBER.match(token.text):
-        raise lexer.error(token.pos, f"malformed number {token.text!r}")
-    return Const(Fraction(token.text), token.text, token.pos)
+    text = token.text
+    if len(text) > MAX_NUMBER_CHARS:
+        raise lexer.error(token.pos, f"number {text[:12]}... is {len(text)} characters long "
+                                     f"(at most {MAX_NUMBER_CHARS})")
+    if not _NUMBER.match(text):
+        raise lexer.error(token.pos, f"malformed number {text!r}")
+    exponent = re.search(r"[eE]([+-]?\d+)\Z", text)
+    if exponent and abs(int(exponent.group(1))) > MAX_EXPONENT:
+        raise lexer.error(token.pos, f"number {text} is out of range (exponents up to +-{MAX_EXPONENT})")
+    return Const(Fraction(text), text, token.pos)
 
 
 def _operand(token: _Token, lexer: _Lexer) -> Node:

@@ -7,7 +7,10 @@ character for character. ``to_json`` gives a plain-data view of the AST for tool
 
 from __future__ import annotations
 
+import sys
+
 from circuitc.tree.ast import Compare, Const, Node, Sensor, postorder
+from circuitc.tree.parser import MAX_NESTING
 
 
 def _head(node: Node) -> str:
@@ -80,4 +83,17 @@ def to_json(node: Node) -> dict:
     return results[id(node)]
 
 
-__all__ = ["to_text", "to_pretty", "to_json"]
+def to_json_text(node: Node) -> str:
+    """Return :func:`to_json` of *node* as JSON text, for trees nested as deep as the parser
+    allows (json's encoder recurses, two levels per node)."""
+    import json
+
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(limit, 4 * MAX_NESTING + 1000))
+    try:
+        return json.dumps(to_json(node))
+    finally:
+        sys.setrecursionlimit(limit)
+
+
+__all__ = ["to_text", "to_pretty", "to_json", "to_json_text"]
