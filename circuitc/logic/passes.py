@@ -45,7 +45,7 @@ from dataclasses import dataclass, field, replace
 from typing import Callable, Iterator, Sequence
 
 from circuitc.logic.aig import Aig
-from circuitc.logic.atoms import StateInput
+from circuitc.logic.atoms import SensorAbove, StateInput
 from circuitc.logic.bdd import MAX_VARS, Bdd, BddOverflow
 from circuitc.logic.factor import Expr, build, factor, literals
 from circuitc.logic.minimize import espresso_cover
@@ -498,6 +498,62 @@ def multi_output_flat(aig: Aig, theory: Theory, options: Options = Options(),
     return new.cleanup()
 
 
+#: supergates with more atom leaves than this are left as they are by absorb_implied
+ABSORB_MAX_LEAVES = 400
+
+
+def absorb_implied(aig: Aig, theory: Theory) -> Aig:
+    """Drop from each AND supergate the atom leaves another leaf implies under the theory.
+
+    In ``a AND b`` with ``a => b`` for every sensor reading (``s > 0.9`` implies ``s > 0.5``;
+    as literals, ``NOT s > 0.5`` implies ``NOT s > 0.9``, which thins ORs the same way), b
+    adds nothing; a supergate holding two leaves no reading makes true together is false. Each
+    pair is decided exactly (:meth:`Theory.feasible`). Cheap next to the BDD passes and
+    independent of their size limits, so wide supergates of evolved trees (hundreds of
+    thresholds on a few sensors) shrink before those passes see them. Returns a new AIG,
+    equal to *aig* wherever the theory holds.
+    """
+    n_atoms = len(theory.atoms)
+    var_of = {node: i for i, node in enumerate(aig.inputs[:n_atoms])}
+    roots, leaves = aig.supergates()
+    new, m = aig.fresh_like()
+    m = list(m) + [-1] * (aig.size - len(m))
+
+    def lit_of(lit: int) -> int:
+        return m[lit >> 1] ^ (lit & 1)
+
+    for r in roots:
+        kept = _conjuncts(aig, r) or list(leaves[r])
+        atom_leaves = [(i, lit) for i, lit in enumerate(kept) if (lit >> 1) in var_of]
+        if 1 < len(atom_leaves) <= ABSORB_MAX_LEAVES:
+            lits = {i: (var_of[lit >> 1], not (lit & 1)) for i, lit in atom_leaves}
+            drop: set[int] = set()
+            false = False
+            cols = {i: _columns(theory.atoms[lits[i][0]]) for i, _ in atom_leaves}
+            for i, _ in atom_leaves:
+                if i in drop:
+                    continue
+                for j, _ in atom_leaves:
+                    if j == i or j in drop or not cols[i] & cols[j]:
+                        continue  # atoms on disjoint sensors never decide one another
+                    a, b = lits[i], lits[j]
+                    together, implies = _pair(theory, a, b)
+                    if not together:
+                        false = True
+                        break
+                    if implies:  # a implies b: b adds nothing
+                        drop.add(j)
+                if false:
+                    break
+            if false:
+                m[r] = 0
+                continue
+            kept = [lit for i, lit in enumerate(kept) if i not in drop]
+        m[r] = new.and_many(lit_of(lit) for lit in kept)
+    new.outputs = [lit_of(lit) for lit in aig.outputs]
+    return new.cleanup()
+
+
 def share_ands(aig: Aig) -> Aig:
     """Rebuild the AND supergates so that literal pairs common to several are built once.
 
@@ -723,10 +779,15 @@ def optimize(aig: Aig, options: Options = Options(), log: PassLog | None = None)
     start = aig.cleanup()
     log.steps.append(("strash", start.num_ands()))
     candidates = [start]
+    absorbed = absorb_implied(start, theory)
+    log.steps.append(("absorb_implied", absorbed.num_ands()))
+    if absorbed.num_ands() < start.num_ands():
+        candidates.append(absorbed)
+        start = absorbed
     if len(start.inputs) > MAX_VARS:
         log.notes.append(f"{len(start.inputs)} atom and state inputs (BDD passes take at most {MAX_VARS}): "
                          "structural hashing and AND sharing only")
-        best = min([start, share_ands(start)], key=lambda a: (a.num_ands(), a.depth()))
+        best = _absorbed(min([start, share_ands(start)], key=lambda a: (a.num_ands(), a.depth())), theory, log)
         log.steps.append(("best", best.num_ands()))
         return best
     cares = CareSets(theory, options)
@@ -742,6 +803,57 @@ def optimize(aig: Aig, options: Options = Options(), log: PassLog | None = None)
         candidates.append(flat)
     shared = [share_ands(c) for c in candidates]
     candidates += shared
-    best = min(candidates, key=lambda a: (a.num_ands(), a.depth()))
+    best = _absorbed(min(candidates, key=lambda a: (a.num_ands(), a.depth())), theory, log)
     log.steps.append(("best", best.num_ands()))
     return best
+
+
+def _columns(atom) -> frozenset:
+    return frozenset((atom.col,)) if isinstance(atom, SensorAbove) else frozenset((atom.col, atom.col2))
+
+
+def _pair(theory: Theory, a: tuple[int, bool], b: tuple[int, bool]) -> tuple[bool, bool]:
+    """``(a and b can hold together, a implies b)`` for two atom literals, exactly."""
+    x, y = theory.atoms[a[0]], theory.atoms[b[0]]
+    if isinstance(x, SensorAbove) and isinstance(y, SensorAbove):
+        # one sensor s, thresholds 0 <= T < 1023: s > T1 and s <= T2 clash iff T1 >= T2
+        t1, t2 = x.threshold, y.threshold
+        if a[1] and b[1]:
+            return True, t1 >= t2
+        if not a[1] and not b[1]:
+            return True, t1 <= t2
+        if a[1]:
+            return t1 < t2, False
+        return t2 < t1, False
+    return theory.feasible([a, b]), not theory.feasible([a, (b[0], not b[1])])
+
+
+def _conjuncts(aig: Aig, root: int, limit: int = ABSORB_MAX_LEAVES) -> list[int] | None:
+    """The distinct leaves of AND node *root* expanded through every non-complemented AND
+    fanin, shared or not (so a wide AND built from shared pieces is seen whole); None past
+    *limit* leaves."""
+    seen: set[int] = set()
+    out: list[int] = []
+    stack = [aig.f1[root], aig.f0[root]]
+    while stack:
+        lit = stack.pop()
+        if lit in seen:
+            continue
+        seen.add(lit)
+        if not (lit & 1) and aig.is_and(lit >> 1):
+            stack.append(aig.f1[lit >> 1])
+            stack.append(aig.f0[lit >> 1])
+        else:
+            out.append(lit)
+            if len(out) > limit:
+                return None
+    return out
+
+
+def _absorbed(aig: Aig, theory: Theory, log: PassLog) -> Aig:
+    """*aig* after :func:`absorb_implied` (its supergates are widest now), if that is smaller."""
+    absorbed = absorb_implied(aig, theory)
+    if absorbed.num_ands() < aig.num_ands():
+        log.steps.append(("absorb_implied", absorbed.num_ands()))
+        return absorbed
+    return aig

@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from circuitc.logic.atoms import lower
 from circuitc.logic.corpus import evolved_like
 from circuitc.logic.netlist import Netlist
-from circuitc.logic.passes import (CareSets, Options, PassLog, compose, cut_points, dc_resynthesis,
+from circuitc.logic.passes import (CareSets, Options, PassLog, absorb_implied, compose, cut_points, dc_resynthesis,
                                    multi_output_flat, optimize, partition, resynthesize, share_ands, theory_of)
 from tests.logic.helpers import assert_agrees
 from tests.strategies import trees
@@ -34,6 +34,7 @@ def run_passes(tree):
     if flat is not None:
         yield "multi_output_flat", flat
     yield "share_ands", share_ands(start)
+    yield "absorb_implied", absorb_implied(start, theory)
     yield "optimize", optimize(aig)
 
 
@@ -58,3 +59,26 @@ def test_each_pass_on_hypothesis_trees(tree):
 @pytest.mark.parametrize("seed", range(4))
 def test_each_pass_on_evolved_like_trees(seed):
     check_tree(evolved_like(seed, 9 + seed, 10 + 8 * seed, delays=0.1))
+
+
+def test_absorb_implied_keeps_the_strongest_threshold_per_sensor():
+    from circuitc.tree.parser import parse
+
+    terms = " ".join(f"(> IR{k % 4} 0.{10 + k:02d})" for k in range(40))
+    tree = parse(f"(PROG (AND {terms} (> IR5 IR6) (> IR5 0.5)) (OR (> IR0 0.2) (> IR0 0.7) (> 0.3 IR1) (> 0.8 IR1)))")
+    aig, _, _ = lower(tree)
+    theory = theory_of(aig)
+    out = absorb_implied(share_ands(aig.cleanup()), theory)
+    # AND: one threshold per sensor IR0..IR3 plus the two IR5 atoms; OR: IR0 > 0.2, 0.8 > IR1
+    assert out.num_ands() == 5 + 1
+    check_tree(tree)
+
+
+def test_absorb_implied_finds_contradictions():
+    from circuitc.tree.parser import parse
+
+    tree = parse("(PROG (AND (> IR0 0.6) (> 0.4 IR0) (> IR1 0.5)) (> IR2 0.5))")
+    aig, _, _ = lower(tree)
+    out = absorb_implied(aig.cleanup(), theory_of(aig))
+    assert out.outputs[0] == 0 and out.num_ands() == 0
+    check_tree(tree)
