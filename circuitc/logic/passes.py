@@ -4,6 +4,12 @@ The passes, in the order :func:`optimize` runs them:
 
 ``strash``
     structural hashing and constant folding (what lowering already does), then cleanup.
+``absorb_implied``
+    each AND, expanded through its AND fanins, loses the atom leaves another leaf implies
+    under the theory (``s > 0.9 AND s > 0.5`` is ``s > 0.9``; ``OR`` likewise, as an AND of
+    complements), and is false when two leaves clash; kept when smaller. Run again on the
+    best candidate at the end. Cheap and free of the BDD limits below, so wide ANDs and ORs of
+    many thresholds shrink before the BDD passes see them.
 care sets (:class:`CareSets`)
     per output, the BDD of every atom combination some reading produces over the atoms of its
     cone: the complement of the theory's don't-care cubes (state and cut inputs are free).
@@ -33,7 +39,8 @@ by parts (:func:`resynthesize`)
 ``share_ands``
     AND supergates rebuilt by greedy common-pair extraction, across outputs too.
 ``best``
-    the candidate with the fewest AND nodes, never worse than the strashed input.
+    the candidate with the fewest AND nodes, never worse than the strashed input, after
+    ``absorb_implied`` once more.
 
 Everything is exact on the care set: the result agrees with the input on every atom
 combination some sensor reading produces, for every state.
