@@ -16,7 +16,9 @@ The case is the paper's obstacle-avoidance run: 2 islands x 50 individuals, 50 g
 
 The baseline is slow, so it runs two generations (the first, with 100 new individuals, and one
 bred generation); its time per evaluation is scaled to the evaluations of 50 generations (the
-first generation's plus 49 times the bred one's). The row's note says so.
+first generation's plus 49 times the bred one's). The row's note says so. Each side is
+measured :data:`REPEAT` times, alternating with the other, after a warm-up; the medians are
+reported and the note lists every run.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from __future__ import annotations
 import operator
 import os
 import random
+import statistics
 import time
 
 import numba
@@ -33,6 +36,8 @@ from circuitc.bench import BenchRow
 
 PAPER = dict(islands=2, population=50, generations=50, trials=4, steps=400)
 QUICK = dict(islands=2, population=6, generations=2, trials=2, steps=40)
+#: measured runs of each side (the medians are reported)
+REPEAT = 5
 
 
 def _task(sizes: dict):
@@ -166,15 +171,20 @@ def run(quick: bool = False) -> list[BenchRow]:
     sizes = QUICK if quick else PAPER
     scale = f"{sizes['islands']} islands x {sizes['population']}, {sizes['generations']} generations, " \
             f"{sizes['trials']} trials x {sizes['steps']} steps, obstacle avoidance"
-    # warm up both (compiled simulator loops loaded, thread pool started), then measure
+    # warm up both (compiled simulator loops loaded, thread pool started), then measure REPEAT
+    # times, the two alternating, and keep the median of each (a shared machine is noisy)
     run_circuitc(QUICK)
     run_deap(QUICK, 1)
-    ours, _ = run_circuitc(sizes)
-    deap_seconds, counts, _ = run_deap(sizes, 2)
-    # per evaluation, times the evaluations of a full run: all new individuals in generation 0,
-    # then as many as the measured bred generation needed in each of the others
-    per_eval = deap_seconds / sum(counts)
-    scaled = per_eval * (counts[0] + (sizes["generations"] - 1) * counts[-1])
+    ours_all, deap_all = [], []
+    for _ in range(1 if quick else REPEAT):
+        ours_all.append(run_circuitc(sizes)[0])
+        deap_seconds, counts, _ = run_deap(sizes, 2)
+        # per evaluation, times the evaluations of a full run: all new individuals in generation
+        # 0, then as many as the measured bred generation needed in each of the others
+        deap_all.append(deap_seconds / sum(counts) * (counts[0] + (sizes["generations"] - 1) * counts[-1]))
+    ours, scaled = statistics.median(ours_all), statistics.median(deap_all)
+    spread = (f"; the {len(ours_all)} runs: circuitc {', '.join(f'{t:.2f}' for t in ours_all)} s, DEAP scaled "
+              f"{', '.join(f'{t:.1f}' for t in deap_all)} s")
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     threads = numba.get_num_threads()
     rows = [
@@ -184,8 +194,9 @@ def run(quick: bool = False) -> list[BenchRow]:
                  note=f"DEAP ran 2 of {sizes['generations']} generations ({deap_seconds:.1f} s, {counts[0]} then "
                       f"{counts[-1]} evaluations: DEAP evaluates only offspring without a fitness); its time per "
                       f"evaluation is scaled to the {counts[0] + (sizes['generations'] - 1) * counts[-1]} evaluations "
-                      f"of a full run. Both measured after a small warm-up run; circuitc ran the whole run in one "
-                      f"process ({threads} numba threads). Load average at the end: {load:.2f}. "
+                      f"of a full run. Both measured after a small warm-up run, then {len(ours_all)} times each, "
+                      f"alternating; the medians are shown{spread}. circuitc ran the whole run in one process "
+                      f"({threads} numba threads). Load average at the end: {load:.2f}. "
                       "Goal: circuitc under 30 s and at least 20x faster."),
         BenchRow("evolve", "the same run against the 30 s goal", ours, "s", baseline=30.0, baseline_name="goal",
                  higher_is_better=False, note="ratio > 1 means under the goal"),
