@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any, Sequence
 
+import numba
 import numpy as np
 
 from circuitc.body import KHEPERA, Body, BodyPlan, FixedBody
@@ -160,20 +161,20 @@ def _world_source(task: Task, world):
     return task.world if world is None else world
 
 
-def _layouts_and_starts(world_spec, robots, trial_seeds, trials: int):
-    """Per-trial layouts and start poses, shared by every robot of equal radius."""
+def _layouts_and_starts(world_spec, robots, trial_seeds, trial_of: Sequence[int]):
+    """Per-trial layouts and start poses (robot k runs trial ``trial_of[k]``), shared by every
+    robot of equal radius."""
     from sim.world import start_pose
 
     layouts = [world_spec.layout(s) for s in trial_seeds]
     cache: dict[tuple[int, float], tuple[float, float, float]] = {}
     starts = []
-    for r, robot in enumerate(robots):
-        j = r % trials
+    for j, robot in zip(trial_of, robots):
         key = (j, robot.radius)
         if key not in cache:
             cache[key] = start_pose(layouts[j], robot.radius, trial_seeds[j])
         starts.append(cache[key])
-    return [layouts[r % trials] for r in range(len(robots))], np.asarray(starts, dtype=np.float64)
+    return [layouts[j] for j in trial_of], np.asarray(starts, dtype=np.float64)
 
 
 def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Sequence[Body] | None = None,
@@ -238,37 +239,46 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
             raise CircuitcError("brain", f"the controller has {outs} outputs ({2 ** outs} commands) but task "
                                          f"{task.name}'s motor table has {len(table)} commands")
 
-    # robot r = controller r // trials, trial r % trials
+    # robot r = controller r // trials, trial r % trials. Evolution's whole-trial rollout splits
+    # the batch into one block of robots per thread: there the batch holds the robots
+    # interleaved (controllers 0, B, 2B, ..., then 1, B + 1, ...), so that every block gets a
+    # like share of the population; a robot's result does not depend on its place in a batch.
     R = n * trials
-    robots = [robots_of[r // trials] for r in range(R)]
-    robot_seeds = [tseeds[r % trials] for r in range(R)]
+    whole_trials = (not (stats or record_poses or rollout) and task.fitness.function != "phototaxis"
+                    and len(tree_ids) == n)
+    blocks = max(1, numba.get_num_threads()) if whole_trials else 1
+    order = sorted(range(R), key=lambda r: ((r // trials) % blocks, r))  # batch place -> robot row
+    robots = [robots_of[r // trials] for r in order]
+    robot_seeds = [tseeds[r % trials] for r in order]
     try:
-        world_layouts, starts = _layouts_and_starts(world_spec, robots, tseeds, trials)
+        world_layouts, starts = _layouts_and_starts(world_spec, robots, tseeds, [r % trials for r in order])
     except ValueError as err:  # SimConfigError: no room for the robot
         raise world_error(task, "world", err) from None
     batch = Batch(robots, world_layouts, robot_seeds, motor_table=table, dt=task.dt, start_poses=starts)
 
     pop = None
     if tree_ids:
-        brains = []
-        brain_of, rows, columns = [], [], []
+        compiled = {i: _compiled(controllers[i]) for i in tree_ids}
+        brain_index = {i: k for k, i in enumerate(tree_ids)}
+        place = {r: k for k, r in enumerate(order)}
+        brain_of, rows = [], []
         for i in tree_ids:
-            b = _compiled(controllers[i])
-            brains.append(b)
-            columns.append(cols_of[i])
             for j in range(trials):
-                brain_of.append(len(brains) - 1)
-                rows.append(i * trials + j)
-        pop = (PopulationController(brains, brain_of, columns), np.asarray(rows, np.int64))
+                brain_of.append(brain_index[i])
+                rows.append(place[i * trials + j])
+        ranked = np.argsort(rows, kind="stable")  # the controller steps robots in batch order
+        pop = (PopulationController([compiled[i] for i in tree_ids], [brain_of[k] for k in ranked],
+                                    [cols_of[i] for i in tree_ids]), np.asarray(rows, np.int64)[ranked])
     groups = [_ObjectGroup(controllers[i], np.arange(i * trials, (i + 1) * trials), cols_of[i])
               for i in range(n) if not isinstance(controllers[i], Prog)]
 
     acc = _Accumulator(task, batch, R, steps, len(table), record_poses or rollout, stats or record_poses or rollout)
     light_cols = _light_columns(robots, batch.m) if acc.fitness.needs_light else None
     policy = pop[0].table_policy() if pop is not None and len(pop[1]) == R and not groups else None
-    if policy is not None and not acc.stats and light_cols is None:
+    if whole_trials:
         # the whole trial in one compiled call: the same steps, to the last bit
         acc.fitness.add_steps(batch.rollout_tables(policy, steps))
+        acc.fitness.reorder(np.argsort(order))  # back to robot rows
         return acc.results(n, trials, batch)
     words = np.zeros(R, np.int64)
     for _ in range(steps):

@@ -82,6 +82,11 @@ class Penalty:
         self.coverage = recs["coverage"][-1].copy()
         self.steps += len(v)
 
+    def reorder(self, index: np.ndarray) -> None:
+        """Reorder the robots: robot k becomes the robot at ``index[k]``."""
+        self.sum, self.speed, self.contact = self.sum[index], self.speed[index], self.contact[index]
+        self.coverage = np.asarray(self.coverage)[index] if np.ndim(self.coverage) else self.coverage
+
     def value(self) -> np.ndarray:
         """Return the penalty of each robot's trial so far ``[n]``."""
         f = self.spec

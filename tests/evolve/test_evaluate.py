@@ -73,7 +73,7 @@ def test_obstacle_avoidance_penalty_matches_the_formula():
     res = evaluate_controllers(task, [tree], trials=1, seed=4)
     robot, _ = robot_for(KHEPERA, BatchInterpreter(tree).layout)
     seeds = trial_seeds(np.random.SeedSequence(4), 1)
-    layouts, starts = _layouts_and_starts(load_world(task.world), [robot], seeds, 1)
+    layouts, starts = _layouts_and_starts(load_world(task.world), [robot], seeds, [0])
     batch = Batch([robot], layouts, seeds, motor_table=np.asarray(task.motor_table), dt=task.dt, start_poses=starts)
     interp = BatchInterpreter(tree)
     state = None
@@ -138,6 +138,10 @@ def test_compiled_rollout_equals_stepping(name, monkeypatch):
     the step-by-step loop (``stats=True``), to the last bit, delays and all."""
     from sim.core import Batch
 
+    import circuitc.evolve.evaluate as evaluate_module
+
+    # three blocks of robots, interleaved in the batch, whatever this machine's thread count
+    monkeypatch.setattr(evaluate_module.numba, "get_num_threads", lambda: 3)
     rollouts = []
     original = Batch.rollout_tables
     monkeypatch.setattr(Batch, "rollout_tables",
