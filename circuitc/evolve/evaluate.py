@@ -274,10 +274,9 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
 
     acc = _Accumulator(task, batch, R, steps, len(table), record_poses or rollout, stats or record_poses or rollout)
     light_cols = _light_columns(robots, batch.m) if acc.fitness.needs_light else None
-    policy = pop[0].table_policy() if pop is not None and len(pop[1]) == R and not groups else None
     if whole_trials:
         # the whole trial in one compiled call: the same steps, to the last bit
-        acc.fitness.add_steps(batch.rollout_tables(policy, steps))
+        acc.fitness.add_steps(batch.rollout_tables(pop[0].table_policy(), steps))
         acc.fitness.reorder(np.argsort(order))  # back to robot rows
         return acc.results(n, trials, batch)
     words = np.zeros(R, np.int64)

@@ -68,12 +68,19 @@ def abc_stats(blif: str, script: str = ABC_SCRIPT, timeout: float = 120) -> tupl
 
 
 def abc_cec(blif_a: str, blif_b: str, timeout: float = 120) -> bool:
-    """Return True when ABC's ``cec`` proves two BLIF networks equivalent (it exits 0 either way)."""
+    """Return True when ABC proves two BLIF networks equivalent (it exits 0 either way).
+
+    ``cec`` pairs the networks' latches by name; when their latches differ (Yosys drops a
+    register it finds constant in one of them and not in the other), the sequential check
+    ``dsec`` decides instead.
+    """
     with tempfile.TemporaryDirectory() as tmp:
         a, b = Path(tmp) / "a.blif", Path(tmp) / "b.blif"
         a.write_text(blif_a)
         b.write_text(blif_b)
         out = _strip_ansi(_run([ABC, "-c", f"cec {a} {b}"], timeout))
+        if "Miter computation has failed" in out:
+            out = _strip_ansi(_run([ABC, "-c", f"dsec {a} {b}"], timeout))
     if "Networks are equivalent" in out:
         return True
     if "NOT EQUIVALENT" in out.upper() or "are not equivalent" in out:
