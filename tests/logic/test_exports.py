@@ -201,3 +201,14 @@ def test_hypothesis_trees_verilog_cec(tree):
     require_tool("berkeley-abc")
     c = compile_tree(tree)
     assert abc_cec(yosys_blif(netlist_verilog(c.netlist)), yosys_blif(netlist_verilog(c.original)))
+
+
+def test_verilog_cec_when_one_side_has_a_constant_register():
+    """A delay of a constant comparison: Yosys keeps the register on one side only, so the
+    check goes sequential; and a changed circuit is still told apart."""
+    require_tool("yosys")
+    require_tool("berkeley-abc")
+    c = compile_tree(parse("(PROG (OR (> IR0 IR0) (> IR0 IR0) (DELAY (> IR0 IR1))) (DELAY (> IR0 IR0)))"))
+    assert abc_cec(yosys_blif(netlist_verilog(c.netlist)), yosys_blif(netlist_verilog(c.original)))
+    other = compile_tree(parse("(PROG (OR (> IR1 IR0) (DELAY (> IR0 IR1))) (DELAY (> IR0 IR0)))"))
+    assert not abc_cec(yosys_blif(netlist_verilog(c.netlist)), yosys_blif(netlist_verilog(other.original)))
