@@ -190,13 +190,23 @@ class Batch:
         self.max_wheel_speed = np.array([r.max_wheel_speed for r in rs])
         self.max_speed = self.wheel_radius * self.max_wheel_speed
         self.max_turn = 2.0 * self.max_speed / self.wheel_base
+        # sub-steps and motor lag per distinct (body, box size): batches share both
         box_half = [0.5 * min(lay.box[2], lay.box[3]) if lay.box is not None else None for lay in self.layouts]
-        k = [physics.substeps_for(r.max_speed, dt, r.radius, bh, self.noise) for r, bh in zip(rs, box_half)]
+        per_kind: dict[tuple[int, float | None], tuple[int, float, float]] = {}
+        k, lag_end, lag_mean = [], [], []
+        for r, bh in zip(rs, box_half):
+            key = (id(r), bh)
+            if key not in per_kind:
+                ki = physics.substeps_for(r.max_speed, dt, r.radius, bh, self.noise)
+                per_kind[key] = (ki, *physics.lag_constants(dt / ki, r.motor_time_constant))
+            ki, a, c = per_kind[key]
+            k.append(ki)
+            lag_end.append(a)
+            lag_mean.append(c)
         self.substeps = np.array(k, dtype=np.int64)
         self.h = dt / self.substeps
-        lag = [physics.lag_constants(dt / ki, r.motor_time_constant) for ki, r in zip(k, rs)]
-        self.lag_end = np.array([a for a, _ in lag])
-        self.lag_mean = np.array([c for _, c in lag])
+        self.lag_end = np.array(lag_end)
+        self.lag_mean = np.array(lag_mean)
         # a body moves at most D = (1 + noise) * max_speed * dt per step, plus push-outs no larger
         self.step_reach = (1.0 + self.noise) * self.max_speed * dt
         # within this of a surface at the start of a step, a body may touch it during the step
