@@ -10,7 +10,7 @@ a few delays; five trees per case), each case gives two rows:
 * AND nodes of the simplified netlists (summed over the five trees) against ABC's results on
   the same functions (without ABC: against the unsimplified netlists).
 
-Goals from the issue: under 1 s for a depth-13 tree with 20 atoms, under 10 s with 80. The
+Goals: under 1 s for a depth-13 tree with 20 atoms, under 10 s with 80. The
 numbers are reported, never asserted. ``quick`` runs two small cases once.
 """
 
