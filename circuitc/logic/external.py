@@ -88,12 +88,18 @@ def abc_cec(blif_a: str, blif_b: str, timeout: float = 120) -> bool:
     raise ToolError(f"could not read ABC's cec verdict: {out[-2000:]}")
 
 
-def yosys_blif(verilog: str, top: str = "circuit", timeout: float = 120) -> str:
-    """Synthesize Verilog text with Yosys to a bit-level BLIF of gates and flip-flops."""
+def yosys_blif(verilog: str, top: str = "circuit", timeout: float = 120, keep_state: bool = False) -> str:
+    """Synthesize Verilog text with Yosys to a bit-level BLIF of gates and flip-flops.
+
+    *keep_state* keeps the state register ``q`` of circuitc's Verilog whole (Yosys would drop a
+    flop it finds unused or constant in one circuit and not in an equivalent one), so that two
+    versions of a circuit have matching latches for ABC's ``cec``.
+    """
+    keep = f"hierarchy -top {top}; proc; setattr -set keep 1 w:q; " if keep_state else ""
     with tempfile.TemporaryDirectory() as tmp:
         src, out = Path(tmp) / "in.v", Path(tmp) / "out.blif"
         src.write_text(verilog)
-        _run([YOSYS, "-q", "-p", f"read_verilog {src}; synth -flatten -top {top}; "
+        _run([YOSYS, "-q", "-p", f"read_verilog {src}; {keep}synth -flatten -top {top}; "
               f"dffunmap; async2sync; dffunmap; opt_clean; write_blif -gates {out}"], timeout)
         return out.read_text()
 

@@ -14,6 +14,7 @@ Checking is strict: an unknown key, a value of the wrong type or out of range ra
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -98,6 +99,8 @@ class Task:
     evolution: EvolutionSpec
     test_trials: int
     config: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
+    #: where the config came from (a TOML path, ``task NAME``, ``command line``), for errors
+    source: str = field(default="", compare=False, repr=False)
 
     @property
     def coevolve(self) -> bool:
@@ -113,7 +116,7 @@ class Task:
                 continue
             section, _, name = key.partition("__")
             cfg.setdefault(section, {})[name] = value
-        return task_from_config(cfg, where=where)
+        return dataclasses.replace(task_from_config(cfg, where=where), source=self.source)
 
 
     def for_individual(self, extra: Mapping[str, Any], where: str = "individual") -> "Task":
@@ -339,7 +342,7 @@ def task_from_config(config: Mapping[str, Any], where: str = "") -> Task:
     return Task(name=name, description=description, body=body, rules=rules, motor_table=tuple(rows),
                 world=world, test_world=test_world, steps=steps, trials=trials, final_trials=final_trials,
                 dt=dt, fitness=fitness, evolution=evolution, test_trials=test_trials,
-                config=copy.deepcopy(dict(config)))
+                config=copy.deepcopy(dict(config)), source=where)
 
 
 def _world_source(reader: _Reader, name: str, inline: str, where: str, default: Any = ...) -> Any:

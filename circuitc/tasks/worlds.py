@@ -10,7 +10,8 @@ def world_error(task: Task, label: str, err: Exception) -> CircuitcError:
     """The :class:`CircuitcError` for a simulator error *err* in the task's *label* world."""
     where = getattr(err, "where", "")
     what = getattr(err, "what", str(err))
-    place = f"{task.name}: {label}" if where in ("", "world", label) else f"{task.name}: {label}: {where}"
+    origin = task.source if task.source.endswith(".toml") else task.name  # the user's file, if any
+    place = f"{origin}: {label}" if where in ("", "world", label) else f"{origin}: {label}: {where}"
     return CircuitcError(place, what)
 
 

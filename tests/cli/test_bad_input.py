@@ -66,10 +66,10 @@ CASES = [
     (["evolve", "obstacle-avoidance", "--seed=-1", "--out", "{run}", *TINY], "argument --seed"),
     (["evolve", "{binary_toml}", "--out", "{run}", *TINY], "not a UTF-8 text file"),
     (["evolve", "{dt_toml}", "--out", "{run}", *TINY], "evaluation.dt: must be a number <= 1.0"),
-    (["evolve", "{nan_toml}", "--out", "{run}", *TINY], "x: world: arena[0]: must be a number"),
+    (["evolve", "{nan_toml}", "--out", "{run}", *TINY], "nan.toml: world: arena[0]: must be a number"),
     (["evolve", "{start_toml}", "--out", "{run}", *TINY], "start.region: [5.0, 5.0, 6.0, 6.0] reaches outside"),
-    (["evolve", "{crowded_toml}", "--out", "{run}", *TINY], "x: world: start: found no free start pose"),
-    (["evolve", "{mars_toml}", "--out", "{run}", *TINY], "x: test world: unknown world 'mars'"),
+    (["evolve", "{crowded_toml}", "--out", "{run}", *TINY], "crowded.toml: world: start: found no free start pose"),
+    (["evolve", "{mars_toml}", "--out", "{run}", *TINY], "mars.toml: test world: unknown world 'mars'"),
     (["experiment", "{nan_toml}", "--runs", "1", "--out", "{run}", *TINY], "arena[0]"),
     (["run", "{nan_toml}", "--out", "{run}", "--generations", "1"], "arena[0]"),
 ]

@@ -142,8 +142,8 @@ def test_verilog_proven_with_abc_after_yosys(compiled):
     require_tool("yosys")
     require_tool("berkeley-abc")
     for c in compiled:
-        simplified = yosys_blif(netlist_verilog(c.netlist))
-        original = yosys_blif(netlist_verilog(c.original))
+        simplified = yosys_blif(netlist_verilog(c.netlist), keep_state=True)
+        original = yosys_blif(netlist_verilog(c.original), keep_state=True)
         assert abc_cec(simplified, original)
 
 
@@ -200,15 +200,33 @@ def test_hypothesis_trees_verilog_cec(tree):
     require_tool("yosys")
     require_tool("berkeley-abc")
     c = compile_tree(tree)
-    assert abc_cec(yosys_blif(netlist_verilog(c.netlist)), yosys_blif(netlist_verilog(c.original)))
+    assert abc_cec(yosys_blif(netlist_verilog(c.netlist), keep_state=True),
+                   yosys_blif(netlist_verilog(c.original), keep_state=True))
 
 
-def test_verilog_cec_when_one_side_has_a_constant_register():
-    """A delay of a constant comparison: Yosys keeps the register on one side only, so the
-    check goes sequential; and a changed circuit is still told apart."""
+CONSTANT_REGISTER = "(PROG (OR (> IR0 IR0) (> IR0 IR0) (DELAY (> IR0 IR1))) (DELAY (> IR0 IR0)))"
+DEAD_REGISTER = "(PROG (> IR0 IR0) (> IR0 IR0) (AND (> IR0 IR1) (> IR1 IR0) (DELAY (> IR0 IR1))))"
+
+
+def _verilog_blifs(a, b, keep_state=True):
+    return yosys_blif(netlist_verilog(a), keep_state=keep_state), yosys_blif(netlist_verilog(b), keep_state=keep_state)
+
+
+@pytest.mark.parametrize("text", [CONSTANT_REGISTER, DEAD_REGISTER])
+def test_verilog_cec_when_yosys_would_drop_a_register_on_one_side(text):
+    """A delay of a constant or of a value nothing reads: Yosys drops the register in one
+    version of the circuit only, unless the state is kept; then cec pairs the latches."""
     require_tool("yosys")
     require_tool("berkeley-abc")
-    c = compile_tree(parse("(PROG (OR (> IR0 IR0) (> IR0 IR0) (DELAY (> IR0 IR1))) (DELAY (> IR0 IR0)))"))
-    assert abc_cec(yosys_blif(netlist_verilog(c.netlist)), yosys_blif(netlist_verilog(c.original)))
+    c = compile_tree(parse(text))
+    assert abc_cec(*_verilog_blifs(c.netlist, c.original))
+
+
+def test_verilog_cec_falls_back_to_a_sequential_check_and_tells_circuits_apart():
+    require_tool("yosys")
+    require_tool("berkeley-abc")
+    c = compile_tree(parse(CONSTANT_REGISTER))
+    assert abc_cec(*_verilog_blifs(c.netlist, c.original, keep_state=False))  # latches differ: dsec
     other = compile_tree(parse("(PROG (OR (> IR1 IR0) (DELAY (> IR0 IR1))) (DELAY (> IR0 IR0)))"))
-    assert not abc_cec(yosys_blif(netlist_verilog(c.netlist)), yosys_blif(netlist_verilog(other.original)))
+    assert not abc_cec(*_verilog_blifs(c.netlist, other.original, keep_state=False))
+    assert not abc_cec(*_verilog_blifs(c.netlist, other.original))
