@@ -1,5 +1,5 @@
-"""Many brains stepped at once: a whole population's controllers in a fixed number of numpy
-operations per time step.
+"""Many brains stepped at once: a whole population's controllers in one compiled call per time
+step.
 
 A brain's outputs are independent circuits (a PROG output and the delays inside it depend on
 nothing outside it), so each output is compiled on its own, once, to a **truth table** over its
@@ -11,15 +11,13 @@ delay bits. A step of every (robot, output) pair is then
 2. look the index up in the concatenated tables of all outputs: the entry holds the output bit
    and the next delay state.
 
-Both run in one compiled loop over all (robot, output) pairs (:func:`table_step`): one call per
-time step for the whole population, a few nanoseconds per pair.
-
 An output with more than :data:`MAX_TABLE_INPUTS` inputs (its table would be too large to
-build) goes to the **netlist** path instead: the outputs of all brains taking that path are
-laid out as one array of binary gates and evaluated level by level (height 1, 2, ...), each
-level one vectorised gather-and-combine for all robots. Both paths together cost a bounded
-number of calls per step (the netlist path about six numpy operations per level, and levels
-are bounded by the depth limit), never one Python call per individual.
+build) is laid out as a **gate block** instead: its binary gates in topological order, evaluated
+one after the other.
+
+:class:`PopulationController` lays both out as one :class:`sim.policy.TablePolicy`, and a step
+of the whole population is one call of :func:`sim.kernels.table_indices`, a few nanoseconds per
+(robot, output) pair; the simulator's whole-trial rollout runs the same policy inside its loop.
 
 Compiling is cached by output: a PROG output is compiled once per sensor layout, however many
 trees carry it (crossover changes one output of a parent and keeps the others).
@@ -35,12 +33,11 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-from numba import njit
 
 from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Prog, Sensor
 from circuitc.tree.interpret import RAW_MAX, SensorLayout, flatten, layout_of_sensors
 from circuitc.tree.validate import distinct_sensors, sensor_order_key
-from sim.kernels import table_pair
+from sim.kernels import table_indices
 from sim.policy import TablePolicy
 
 #: outputs with more atoms + delays than this take the netlist path
@@ -64,8 +61,8 @@ class Netlist:
     ``kind[i]``: atom / constant / delay / gate; ``arg[i]``: the atom index, the constant, the
     delay slot (within the output), or for a gate its first input; ``arg2[i]``: a gate's second
     input; ``orf[i]``, ``inv[i]``: a gate computes ``((a & b) | (orf & (a | b))) ^ inv`` (AND:
-    0, 0; OR: 1, 0; NOT a: b = a, inv 1). ``height[i]``: 0 for leaves. ``root``: the output
-    node; ``delay_inputs[s]``: the node whose value delay s stores for the next step.
+    0, 0; OR: 1, 0; NOT a: b = a, inv 1). ``root``: the output node; ``delay_inputs[s]``: the
+    node whose value delay s stores for the next step.
     """
 
     kind: np.ndarray
@@ -73,7 +70,6 @@ class Netlist:
     arg2: np.ndarray
     orf: np.ndarray
     inv: np.ndarray
-    height: np.ndarray
     root: int
     delay_inputs: tuple[int, ...]
 
@@ -188,10 +184,10 @@ def _table(order, children, layout, atom_index, A: int, n_delays: int) -> np.nda
 
 
 def _netlist(order, children, layout, atom_index) -> Netlist:
-    kind, arg, arg2, orf, inv, height = [], [], [], [], [], []
+    kind, arg, arg2, orf, inv = [], [], [], [], []
 
-    def add(k, a=0, b=0, o=0, v=0, h=0) -> int:
-        kind.append(k), arg.append(a), arg2.append(b), orf.append(o), inv.append(v), height.append(h)
+    def add(k, a=0, b=0, o=0, v=0) -> int:
+        kind.append(k), arg.append(a), arg2.append(b), orf.append(o), inv.append(v)
         return len(kind) - 1
 
     node_id: list[int] = [-1] * len(order)
@@ -211,20 +207,20 @@ def _netlist(order, children, layout, atom_index) -> Netlist:
             node_id[i] = add(_DELAY, slot)
             delay_inputs[slot] = kids[0]
         elif node.op is Op.NOT:
-            node_id[i] = add(_GATE, kids[0], kids[0], 0, 1, height[kids[0]] + 1)
+            node_id[i] = add(_GATE, kids[0], kids[0], 0, 1)
         else:
             o = 1 if node.op is Op.OR else 0
             level = list(kids)
             while len(level) > 1:  # a balanced binary tree of 2-input gates
                 nxt = []
                 for a, b in zip(level[0::2], level[1::2]):
-                    nxt.append(add(_GATE, a, b, o, 0, max(height[a], height[b]) + 1))
+                    nxt.append(add(_GATE, a, b, o, 0))
                 if len(level) % 2:
                     nxt.append(level[-1])
                 level = nxt
             node_id[i] = level[0]
     arr = lambda xs: np.asarray(xs, dtype=np.int64)  # noqa: E731
-    return Netlist(arr(kind), arr(arg), arr(arg2), arr(orf), arr(inv), arr(height), node_id[0],
+    return Netlist(arr(kind), arr(arg), arr(arg2), arr(orf), arr(inv), node_id[0],
                    tuple(delay_inputs[s] for s in range(len(delay_inputs))))
 
 
@@ -266,22 +262,6 @@ def _cached_output(root: Node, layout: SensorLayout, max_inputs: int) -> Compile
     return hit
 
 
-@njit(cache=True, nogil=True)
-def table_step(raw, robot, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table, words):
-    """Step every (robot, output) pair i of the table path: ``robot[i]`` runs output ``unit[i]``,
-    whose bit goes to ``bit[i]`` of ``words[robot[i]]``; ``state[i]`` is its delay state (updated).
-
-    Atom k of unit u is ``L > R``: L is ``raw[robot, lcol[u, k]]``, or the constant
-    ``lval[u, k]`` where ``lcol[u, k]`` is -1 (R likewise). The atom bits (bit k) and the state
-    shifted by ``shift[u]`` index the unit's table, which starts at ``offset[u]`` of *table*:
-    an entry is the output bit | next state << 1 (:func:`sim.kernels.table_pair`). *words*
-    must start at 0.
-    """
-    for i in range(robot.size):
-        r = robot[i]
-        words[r] |= table_pair(i, r, raw, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table)
-
-
 class PopulationController:
     """Step n robots, robot r running brain ``brain_of[r]``, in one call per time step.
 
@@ -299,7 +279,6 @@ class PopulationController:
         if columns is None:
             columns = [list(range(len(b.layout))) for b in self.brains]
         cols = [np.asarray(c, dtype=np.int64) for c in columns]
-        self._const_slot: dict[int, int] = {}
         # (robot, output) pairs: robot r runs every output of brain brain_of[r]
         n_out = np.asarray([b.n_outputs for b in self.brains], np.int64)
         first = np.concatenate([[0], np.cumsum(n_out)])
@@ -312,26 +291,12 @@ class PopulationController:
         self._build_tables(pair_robot[on_table], pair_bit[on_table], pair_brain[on_table], cols)
         nl_units = list(zip(pair_brain[~on_table].tolist(), pair_bit[~on_table].tolist(),
                             pair_robot[~on_table].tolist()))
-        self._build_netlists(nl_units, cols)
-        self._consts = np.asarray(list(self._const_slot), np.int64)
-        self._width = None
-        self.reset()
-
-    # ------------------------------------------------------------------ operands
-    def _operand_index(self, robot: int, column: int, const: int, is_sensor: int) -> tuple[int, int, int]:
-        """An operand as (robot, column, -1) for a sensor or (-1, -1, constant slot) for a constant.
-
-        At a step, operands are read from one flat array: the raw readings (row-major, so robot
-        r's column c is r * M + c) followed by the constants; see :meth:`_flat`.
-        """
-        if is_sensor:
-            return robot, column, -1
-        slot = self._const_slot.setdefault(const, len(self._const_slot))
-        return -1, -1, slot
-
-    def _flat(self, ops: np.ndarray, M: int) -> np.ndarray:
-        """Flat indices of operands ``ops[k] = (robot, column, constant slot)`` for width M."""
-        return np.where(ops[:, 2] < 0, ops[:, 0] * M + ops[:, 1], self.n * M + ops[:, 2])
+        gates = self._build_netlists(nl_units, cols)
+        n_atoms, lcol, lval, rcol, rval, shift, offset = self._t_units
+        self._policy = TablePolicy(np.searchsorted(self._t_robot, np.arange(n + 1)).astype(np.int64),
+                                   self._t_unit, self._t_bit, np.zeros(len(self._t_robot), np.int64), n_atoms,
+                                   lcol, lval, rcol, rval, shift, offset, self._t_table, **gates)
+        self._value = np.zeros(len(self._policy.node_kind), np.int64)  # gate values, scratch
 
     # ------------------------------------------------------------------ table path
     def _build_tables(self, robots: np.ndarray, bits: np.ndarray, brains: np.ndarray, cols) -> None:
@@ -378,144 +343,82 @@ class PopulationController:
         self._t_units = (n_atoms, lcol, lval, rcol, rval, n_atoms.copy(), offset)
         self._t_table = np.concatenate(pieces).astype(np.int64) if pieces else np.zeros(1, np.int64)
 
-    # ------------------------------------------------------------------ netlist path
-    def _build_netlists(self, units, cols) -> None:
-        self._nl = None
+    # ------------------------------------------------------------------ gate blocks
+    def _build_netlists(self, units, cols) -> dict:
+        """Lay out the gate blocks of the outputs without a table (units: (brain, output, robot)
+        in robot order); return them as :class:`sim.policy.TablePolicy` keyword arguments."""
         if not units:
-            return
-        # one block of instances per (brain, output, robot): node i of the block is base + i
-        kinds, args, args2, orfs, invs, heights = [], [], [], [], [], []
-        atom_l, atom_r = [], []
-        roots, root_robot, root_bit, d_out, d_in = [], [], [], [], []
-        blocks = []  # per instance: its nodes lo ... hi - 1 and its delays
+            return {}
+        # one block per (brain, output, robot): node i of the block is base + i
+        kinds, args, args2, orfs, invs = [], [], [], [], []
+        lcols, lvals, rcols, rvals = [], [], [], []
+        roots, root_robot, root_bit, d_out, d_in, blocks = [], [], [], [], [], []
         base = 0
         for b, o, r in units:
             out = self.brains[b].outputs[o]
             nl = out.netlist
             c = cols[b]
             m = len(nl.kind)
-            kinds.append(nl.kind)
             gate = nl.kind == _GATE
+            kinds.append(nl.kind)
             args.append(np.where(gate, nl.arg + base, nl.arg))
             args2.append(np.where(gate, nl.arg2 + base, 0))
-            orfs.append(nl.orf), invs.append(nl.inv), heights.append(nl.height)
-            for lcl, lconst, ls, rcl, rconst, rs in out.atoms:
-                atom_l.append(self._operand_index(r, int(c[lcl]) if ls else 0, lconst, ls))
-                atom_r.append(self._operand_index(r, int(c[rcl]) if rs else 0, rconst, rs))
+            orfs.append(nl.orf), invs.append(nl.inv)
+            # an atom leaf's operands: a reading column, or -1 and the constant
+            atom = nl.kind == _ATOM
+            ops = np.asarray([(c[lcl] if ls else -1, 0 if ls else lconst, c[rcl] if rs else -1, 0 if rs else rconst)
+                              for lcl, lconst, ls, rcl, rconst, rs in out.atoms], np.int64).reshape(-1, 4)
+            node_ops = np.zeros((m, 4), np.int64)
+            node_ops[:, 0] = node_ops[:, 2] = -1
+            node_ops[atom] = ops[nl.arg[atom]]
+            for dest, k in zip((lcols, lvals, rcols, rvals), range(4)):
+                dest.append(node_ops[:, k])
             roots.append(base + nl.root), root_robot.append(r), root_bit.append(o)
             blocks.append((base, base + m, len(d_out), len(d_out) + len(nl.delay_inputs)))
             for s, src in enumerate(nl.delay_inputs):
                 d_out.append(base + int(np.flatnonzero((nl.kind == _DELAY) & (nl.arg == s))[0]))
                 d_in.append(base + src)
             base += m
-        kind = np.concatenate(kinds)
-        arg = np.concatenate(args)
-        arg2 = np.concatenate(args2)
-        orf = np.concatenate(orfs).astype(bool)
-        inv = np.concatenate(invs).astype(bool)
-        height = np.concatenate(heights)
-        # atoms: instance ids of atom leaves, with their operands; atom index k of a block maps
-        # to the k-th atom row appended for that block, so offset the atom args by block
-        atom_ids = np.flatnonzero(kind == _ATOM)
-        block_atom_base = []
-        acc = 0
-        for (b, o, r) in units:
-            block_atom_base.append(acc)
-            acc += len(self.brains[b].outputs[o].atoms)
-        block_of = np.repeat(np.arange(len(units)), [len(self.brains[b].outputs[o].netlist.kind) for b, o, r in units])
-        atom_row = arg[atom_ids] + np.asarray(block_atom_base, np.int64)[block_of[atom_ids]]
-        al = np.asarray(atom_l, np.int64).reshape(-1, 3)[atom_row]
-        ar = np.asarray(atom_r, np.int64).reshape(-1, 3)[atom_row]
-        const_ids = np.flatnonzero(kind == _CONST)
-        levels = []
-        for h in range(1, int(height.max(initial=0)) + 1):
-            ids = np.flatnonzero((kind == _GATE) & (height == h))
-            levels.append((ids, arg[ids], arg2[ids], orf[ids], inv[ids]))
-        self._nl = dict(
-            size=len(kind), kind=kind, arg=arg, arg2=arg2, orf=orf, inv=inv, blocks=np.asarray(blocks, np.int64),
-            atom_ids=atom_ids, ops=(al, ar),
-            const_ids=const_ids, const_val=arg[const_ids].astype(bool), levels=levels,
-            roots=np.asarray(roots, np.int64), root_robot=np.asarray(root_robot, np.int64),
-            root_bit=np.asarray(root_bit, np.int64), d_out=np.asarray(d_out, np.int64),
-            d_in=np.asarray(d_in, np.int64))
+        cat = lambda xs: np.ascontiguousarray(np.concatenate(xs), np.int64)  # noqa: E731
+        d_out = np.asarray(d_out, np.int64)
+        node_slot = np.zeros(base, np.int64)
+        node_slot[d_out] = np.arange(len(d_out))
+        blocks = np.asarray(blocks, np.int64)
+        return dict(
+            block_start=np.searchsorted(np.asarray(root_robot, np.int64), np.arange(self.n + 1)).astype(np.int64),
+            block_nodes=np.ascontiguousarray(blocks[:, :2]), block_delays=np.ascontiguousarray(blocks[:, 2:]),
+            block_root=np.asarray(roots, np.int64), block_bit=np.asarray(root_bit, np.int64),
+            node_kind=cat(kinds), node_a=cat(args), node_b=cat(args2), node_orf=cat(orfs), node_inv=cat(invs),
+            node_lcol=cat(lcols), node_lval=cat(lvals), node_rcol=cat(rcols), node_rval=cat(rvals),
+            node_slot=node_slot, delay_src=np.asarray(d_in, np.int64), gate_state=np.zeros(len(d_out), np.int64))
 
     @property
     def netlist_outputs(self) -> int:
-        """How many (robot, output) pairs take the netlist path."""
-        return 0 if self._nl is None else len(self._nl["roots"])
+        """How many (robot, output) pairs are gate blocks (outputs without a table)."""
+        return len(self._policy.block_root)
 
     def reset(self) -> None:
         """Set every robot's delay state to 0 (the start of a trial)."""
-        self._t_state = np.zeros(len(self._t_robot), np.int64)
-        if self._nl is not None:
-            self._nl_state = np.zeros(len(self._nl["d_out"]), np.int64)
-
-    def _prepare(self, M: int) -> None:
-        """Turn the netlist path's operand coordinates into flat indices for readings of width *M*."""
-        self._width = M
-        if self._nl is not None:
-            self._nl_flat = tuple(self._flat(ops, M) for ops in self._nl["ops"])
+        self._policy.state[:] = 0
+        self._policy.gate_state[:] = 0
 
     def table_policy(self) -> TablePolicy:
-        """The controllers as a :class:`sim.policy.TablePolicy` for a compiled rollout: the table
-        path's pairs and the netlist path's gate blocks, sharing this controller's delay state."""
-        n_atoms, lcol, lval, rcol, rval, shift, offset = self._t_units
-        start = np.searchsorted(self._t_robot, np.arange(self.n + 1)).astype(np.int64)
-        gates = {}
-        if self._nl is not None:
-            nl = self._nl
-            size = nl["size"]
-            blocks = nl["blocks"]
-            consts = self._consts
-            node_lcol = np.full(size, -1, np.int64)
-            node_rcol = np.full(size, -1, np.int64)
-            node_lval = np.zeros(size, np.int64)
-            node_rval = np.zeros(size, np.int64)
-            (al, ar), ids = nl["ops"], nl["atom_ids"]
-            for side_col, side_val, ops in ((node_lcol, node_lval, al), (node_rcol, node_rval, ar)):
-                sensor = ops[:, 2] < 0
-                side_col[ids[sensor]] = ops[sensor, 1]
-                side_val[ids[~sensor]] = consts[ops[~sensor, 2]]
-            node_slot = np.zeros(size, np.int64)
-            node_slot[nl["d_out"]] = np.arange(len(nl["d_out"]))
-            gates = dict(
-                block_start=np.searchsorted(nl["root_robot"], np.arange(self.n + 1)).astype(np.int64),
-                block_nodes=np.ascontiguousarray(blocks[:, :2]), block_delays=np.ascontiguousarray(blocks[:, 2:]),
-                block_root=nl["roots"], block_bit=nl["root_bit"], node_kind=nl["kind"].astype(np.int64),
-                node_a=nl["arg"].astype(np.int64), node_b=nl["arg2"].astype(np.int64),
-                node_orf=nl["orf"].astype(np.int64), node_inv=nl["inv"].astype(np.int64), node_lcol=node_lcol,
-                node_lval=node_lval, node_rcol=node_rcol, node_rval=node_rval, node_slot=node_slot,
-                delay_src=nl["d_in"], gate_state=self._nl_state)
-        return TablePolicy(start, self._t_unit, self._t_bit, self._t_state, n_atoms, lcol, lval, rcol, rval,
-                           shift, offset, self._t_table, **gates)
+        """The controllers as a :class:`sim.policy.TablePolicy` (table pairs and gate blocks) for
+        a compiled rollout; it shares this controller's delay state."""
+        return self._policy
 
     def step(self, raw: np.ndarray) -> np.ndarray:
         """Return the output words ``[n]`` (int64) for raw readings ``[n, M]``, advancing the state."""
         raw = np.asarray(raw)
         if raw.shape[0] != self.n:
             raise ValueError(f"expected readings for {self.n} robots, got {raw.shape[0]}")
+        if raw.ndim != 2 or not np.issubdtype(raw.dtype, np.integer):
+            raw = np.asarray(raw, np.int64).reshape(self.n, -1)
         words = np.zeros(self.n, np.int64)
-        if len(self._t_robot):
-            if raw.ndim != 2 or not np.issubdtype(raw.dtype, np.integer):
-                raw = np.asarray(raw, np.int64).reshape(self.n, -1)
-            n_atoms, lcol, lval, rcol, rval, shift, offset = self._t_units
-            table_step(raw, self._t_robot, self._t_unit, self._t_bit, self._t_state, n_atoms, lcol, lval, rcol,
-                       rval, shift, offset, self._t_table, words)
-        if self._nl is not None:
-            if raw.shape[1] != self._width:
-                self._prepare(raw.shape[1])
-            # every operand, sensor or constant, is read from one flat array
-            ext = np.concatenate([raw.ravel().astype(np.int64, copy=False), self._consts])
-            nl = self._nl
-            li, ri = self._nl_flat
-            v = np.empty(nl["size"], bool)
-            v[nl["atom_ids"]] = ext.take(li) > ext.take(ri)
-            v[nl["const_ids"]] = nl["const_val"]
-            v[nl["d_out"]] = self._nl_state
-            for ids, a, b, o, inv in nl["levels"]:
-                x, y = v.take(a), v.take(b)
-                v[ids] = ((x & y) | (o & (x | y))) ^ inv
-            self._nl_state[:] = v.take(nl["d_in"])
-            contrib = v.take(nl["roots"]).astype(np.int64) << nl["root_bit"]
-            words += np.bincount(nl["root_robot"], weights=contrib, minlength=self.n).astype(np.int64)
+        P = self._policy
+        table_indices(0, self.n, raw, P.pair_start, P.unit, P.bit, P.state, P.n_atoms, P.lcol, P.lval, P.rcol,
+                      P.rval, P.shift, P.offset, P.table, P.block_start, P.block_nodes, P.block_delays,
+                      P.block_root, P.block_bit, P.node_kind, P.node_a, P.node_b, P.node_orf, P.node_inv,
+                      P.node_lcol, P.node_lval, P.node_rcol, P.node_rval, P.node_slot, P.delay_src, P.gate_state,
+                      self._value, words)
         return words
