@@ -43,40 +43,43 @@ class Penalty:
         """True when :meth:`add` needs the brightest light reading."""
         return self.spec.function == "phototaxis"
 
-    def add(self, rec: dict, light: np.ndarray | None = None) -> None:
-        """Add one step's records (and, for phototaxis, the brightest light reading in [0, 1])."""
+    def _terms(self, rec: dict, light: np.ndarray | None):
+        """The summed term of a step's records (or of many steps' at once: the arithmetic is
+        element by element), None for a task scored after the trial."""
         f = self.spec
         v = rec["v"]
-        fn = f.function
-        if fn == "obstacle-avoidance":
+        if f.function == "obstacle-avoidance":
             resp = rec["max_virtual_ir"] if f.response == "virtual-ir" else rec["max_ir"]
-            self.sum += f.alpha * resp + f.beta * (1.0 - v) + f.gamma * rec["w"]
-        elif fn == "box-pushing":
-            self.sum += f.alpha * (1.0 - rec["front"]) + f.beta * (1.0 - v) + f.gamma * rec["wheel_diff"]
-        elif fn == "phototaxis":
-            self.sum += f.alpha * (1.0 - light) + f.beta * (1.0 - v) + f.gamma * rec["w"]
-        if f.bump:
+            return f.alpha * resp + f.beta * (1.0 - v) + f.gamma * rec["w"]
+        if f.function == "box-pushing":
+            return f.alpha * (1.0 - rec["front"]) + f.beta * (1.0 - v) + f.gamma * rec["wheel_diff"]
+        if f.function == "phototaxis":
+            return f.alpha * (1.0 - light) + f.beta * (1.0 - v) + f.gamma * rec["w"]
+        return None
+
+    def add(self, rec: dict, light: np.ndarray | None = None) -> None:
+        """Add one step's records (and, for phototaxis, the brightest light reading in [0, 1])."""
+        term = self._terms(rec, light)
+        if term is not None:
+            self.sum += term
+        if self.spec.bump:
             self.contact += rec["bump"]
-        self.speed += v
+        self.speed += rec["v"]
         self.coverage = rec["coverage"]
         self.steps += 1
 
     def add_steps(self, recs: dict) -> None:
         """Add the records of several steps at once (arrays ``[steps, n]``, no light): the same
         sums, added in the same order, as :meth:`add` step after step."""
-        f = self.spec
         v = recs["v"]
         if len(v) == 0:
             return
-        if f.function == "phototaxis":
+        if self.needs_light:
             raise ValueError("phototaxis needs the light readings of each step: use add()")
-        if f.function == "obstacle-avoidance":
-            resp = recs["max_virtual_ir"] if f.response == "virtual-ir" else recs["max_ir"]
-            self.sum = _running_sum(self.sum, f.alpha * resp + f.beta * (1.0 - v) + f.gamma * recs["w"])
-        elif f.function == "box-pushing":
-            self.sum = _running_sum(self.sum, f.alpha * (1.0 - recs["front"]) + f.beta * (1.0 - v)
-                                    + f.gamma * recs["wheel_diff"])
-        if f.bump:
+        term = self._terms(recs, None)
+        if term is not None:
+            self.sum = _running_sum(self.sum, term)
+        if self.spec.bump:
             self.contact = _running_sum(self.contact, recs["bump"].astype(np.float64))
         self.speed = _running_sum(self.speed, v)
         self.coverage = recs["coverage"][-1].copy()
