@@ -14,7 +14,7 @@ are saturated) or, with a motor table, an integer index into its rows of (left, 
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Sequence
+from typing import Sequence
 
 import numba
 import numpy as np
@@ -26,10 +26,8 @@ from sim.geometry import rect_edges, segment_params
 from sim.lut import load_table
 from sim.noise import NOISE_LEVEL, VIRTUAL_CHANNEL_BASE, WHEEL_CHANNELS, robot_key
 from sim.sensors import RAY_OFFSETS, RAY_WEIGHTS, RAYS_PER_SENSOR
+from sim.policy import TablePolicy
 from sim.world import Layout, WorldSpec, load_world, start_pose
-
-if TYPE_CHECKING:
-    from sim.policy import TablePolicy
 
 #: the control period, seconds (our choice: the Khepera's usual 100 ms sensing/motor cycle)
 DEFAULT_DT = 0.1
@@ -431,7 +429,7 @@ class Batch:
         records.update(bump=flags[0], box_contact=flags[1], command=cmd, index=idx)
         return records
 
-    def rollout_tables(self, policy: "TablePolicy", steps: int) -> dict[str, np.ndarray]:
+    def rollout_tables(self, policy: TablePolicy, steps: int) -> dict[str, np.ndarray]:
         """Run *steps* control steps under a table policy (:mod:`sim.policy`), all in one compiled
         call; return the records of every step, arrays [steps, n]: the rows of :meth:`step`'s
         records (``max_ir`` ... ``coverage``), ``bump``, ``box_contact`` and ``index``.
@@ -440,8 +438,6 @@ class Batch:
         last bit (robots run in parallel threads, each on its own rows). Raises ValueError where
         a policy's index falls outside a robot's motor table (the batch is then unusable).
         """
-        from sim.policy import TablePolicy
-
         if not isinstance(policy, TablePolicy) or policy.n != self.n:
             raise ValueError(f"expected a TablePolicy for {self.n} robots")
         if self.table is None:

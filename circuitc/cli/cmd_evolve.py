@@ -81,11 +81,8 @@ def register(subparsers) -> None:
 def load_task_from_args(args):
     """Return the task named by ``args.task`` / ``args.config`` with the command-line overrides."""
     from circuitc.tasks.config import load_task
-    from circuitc.tasks.worlds import check_worlds
 
-    task = _with_overrides(load_task(args.task, args.config), args)
-    check_worlds(task)  # before anything is written
-    return task
+    return _with_overrides(load_task(args.task, args.config), args)
 
 
 def _with_overrides(task, args):

@@ -258,17 +258,12 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
 
     pop = None
     if tree_ids:
-        compiled = {i: _compiled(controllers[i]) for i in tree_ids}
         brain_index = {i: k for k, i in enumerate(tree_ids)}
-        place = {r: k for k, r in enumerate(order)}
-        brain_of, rows = [], []
-        for i in tree_ids:
-            for j in range(trials):
-                brain_of.append(brain_index[i])
-                rows.append(place[i * trials + j])
-        ranked = np.argsort(rows, kind="stable")  # the controller steps robots in batch order
-        pop = (PopulationController([compiled[i] for i in tree_ids], [brain_of[k] for k in ranked],
-                                    [cols_of[i] for i in tree_ids]), np.asarray(rows, np.int64)[ranked])
+        # the controller steps the tree-driven robots in batch order
+        rows = [k for k, r in enumerate(order) if r // trials in brain_index]
+        brain_of = [brain_index[order[k] // trials] for k in rows]
+        pop = (PopulationController([_compiled(controllers[i]) for i in tree_ids], brain_of,
+                                    [cols_of[i] for i in tree_ids]), np.asarray(rows, np.int64))
     groups = [_ObjectGroup(controllers[i], np.arange(i * trials, (i + 1) * trials), cols_of[i])
               for i in range(n) if not isinstance(controllers[i], Prog)]
 

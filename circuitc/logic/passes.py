@@ -524,7 +524,6 @@ def absorb_implied(aig: Aig, theory: Theory) -> Aig:
     var_of = {node: i for i, node in enumerate(aig.inputs[:n_atoms])}
     roots, leaves = aig.supergates()
     new, m = aig.fresh_like()
-    m = list(m) + [-1] * (aig.size - len(m))
 
     def lit_of(lit: int) -> int:
         return m[lit >> 1] ^ (lit & 1)

@@ -24,6 +24,7 @@ from circuitc import atomic
 from circuitc.errors import CircuitcError
 from circuitc.pipeline import stages
 from circuitc.pipeline.stages import RunContext
+from circuitc.tasks.worlds import check_worlds
 
 #: (stage name, folder, function)
 STAGES: list[tuple[str, str, Callable[[RunContext], dict]]] = [
@@ -43,6 +44,7 @@ def run_pipeline(ctx: RunContext, resume_hint: str = "") -> dict[str, dict]:
     Returns the summaries by stage name. A :class:`CircuitcError` in a stage is raised again
     as ``run: STAGE: ...`` with *resume_hint* (the command that resumes) appended.
     """
+    check_worlds(ctx.evolution_task)  # a world that cannot be run is refused before the folder is made
     ctx.out.mkdir(parents=True, exist_ok=True)
     total = len(STAGES)
     for k, (name, folder, fn) in enumerate(STAGES, start=1):
