@@ -40,7 +40,7 @@ from circuitc.tree.validate import distinct_sensors, sensor_order_key
 from sim.kernels import table_indices
 from sim.policy import TablePolicy
 
-#: outputs with more atoms + delays than this take the netlist path
+#: outputs with more atoms + delays than this become gate blocks
 MAX_TABLE_INPUTS = 12
 #: compiled outputs kept per process, by (output, layout, input limit)
 _OUTPUT_CACHE: dict = {}

@@ -5,9 +5,9 @@ coupling test and anything else that needs to know how a controller does in a ta
 every (controller, trial) pair as one robot of a single :class:`sim.core.Batch`, in its own
 copy of the world, and steps them together:
 
-* a **tree** (``Prog``) is compiled once to a truth table (or a levelled netlist) and all trees
-  are stepped by one :class:`~circuitc.evolve.brains.PopulationController`: a fixed number of
-  numpy operations per time step for the whole population;
+* a **tree** (``Prog``) is compiled once to truth tables (or gate blocks) and all trees are
+  stepped by one :class:`~circuitc.evolve.brains.PopulationController`: one compiled call per
+  time step for the whole population (or, for evolution, the whole trial in one call);
 * any other **controller object** -- something with ``.layout`` (a
   :class:`~circuitc.tree.interpret.SensorLayout`), ``.n_delays`` and
   ``.step(raw[n, m] int, state[n, d] bool) -> (words[n], next_state)``, like
