@@ -45,6 +45,7 @@ _WEIGHTS = np.asarray(RAY_WEIGHTS)
 _WHEEL_CHANNELS = np.asarray(WHEEL_CHANNELS, dtype=np.int64)
 _BOX_FRACTIONS = np.asarray(physics.BOX_FRACTIONS)
 _NO_TABLE = np.zeros(4)
+_NO_BOUNDS = np.zeros(1)
 
 
 def _groups(items: Sequence) -> list[tuple[object, np.ndarray]]:
@@ -343,12 +344,11 @@ class Batch:
         if self.steps >= self._broadphase_until:
             self._broadphase()
         values = self._values
-        t = self._table
-        table, nd, na, scale = (t.flat, t.values.shape[0], t.values.shape[1], t.angle_scale) if t is not None else (_NO_TABLE, 2, 2, 1.0)
+        table, nd, na, scale, bounds = self._lut_arguments()
         kernels.sense_ir(0, self.n, self.x, self.y, self.th, self._seg, self._cand_seg, self._n_cand_seg, self._circ,
                          self._cand_circ, self._n_cand_circ, self.radius, self.reach, self._near_margin, self.n_ir,
                          self.ir_mount, self.ir_rays, self.ir_lut, _WEIGHTS, self._near, self._resp, table, nd, na,
-                         scale, self._mount_x, self._mount_y, self._mount_r2, self._ray_x, self._ray_y)
+                         scale, bounds, self._mount_x, self._mount_y, self._mount_r2, self._ray_x, self._ray_y)
         kernels.ir_values(0, self.n, self._resp, self.n_ir, self.ir_slot, values)
         if self._any_light:
             kernels.light_readings(0, self.n, self.x, self.y, self.th, self._light_on, self.n_light, self.light_body,
@@ -360,6 +360,14 @@ class Batch:
         self._obs, self._virtual = obs, virtual
         self._obs_step = self.steps
         return obs
+
+    def _lut_arguments(self):
+        """The IR table as the compiled sensor loop takes it: (flat values, rows, columns,
+        angle scale, cell bounds); a stand-in when no sensor uses a table."""
+        t = self._table
+        if t is None:
+            return _NO_TABLE, 2, 2, 1.0, _NO_BOUNDS
+        return t.flat, t.values.shape[0], t.values.shape[1], t.angle_scale, t.cell_bounds
 
     def _broadphase(self):
         """Find, for the next BROADPHASE_EVERY steps, the surfaces each robot may sense or touch.
@@ -455,15 +463,14 @@ class Batch:
         if self._obs_step != self.steps:
             self._obs = np.empty((n, self.m), dtype=np.int32)
             self._virtual = np.empty((n, self.mv), dtype=np.int32)
-        t = self._table
-        lut, nd, na, scale = (t.flat, t.values.shape[0], t.values.shape[1], t.angle_scale) if t is not None else (_NO_TABLE, 2, 2, 1.0)
+        lut, nd, na, scale, bounds = self._lut_arguments()
         P = policy
         kernels.rollout_tables(
             blocks, steps, self.steps, self._broadphase_until, BROADPHASE_EVERY, self._any_light,
             self.x, self.y, self.th, self.wl, self.wr, self._seg, self._seg_lo, self._seg_hi, self._circ,
             self._n_circ, self._broad_reach, self._cand_seg, self._n_cand_seg, self._cand_circ, self._n_cand_circ,
             self.radius, self.reach, self._near_margin, self.n_ir, self.ir_mount, self.ir_rays, self.ir_lut,
-            _WEIGHTS, self._near, self._resp, lut, nd, na, scale, self._mount_x, self._mount_y, self._mount_r2,
+            _WEIGHTS, self._near, self._resp, lut, nd, na, scale, bounds, self._mount_x, self._mount_y, self._mount_r2,
             self._ray_x, self._ray_y, self.ir_slot, self._values, self._light_on, self.n_light, self.light_body,
             self.light_slot, self.lights, self.n_lights, self.keys, self.channels, self.noise, self._obs,
             self._virtual, P.pair_start, P.unit, P.bit, P.state, P.n_atoms, P.lcol, P.lval, P.rcol, P.rval,

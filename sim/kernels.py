@@ -243,8 +243,8 @@ def broadphase(lo, hi, x, y, seg, seg_lo, seg_hi, circ, n_circ, reach, cand_seg,
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, radius, reach,
-             near_margin, n_ir, mount, rays, is_lut, weights, near, resp, table, nd, na, angle_scale, mount_x,
-             mount_y, mount_r2, ray_x, ray_y):
+             near_margin, n_ir, mount, rays, is_lut, weights, near, resp, table, nd, na, angle_scale, cell_bound,
+             mount_x, mount_y, mount_r2, ray_x, ray_y):
     """Cast every IR ray of robots lo ... hi - 1 and write each sensor's response into ``resp[i, q]``.
 
     For robot i, each candidate surface (:func:`broadphase`) within ``reach[i]`` of its centre,
@@ -259,17 +259,22 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
     arithmetic in its order, and a ray of a sensor out of range changes nothing, as if skipped):
     ``mount_x``, ``mount_y``, ``mount_r2`` [n, mi] are the mounts' columns of *mount*, and
     ``ray_x``, ``ray_y`` [n, K * mi] the rays' directions, ray t of sensor q at ``t * mi + q``.
+    The circles' loop does :func:`ray_circle`'s arithmetic the same way.
 
     A ray that sees something (x = distance / range < 1) adds ``weights[t]`` times its response
     to the sensor's (the largest of its rays', 0 for none): :func:`analytic_ir` at x, or for a
     look-up-table sensor (``is_lut[i, q]``) :func:`lut_ir` of the flattened [nd, na] *table* at
-    x and the arccos of the incidence cosine clipped to [0, 1].
+    x and the arccos of the incidence cosine clipped to [0, 1]. ``cell_bound[k]`` bounds every
+    look-up between table rows k and k + 1 (:attr:`sim.lut.IRTable.cell_bounds`): a ray whose
+    bound times its weight cannot exceed the sensor's reading so far is skipped, which leaves
+    the maximum, and so the reading, exactly as it was.
     """
     mi = mount.shape[1]
     K = rays.shape[2]
     best_d = np.empty(K * mi)  # ray t of sensor q at t * mi + q
     best_c = np.empty(K * mi)
     in_range = np.empty(mi, dtype=np.bool_)
+    half = K // 2
     for i in range(lo, hi):
         px, py, r = x[i], y[i], radius[i]
         c = math.cos(th[i])
@@ -347,31 +352,53 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
             ry = cy - py
             bcx = c * rx + s * ry
             bcy = c * ry - s * rx
+            cr2 = cr * cr
             for q in range(nq):
-                mx, my = mount[i, q, 0], mount[i, q, 1]
-                ex = mx - bcx
-                ey = my - bcy
+                ex = mount_x[i, q] - bcx
+                ey = mount_y[i, q] - bcy
                 dm = fmax(math.sqrt(ex * ex + ey * ey) - cr, 0.0)
-                if not dm * dm <= mount[i, q, 2]:
-                    continue
-                for t in range(K):
-                    sd, cs = ray_circle(mx, my, rays[i, q, t, 0], rays[i, q, t, 1], bcx, bcy, cr)
-                    lane = t * mi + q
-                    if sd < best_d[lane]:
-                        best_d[lane] = sd
-                        best_c[lane] = cs
-                    elif sd == best_d[lane] and sd < _INF:
-                        best_c[lane] = fmax(best_c[lane], cs)
+                in_range[q] = dm * dm <= mount_r2[i, q]
+            # every ray at once: ray_circle, inlined without branches
+            for t in range(K):
+                base = t * mi
+                for q in range(nq):
+                    lane = base + q
+                    dx = ray_x[i, lane]
+                    dy = ray_y[i, lane]
+                    ex = mount_x[i, q] - bcx
+                    ey = mount_y[i, q] - bcy
+                    b = ex * dx + ey * dy
+                    cc = ex * ex + ey * ey - cr2
+                    disc = b * b - cc
+                    root = math.sqrt(fmax(disc, 0.0))
+                    sd = -b - root
+                    cs = root / cr
+                    hit = in_range[q] & (disc >= 0.0) & (sd >= 0.0)
+                    sd = sd if hit else _INF
+                    bd = best_d[lane]
+                    bc = best_c[lane]
+                    nearer = sd < bd
+                    tie = (sd == bd) & (sd < _INF)
+                    best_c[lane] = cs if nearer else (fmax(bc, cs) if tie else bc)
+                    best_d[lane] = sd if nearer else bd
         near[i] = close
         for q in range(nq):
             rng = mount[i, q, 3]
+            lut = is_lut[i, q]
             v = 0.0
-            for t in range(K):
+            for u in range(K):
+                t = (u + half) % K  # the central ray first: it most often gives the maximum
                 lane = t * mi + q
+                if not best_d[lane] < rng:  # x >= 1 (and no division for a miss)
+                    continue
                 xt = best_d[lane] / rng
                 if not xt < 1.0:
                     continue
-                if is_lut[i, q]:
+                if lut:
+                    # no arccos where the cell's largest entry cannot raise v (max is exact)
+                    fd = fmin(fmax(xt, 0.0), 1.0) * (nd - 1)
+                    if cell_bound[min(int(fd), nd - 2)] * weights[t] <= v:
+                        continue
                     angle = math.acos(fmin(fmax(best_c[lane], 0.0), 1.0))
                     v = fmax(v, lut_ir(table, nd, na, xt, angle, angle_scale) * weights[t])
                 else:
@@ -816,7 +843,7 @@ def table_indices(lo, hi, raw, pair_start, unit, bit, state, n_atoms, lcol, lval
 def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any_light,
                    x, y, th, wl, wr, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg, n_cand_seg,
                    cand_circ, n_cand_circ, radius, reach, near_margin, n_ir, mount, rays, is_lut, weights, near,
-                   resp, lut, nd, na, angle_scale, mount_x, mount_y, mount_r2, ray_x, ray_y, ir_slot, values,
+                   resp, lut, nd, na, angle_scale, cell_bound, mount_x, mount_y, mount_r2, ray_x, ray_y, ir_slot, values,
                    light_on, n_light, light_body, light_slot, lights, n_lights, keys, channels, level, obs, virtual,
                    pair_start, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table,
                    block_start, block_nodes, block_delays, block_root, block_bit, node_kind, node_a, node_b,
@@ -850,8 +877,8 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
                            cand_circ, n_cand_circ)
                 until = st + broadphase_every
             sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, radius, reach,
-                     near_margin, n_ir, mount, rays, is_lut, weights, near, resp, lut, nd, na, angle_scale, mount_x,
-                     mount_y, mount_r2, ray_x, ray_y)
+                     near_margin, n_ir, mount, rays, is_lut, weights, near, resp, lut, nd, na, angle_scale,
+                     cell_bound, mount_x, mount_y, mount_r2, ray_x, ray_y)
             ir_values(lo, hi, resp, n_ir, ir_slot, values)
             if any_light:
                 light_readings(lo, hi, x, y, th, light_on, n_light, light_body, light_slot, lights, n_lights, seg,

@@ -93,6 +93,14 @@ class IRTable:
         """Return the values flattened, row by row (for the compiled look-up)."""
         return np.ascontiguousarray(self.values, dtype=np.float64).ravel()
 
+    @functools.cached_property
+    def cell_bounds(self) -> np.ndarray:
+        """Return, per distance cell i (rows i and i + 1), a bound on every look-up inside it:
+        the cell's largest entry, raised by a relative 1e-12 to cover the interpolation's rounding.
+        The compiled sensor loop skips the arccos of a ray that cannot raise its sensor's reading."""
+        v = np.asarray(self.values, dtype=np.float64)
+        return np.maximum(v[:-1].max(axis=1), v[1:].max(axis=1)) * (1.0 + 1e-12)
+
     @property
     def angle_scale(self) -> float:
         """Return the column position per radian of incidence, (na - 1) / (pi / 2)."""

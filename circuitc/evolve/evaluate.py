@@ -220,7 +220,8 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
 
     light = any(k is SensorKind.LIGHT for k in task.rules.terminals.kinds)
     # a tree's compiled brain (cached across calls) carries its layout
-    layouts = [c.layout if not isinstance(c, Prog) else _compiled(c).layout for c in controllers]
+    brains = {i: _compiled(c) for i, c in enumerate(controllers) if isinstance(c, Prog)}
+    layouts = [brains[i].layout if i in brains else c.layout for i, c in enumerate(controllers)]
     robots_of, cols_of = [], []
     spec_cache: dict = {}
     for ctrl_layout, body in zip(layouts, bodies):
@@ -262,7 +263,7 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
         # the controller steps the tree-driven robots in batch order
         rows = [k for k, r in enumerate(order) if r // trials in brain_index]
         brain_of = [brain_index[order[k] // trials] for k in rows]
-        pop = (PopulationController([_compiled(controllers[i]) for i in tree_ids], brain_of,
+        pop = (PopulationController([brains[i] for i in tree_ids], brain_of,
                                     [cols_of[i] for i in tree_ids]), np.asarray(rows, np.int64))
     groups = [_ObjectGroup(controllers[i], np.arange(i * trials, (i + 1) * trials), cols_of[i])
               for i in range(n) if not isinstance(controllers[i], Prog)]

@@ -101,6 +101,9 @@ class Penalty:
 
 
 def _running_sum(start: np.ndarray, terms: np.ndarray) -> np.ndarray:
-    """``start + terms[0] + terms[1] + ...`` element-wise, added left to right (an accumulate,
-    never numpy's pairwise summation), so the result is the loop's to the last bit."""
-    return np.add.accumulate(np.concatenate([start[None, :], terms]), axis=0)[-1]
+    """``start + terms[0] + terms[1] + ...`` element-wise, added left to right (never numpy's
+    pairwise summation), so the result is the step-by-step loop's to the last bit."""
+    out = np.array(start, dtype=np.float64)
+    for row in terms:
+        out += row
+    return out

@@ -78,16 +78,19 @@ class _Interior:
         if not isinstance(other, _Interior):
             return NotImplemented
         stack = [(self, other)]
+        pop, extend = stack.pop, stack.extend
         while stack:
-            a, b = stack.pop()
+            a, b = pop()
             if a is b:
                 continue
-            if type(a) is not type(b) or hash(a) != hash(b):
+            kind = type(a)
+            if kind is not type(b):
                 return False
-            if isinstance(a, _Interior):
-                if a.op is not b.op or len(a.children) != len(b.children):
+            if kind in _INTERIOR_KINDS:
+                # the cached structural hashes first: unequal trees almost always differ there
+                if a._hash != b._hash or a.op is not b.op or len(a.children) != len(b.children):
                     return False
-                stack.extend(zip(a.children, b.children))
+                extend(zip(a.children, b.children))
             elif a != b:
                 return False
         return True
@@ -231,6 +234,8 @@ class Prog(_Interior):
 
 
 Node = Union[Prog, Gate, Compare, Sensor, Const]
+
+_INTERIOR_KINDS = frozenset((Prog, Gate, Compare))
 
 
 def children_of(node: Node) -> tuple:
