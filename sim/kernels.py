@@ -758,12 +758,15 @@ def records(lo, hi, obs, virtual, is_ir, n_virtual, front_idx, front_count, moti
         out[3, i] = fmin(fmax(0.5 * (mean_l + mean_r) / vmax, -1.0), 1.0)
         out[4, i] = fmin(fmax(abs(th[i] - motion[TH0, i]) / (dt * max_turn[i]), 0.0), 1.0)
         out[5, i] = fmin(fmax(abs(mean_l - mean_r) / (2.0 * vmax), 0.0), 1.0)
-        boxed = 1.0 if has_box[i] else 0.0
-        dx = bcx[i] - box_start[i, 0]
-        dy = bcy[i] - box_start[i, 1]
-        out[6, i] = math.sqrt(dx * dx + dy * dy) * boxed
-        th0 = motion[TH0, i]
-        out[7, i] = ((bcx[i] - motion[BX0, i]) * math.cos(th0) + (bcy[i] - motion[BY0, i]) * math.sin(th0)) * boxed
+        if has_box[i]:
+            dx = bcx[i] - box_start[i, 0]
+            dy = bcy[i] - box_start[i, 1]
+            out[6, i] = math.sqrt(dx * dx + dy * dy)
+            th0 = motion[TH0, i]
+            out[7, i] = (bcx[i] - motion[BX0, i]) * math.cos(th0) + (bcy[i] - motion[BY0, i]) * math.sin(th0)
+        else:
+            out[6, i] = 0.0
+            out[7, i] = 0.0
         cells = grid_n[i, 0] * grid_n[i, 1]
         out[8, i] = np.float64(n_visited[i]) / np.float64(max(cells, 1))
 
