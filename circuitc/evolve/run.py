@@ -37,7 +37,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -89,7 +89,7 @@ def initial_state(task: Task, seed: int) -> RunState:
 
 # ----------------------------------------------------------------------------- breeding
 
-def breed_one(task: Task, rng: np.random.Generator, pop: list[Genome], fitness: np.ndarray) -> Genome:
+def breed_one(task: Task, rng: np.random.Generator, pop: list[Genome], fitness: Sequence[float]) -> Genome:
     """Return one offspring of *pop* drawn with the operator rates of *task*, within the task's
     sensor budget."""
     child = _breed_one(task, rng, pop, fitness)
@@ -97,7 +97,7 @@ def breed_one(task: Task, rng: np.random.Generator, pop: list[Genome], fitness: 
     return child if brain is child.brain else Genome(brain, child.body)
 
 
-def _breed_one(task: Task, rng: np.random.Generator, pop: list[Genome], fitness: np.ndarray) -> Genome:
+def _breed_one(task: Task, rng: np.random.Generator, pop: list[Genome], fitness: Sequence[float]) -> Genome:
     ev = task.evolution
     pick = lambda: pop[tournament(rng, fitness, ev.tournament)]  # noqa: E731
     r = rng.random()
@@ -123,9 +123,10 @@ def breed(task: Task, seed: int, generation: int, island: int, pop: list[Genome]
     ev = task.evolution
     order = ranking(fitness)
     out = [pop[int(i)] for i in order[:ev.elitism]]
+    values = np.asarray(fitness, dtype=np.float64).tolist()  # plain floats: tournaments compare many
     for k in range(ev.elitism, ev.population):
         rng = seeds.generator(seed, seeds.BREED, generation, island, k)
-        out.append(breed_one(task, rng, pop, fitness))
+        out.append(breed_one(task, rng, pop, values))
     return out
 
 

@@ -10,13 +10,12 @@ from __future__ import annotations
 import numpy as np
 
 
-def tournament(rng: np.random.Generator, fitness: np.ndarray, size: int) -> int:
-    """Return the index of the winner of one tournament of *size* over *fitness* (penalties)."""
-    n = len(fitness)
-    entrants = rng.integers(n, size=size)
-    best = int(entrants[0])
+def tournament(rng: np.random.Generator, fitness, size: int) -> int:
+    """Return the index of the winner of one tournament of *size* over *fitness* (penalties, a
+    sequence or an array)."""
+    entrants = rng.integers(len(fitness), size=size).tolist()
+    best = entrants[0]
     for e in entrants[1:]:
-        e = int(e)
         if fitness[e] < fitness[best] or (fitness[e] == fitness[best] and e < best):
             best = e
     return best
