@@ -190,46 +190,67 @@ class Point(NamedTuple):
         return isinstance(self.node, (Gate, Compare))
 
 
+class _Places:
+    """The non-root points of one tree in pre-order, as flat lists (a :class:`Point` is built
+    only for a point that is drawn): ``nodes[i]``, ``parent[i]`` (an index, -1 for a child of
+    the root), ``child[i]`` (its place among its parent's children), ``height[i]``, and the
+    indices of the Boolean and of the operand points."""
+
+    __slots__ = ("tree", "nodes", "parent", "child", "height", "boolean", "operand")
+
+    def __init__(self, tree: Node):
+        nodes: list[Node] = []
+        parent: list[int] = []
+        child: list[int] = []
+        stack: list[tuple[Node, int, int]] = [(c, -1, k) for k, c in reversed(list(enumerate(children_of(tree))))]
+        while stack:
+            node, up, k = stack.pop()
+            index = len(nodes)
+            nodes.append(node)
+            parent.append(up)
+            child.append(k)
+            if not isinstance(node, (Sensor, Const)):
+                kids = node.children
+                for j in range(len(kids) - 1, -1, -1):
+                    stack.append((kids[j], index, j))
+        # heights children-first: in reverse pre-order every child precedes its parent
+        height = [0] * len(nodes)
+        for i in range(len(nodes) - 1, -1, -1):
+            up = parent[i]
+            if up >= 0 and height[i] + 1 > height[up]:
+                height[up] = height[i] + 1
+        self.tree, self.nodes, self.parent, self.child, self.height = tree, nodes, parent, child, height
+        self.boolean = [i for i, n in enumerate(nodes) if isinstance(n, (Gate, Compare))]
+        self.operand = [i for i, n in enumerate(nodes) if not isinstance(n, (Gate, Compare))]
+
+    def point(self, i: int) -> Point:
+        """Return point i (its path found through the parents)."""
+        path = []
+        j = i
+        while j >= 0:
+            path.append(self.child[j])
+            j = self.parent[j]
+        path.reverse()
+        return Point(tuple(path), self.nodes[i], len(path), self.height[i])
+
+
 #: the points of recently bred trees, by id (each entry keeps its tree, so an id is never stale)
-_POINTS: dict[int, tuple[Node, list[Point], list[Point], list[Point]]] = {}
+_POINTS: dict[int, _Places] = {}
 #: the size and depth of recently logged trees, by id (likewise)
 _SHAPES: dict[int, tuple[Node, int, int]] = {}
 _CACHE_SIZE = 4096
 
 
-def _points_of(tree: Node) -> tuple[list[Point], list[Point], list[Point]]:
-    """Return (all, Boolean, operand) non-root points of *tree* in pre-order, computed once
-    per tree object (a parent is picked by many tournaments)."""
+def _points_of(tree: Node) -> _Places:
+    """Return the non-root points of *tree*, computed once per tree object (a parent is picked
+    by many tournaments)."""
     hit = _POINTS.get(id(tree))
-    if hit is not None and hit[0] is tree:
-        return hit[1:]
-    # pre-order, then heights children-first (in reverse pre-order every child precedes its parent)
-    order: list[tuple[Node, tuple[int, ...], int]] = []
-    stack: list[tuple[Node, tuple[int, ...], int]] = [(tree, (), -1)]
-    while stack:
-        node, path, parent = stack.pop()
-        index = len(order)
-        order.append((node, path, parent))
-        kids = children_of(node)
-        for k in range(len(kids) - 1, -1, -1):
-            stack.append((kids[k], path + (k,), index))
-    height = [0] * len(order)
-    for i in range(len(order) - 1, 0, -1):
-        parent = order[i][2]
-        if height[i] + 1 > height[parent]:
-            height[parent] = height[i] + 1
-    boolean, operand = [], []
-    pts = []
-    for i in range(1, len(order)):
-        node, path, _ = order[i]
-        p = Point(path, node, len(path), height[i])
-        pts.append(p)
-        (boolean if isinstance(node, (Gate, Compare)) else operand).append(p)
+    if hit is not None and hit.tree is tree:
+        return hit
     if len(_POINTS) >= _CACHE_SIZE:
         _POINTS.clear()
-    entry = (tree, pts, boolean, operand)
-    _POINTS[id(tree)] = entry
-    return entry[1:]
+    entry = _POINTS[id(tree)] = _Places(tree)
+    return entry
 
 
 def size_and_depth(tree: Node) -> tuple[int, int]:
@@ -255,7 +276,8 @@ def size_and_depth(tree: Node) -> tuple[int, int]:
 
 def points(tree: Node) -> list[Point]:
     """Return every non-root point of *tree* in pre-order."""
-    return list(_points_of(tree)[0])
+    places = _points_of(tree)
+    return [places.point(i) for i in range(len(places.nodes))]
 
 
 def heights(node: Node) -> int:
@@ -287,10 +309,11 @@ def replace_at(tree: Node, path: tuple[int, ...], new: Node) -> Node:
 def _pick(rng: np.random.Generator, tree: Node, boolean: bool) -> Point | None:
     """Return a uniformly drawn point of *tree* of the given class (None, drawing nothing, when
     it has none)."""
-    same = _points_of(tree)[1 if boolean else 2]
+    places = _points_of(tree)
+    same = places.boolean if boolean else places.operand
     if not same:
         return None
-    return same[int(rng.integers(len(same)))]
+    return places.point(same[int(rng.integers(len(same)))])
 
 
 # ----------------------------------------------------------------------------- operators
@@ -339,22 +362,24 @@ def averaging(rng: np.random.Generator, a: Prog, b: Prog, terms: Terminals) -> P
     have. Thresholds are averaged arithmetically, positions on the circle, both rounded to the
     terminal grid. With nothing to pair, returns *a*.
     """
-    def classes(tree: Prog) -> dict[str, list[Point]]:
-        out: dict[str, list[Point]] = {}
-        for p in _points_of(tree)[2]:
-            if isinstance(p.node, Const):
-                out.setdefault("threshold", []).append(p)
-            elif isinstance(p.node, Sensor) and p.node.positioned:
-                out.setdefault(f"position:{p.node.kind.value}", []).append(p)
-        return out
+    def classes(tree: Prog) -> tuple[_Places, dict[str, list[int]]]:
+        places = _points_of(tree)
+        out: dict[str, list[int]] = {}
+        for i in places.operand:
+            node = places.nodes[i]
+            if isinstance(node, Const):
+                out.setdefault("threshold", []).append(i)
+            elif isinstance(node, Sensor) and node.positioned:
+                out.setdefault(f"position:{node.kind.value}", []).append(i)
+        return places, out
 
-    ca, cb = classes(a), classes(b)
+    (pa, ca), (pb, cb) = classes(a), classes(b)
     common = sorted(set(ca) & set(cb))
     if not common:
         return a
     cls = common[int(rng.integers(len(common)))]
-    x = ca[cls][int(rng.integers(len(ca[cls])))]
-    y = cb[cls][int(rng.integers(len(cb[cls])))]
+    x = pa.point(ca[cls][int(rng.integers(len(ca[cls])))])
+    y = pb.point(cb[cls][int(rng.integers(len(cb[cls])))])
     if cls == "threshold":
         mean = _grid_round((x.node.value + y.node.value) / 2, terms.threshold_digits)
         lo, hi = terms.threshold_range
