@@ -164,7 +164,19 @@ def splitmix64(x):
 def noise(key, step, channel):
     """Return the noise in [-1, 1) of robot *key* (uint64) on *channel* at control *step*:
     ``splitmix64(key + splitmix64(step * 2**16 + channel))`` mapped to a double."""
-    inner = splitmix64(np.uint64(step) * _CHANNEL_STRIDE + np.uint64(channel))
+    return keyed_noise(key, channel_hash(step, channel))
+
+
+@_jit
+def channel_hash(step, channel):
+    """Return the inner hash ``splitmix64(step * 2**16 + channel)`` of :func:`noise`, the same
+    for every robot (worked out once per step and channel by the loops over robots)."""
+    return splitmix64(np.uint64(step) * _CHANNEL_STRIDE + np.uint64(channel))
+
+
+@_jit
+def keyed_noise(key, inner):
+    """Return :func:`noise` of robot *key* from the step's and channel's :func:`channel_hash`."""
     h = splitmix64(inner + key)
     return np.float64(h >> _S11) * _UNIT2 - 1.0
 
@@ -492,13 +504,16 @@ def readings(lo, hi, values, keys, step, channels, level, obs, virtual):
     """Quantise every robot's readings (*values* [n, m + mv], before noise) under its noise into
     *obs* [n, m] and *virtual* [n, mv] (int32). A zero reading stays 0 (no noise is drawn)."""
     m = obs.shape[1]
+    inner = np.empty(channels.size, dtype=np.uint64)
+    for j in range(channels.size):
+        inner[j] = channel_hash(step, channels[j])
     for i in range(lo, hi):
         key = keys[i]
         for j in range(channels.size):
             v = values[i, j]
             raw = np.int32(0)
             if v != 0.0:
-                raw = quantize(v, noise(key, step, channels[j]), level)
+                raw = quantize(v, keyed_noise(key, inner[j]), level)
             if j < m:
                 obs[i, j] = raw
             else:
@@ -623,11 +638,13 @@ def move(lo, hi, cmd, keys, step, wheel_channels, level, max_wheel_speed, subste
     wheel-speed integrals, start heading and box position into the rows of *out* [5, n]
     (``SUM_L, SUM_R, TH0, BX0, BY0``), and the *bump* and *touched* flags.
     """
+    inner_l = channel_hash(step, wheel_channels[0])
+    inner_r = channel_hash(step, wheel_channels[1])
     for i in range(lo, hi):
         wmax = max_wheel_speed[i]
         key = keys[i]
-        tl = cmd[i, 0] * wmax * (1.0 + level * noise(key, step, wheel_channels[0]))
-        tr = cmd[i, 1] * wmax * (1.0 + level * noise(key, step, wheel_channels[1]))
+        tl = cmd[i, 0] * wmax * (1.0 + level * keyed_noise(key, inner_l))
+        tr = cmd[i, 1] * wmax * (1.0 + level * keyed_noise(key, inner_r))
         out[TH0, i] = th[i]
         out[BX0, i] = bcx[i]
         out[BY0, i] = bcy[i]
