@@ -36,6 +36,7 @@ _jit = njit(cache=True, nogil=True)
 _PARALLEL = 1e-12  # |den| at or below this: a ray runs parallel to a segment
 _SIDE = 1.0 + 1e-6  # back-face slack, in body radii
 _INF = math.inf
+_CLEAR = 1.0 + 1e-9  # squared-distance slack of the contact loop's quick rejection
 
 # splitmix64 (see sim.noise)
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
@@ -538,11 +539,19 @@ def table_commands(lo, hi, idx, table, table_len, cmd):
 @_jit
 def _deepest(i, px, py, r, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ):
     """Return ``(depth, nx, ny)``: the deepest overlap of robot i's disc at (px, py) with its
-    candidate surfaces and the unit normal to push it out along (ties: the first surface)."""
+    candidate surfaces and the unit normal to push it out along (ties: the first surface).
+
+    Surfaces clearly clear of the disc (squared distance above r**2 (1 + 1e-9)) are passed over
+    without a square root: their depth is negative, so they are never the deepest overlap, and
+    where nothing overlaps the callers only ask whether the depth is positive.
+    """
     best, nx, ny = -_INF, 0.0, 0.0
+    far = r * r * _CLEAR
     for k in range(n_cand_seg[i]):
         j = cand_seg[i, k]
         ux, uy = seg[i, j, 2], seg[i, j, 3]
+        if point_segment_sq(px, py, seg[i, j, 0], seg[i, j, 1], ux, uy, seg[i, j, 4]) > far:
+            continue  # clear of the disc: a negative depth, never the deepest overlap
         d, qx, qy = point_segment(px, py, seg[i, j, 0], seg[i, j, 1], ux, uy, seg[i, j, 4])
         depth = r - d
         if depth > best:
@@ -555,6 +564,9 @@ def _deepest(i, px, py, r, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_ci
         j = cand_circ[i, k]
         ex = px - circ[i, j, 0]
         ey = py - circ[i, j, 1]
+        reach = r + circ[i, j, 2]
+        if ex * ex + ey * ey > reach * reach * _CLEAR:
+            continue
         dc = math.sqrt(ex * ex + ey * ey)
         depth = r - (dc - circ[i, j, 2])
         if depth > best:
