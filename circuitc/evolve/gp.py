@@ -213,12 +213,7 @@ class _Places:
                 kids = node.children
                 for j in range(len(kids) - 1, -1, -1):
                     stack.append((kids[j], index, j))
-        # heights children-first: in reverse pre-order every child precedes its parent
-        height = [0] * len(nodes)
-        for i in range(len(nodes) - 1, -1, -1):
-            up = parent[i]
-            if up >= 0 and height[i] + 1 > height[up]:
-                height[up] = height[i] + 1
+        height = [0 if isinstance(n, (Sensor, Const)) else n.depth for n in nodes]
         self.tree, self.nodes, self.parent, self.child, self.height = tree, nodes, parent, child, height
         self.boolean = [i for i, n in enumerate(nodes) if isinstance(n, (Gate, Compare))]
         self.operand = [i for i, n in enumerate(nodes) if not isinstance(n, (Gate, Compare))]
@@ -236,8 +231,6 @@ class _Places:
 
 #: the points of recently bred trees, by id (each entry keeps its tree, so an id is never stale)
 _POINTS: dict[int, _Places] = {}
-#: the size and depth of recently logged trees, by id (likewise)
-_SHAPES: dict[int, tuple[Node, int, int]] = {}
 _CACHE_SIZE = 4096
 
 
@@ -255,23 +248,11 @@ def _points_of(tree: Node) -> _Places:
 
 def size_and_depth(tree: Node) -> tuple[int, int]:
     """Return the size (every node) and depth (edges) of *tree*, as
-    :func:`circuitc.tree.validate.size` and :func:`~circuitc.tree.validate.depth` count them."""
-    hit = _SHAPES.get(id(tree))
-    if hit is not None and hit[0] is tree:
-        return hit[1], hit[2]
-    count, deepest = 0, 0
-    stack = [(tree, 0)]
-    while stack:
-        node, d = stack.pop()
-        count += 1
-        if d > deepest:
-            deepest = d
-        if not isinstance(node, (Sensor, Const)):
-            stack.extend((c, d + 1) for c in node.children)
-    if len(_SHAPES) >= _CACHE_SIZE:
-        _SHAPES.clear()
-    _SHAPES[id(tree)] = (tree, count, deepest)
-    return count, deepest
+    :func:`circuitc.tree.validate.size` and :func:`~circuitc.tree.validate.depth` count them
+    (an interior node keeps both from when it was built)."""
+    if isinstance(tree, (Sensor, Const)):
+        return 1, 0
+    return tree.size, tree.depth
 
 
 def points(tree: Node) -> list[Point]:

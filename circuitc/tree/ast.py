@@ -68,8 +68,32 @@ class _Interior:
     __slots__ = ()
 
     def _init_hash(self) -> None:
+        kids = self.children
         # the op's spelling (a str, whose hash Python caches) rather than the enum member
-        object.__setattr__(self, "_hash", hash((type(self).__name__, self.op._value_, tuple(map(hash, self.children)))))
+        object.__setattr__(self, "_hash", hash((type(self).__name__, self.op._value_, tuple(map(hash, kids)))))
+        # the subtree's size (every node) and depth (edges), from the children's
+        size, depth = 1, 0
+        for c in kids:
+            if isinstance(c, _Interior):
+                size += c._size
+                if c._depth + 1 > depth:
+                    depth = c._depth + 1
+            else:
+                size += 1
+                if depth < 1:
+                    depth = 1
+        object.__setattr__(self, "_size", size)
+        object.__setattr__(self, "_depth", depth)
+
+    @property
+    def size(self) -> int:
+        """The number of nodes of this subtree, terminals included (worked out when built)."""
+        return self._size
+
+    @property
+    def depth(self) -> int:
+        """The number of edges on the longest path from this node down to a terminal."""
+        return self._depth
 
     def __hash__(self) -> int:
         return self._hash

@@ -183,3 +183,17 @@ def test_limited_trees_are_valid_and_within_budget(tree):
         assert len(distinct_sensors(out)) <= budget
         validate(out, EVOLVED_BODY_RULES)
         assert len(out.outputs) == len(tree.outputs)
+
+
+@settings(max_examples=60, deadline=None)
+@given(trees())
+def test_cached_sizes_depths_and_point_heights_match_a_walk(tree):
+    from circuitc.tree.validate import size
+
+    assert gp.size_and_depth(tree) == (size(tree), depth(tree))
+    for p in gp.points(tree):
+        assert p.height == depth(p.node)
+        node = tree
+        for k in p.path:
+            node = node.children[k]
+        assert node is p.node and p.depth == len(p.path)
