@@ -50,6 +50,12 @@ _OUTPUT_SENSORS: dict = {}
 #: raw-scale constants of thresholds, by (literal, side)
 _RAW_CONST: dict = {}
 
+
+def clear_caches() -> None:
+    """Forget every compiled output kept by this process (a benchmark starts each run cold)."""
+    for cache in (_OUTPUT_CACHE, _OUTPUT_SENSORS, _RAW_CONST):
+        cache.clear()
+
 # netlist node kinds
 _ATOM, _CONST, _DELAY, _GATE = 0, 1, 2, 3
 

@@ -45,6 +45,16 @@ _BRAIN_CACHE: dict = {}
 _BRAIN_CACHE_SIZE = 4096
 
 
+def clear_caches() -> None:
+    """Forget the compiled brains and the breeding operators' tree points kept by this process,
+    so that the next run starts as a fresh process does (its compiled loops aside)."""
+    from circuitc.evolve import brains, gp
+
+    _BRAIN_CACHE.clear()
+    brains.clear_caches()
+    gp.clear_caches()
+
+
 @dataclass
 class TrialResults:
     """Per-controller, per-trial outcomes of :func:`evaluate_controllers`; arrays ``[n, trials]``.

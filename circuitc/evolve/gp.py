@@ -234,6 +234,11 @@ _POINTS: dict[int, _Places] = {}
 _CACHE_SIZE = 4096
 
 
+def clear_caches() -> None:
+    """Forget the points kept of recently bred trees."""
+    _POINTS.clear()
+
+
 def _points_of(tree: Node) -> _Places:
     """Return the non-root points of *tree*, computed once per tree object (a parent is picked
     by many tournaments)."""
