@@ -31,7 +31,8 @@ def register(subparsers) -> None:
         "export", help="write the compiled circuit as BLIF, AIGER, Verilog, DOT, SVG, PNG or JSON",
         description="Compile a tree and write the simplified circuit (the unsimplified one with "
                     "--no-simplify). blif and aiger are at the Boolean level, inputs named after their "
-                    "atoms; verilog has 10-bit sensor inputs with the comparators inside; dot/svg/png "
+                    "atoms; verilog has 10-bit sensor inputs with the comparators inside, written bit by "
+                    "bit (--comparators operators: as Verilog's >); dot/svg/png "
                     "draw the netlist (or the tree with --graph tree); svg and png need Graphviz.")
     p.add_argument("file", help="tree file, individual .json, or - for standard input")
     p.add_argument("--format", required=True, choices=FORMATS, help="output format")
@@ -39,6 +40,9 @@ def register(subparsers) -> None:
     p.add_argument("--no-simplify", action="store_true", help="export the tree's own, unsimplified netlist")
     p.add_argument("--graph", choices=("netlist", "tree"), default="netlist",
                    help="for dot/svg/png: draw the netlist (default) or the tree")
+    p.add_argument("--comparators", choices=("bits", "operators"), default="bits",
+                   help="for verilog: comparators as gates over the reading bits (default) or as "
+                        "Verilog's > operator")
     p.set_defaults(func=run_export)
 
     p = subparsers.add_parser(
@@ -122,7 +126,8 @@ def run_export(args) -> int:
     elif fmt == "aiger":
         text = aiger.netlist_aiger(net)
     elif fmt == "verilog":
-        text = verilog.netlist_verilog(net, header=f"circuitc: {to_text(c.tree)}"[:2000])
+        text = verilog.netlist_verilog(net, header=f"circuitc: {to_text(c.tree)}"[:2000],
+                                       comparators=args.comparators)
     else:
         data = net.to_json()
         data["tree"] = to_text(c.tree)

@@ -8,8 +8,9 @@ AND count is compared with ``aig_ands`` of our simplified netlist. ABC sees the 
 cannot know that ``s > 0.9`` implies ``s > 0.5``.
 
 Bit level: Yosys synthesizes the exported Verilog of the simplified netlist and of the
-unsimplified one (10-bit sensors, comparators inside), ABC runs the same script on both, and
-the AND counts are compared.
+unsimplified one (10-bit sensors, the comparators inside written bit by bit, see
+:mod:`circuitc.logic.export.verilog`), ABC runs the same script on both, and the AND counts
+are compared.
 
 "The theory applies" to a case when some don't-care cube of the theory lies within the atoms
 of an output (the tree reads atoms that constrain one another); "the theory helped" when our

@@ -253,3 +253,49 @@ class Theory:
                         continue
                     stack.append((t, weight + w, path + [t], lits + [lit]))
         return True
+
+
+#: bounds of one reading: (lowest, highest) raw value
+Bounds = tuple[int, int]
+
+
+def reading_bounds(literals: Iterable[tuple[Atom, bool]],
+                   base: Mapping[int, Bounds] | None = None) -> dict[int, Bounds] | None:
+    """The tightest bounds on each reading that atom literals imply, or None when they clash.
+
+    Takes ``(atom, value)`` pairs and optional starting bounds per column; returns
+    ``{column: (lo, hi)}`` for every column they mention (``lo <= raw[column] <= hi`` whenever
+    every literal holds). The literals are the difference constraints of the module docstring
+    and the bounds their shortest paths to and from the zero node (Floyd-Warshall: a gate's
+    literals span a handful of columns), so ``raw[a] > raw[b]`` and ``raw[b] > 500`` give
+    ``raw[a] >= 502``.
+    """
+    base = dict(base or {})
+    edges: list[tuple[int, int, int]] = []
+    cols = set(base)
+    for atom, value in literals:
+        cols.update(atom.cols)
+        if isinstance(atom, SensorAbove):
+            edges.append((atom.col, ZERO, -(atom.threshold + 1)) if value else (ZERO, atom.col, atom.threshold))
+        else:
+            edges.append((atom.col, atom.col2, -1) if value else (atom.col2, atom.col, 0))
+    nodes = [ZERO, *sorted(cols)]
+    inf = float("inf")
+    dist = {(u, v): (0 if u == v else inf) for u in nodes for v in nodes}
+    for c in cols:
+        lo, hi = base.get(c, (0, RAW_MAX))
+        dist[ZERO, c] = min(dist[ZERO, c], hi)
+        dist[c, ZERO] = min(dist[c, ZERO], -lo)
+    for s, t, w in edges:
+        dist[s, t] = min(dist[s, t], w)
+    for k in nodes:
+        for i in nodes:
+            dik = dist[i, k]
+            if dik == inf:
+                continue
+            for j in nodes:
+                if dik + dist[k, j] < dist[i, j]:
+                    dist[i, j] = dik + dist[k, j]
+    if any(dist[v, v] < 0 for v in nodes):
+        return None
+    return {c: (int(-dist[c, ZERO]), int(dist[ZERO, c])) for c in sorted(cols)}

@@ -131,3 +131,41 @@ module tb;
   end
 endmodule
 """
+
+
+def eval_bit_verilog(text: str, raw: np.ndarray) -> np.ndarray:
+    """Evaluate the combinational wires of netlist_verilog's bit-level form (no delays) on raw
+    readings (rows: readings, columns: sensors); return the outputs, one column each."""
+    import re
+
+    val: dict[str, np.ndarray] = {}
+    n = len(raw)
+
+    def lit(s: str) -> np.ndarray:
+        s = s.strip()
+        if s.startswith("~"):
+            return ~lit(s[1:])
+        if s in ("1'b0", "1'b1"):
+            return np.full(n, s == "1'b1")
+        m = re.fullmatch(r"s(\d+)\[(\d)\]", s)
+        if m:
+            return (raw[:, int(m.group(1))] >> int(m.group(2)) & 1).astype(bool)
+        return val[s]
+
+    outs = {}
+    for line in text.splitlines():
+        m = re.match(r"\s*(?:wire (\w+)|assign y\[(\d+)\]) = ([^;]*);", line)
+        if not m:
+            continue
+        expr = m.group(3)
+        if " & " in expr:
+            v = np.logical_and.reduce([lit(p) for p in expr.split(" & ")])
+        elif " | " in expr:
+            v = np.logical_or.reduce([lit(p) for p in expr.split(" | ")])
+        else:
+            v = lit(expr)
+        if m.group(1):
+            val[m.group(1)] = v
+        else:
+            outs[int(m.group(2))] = v
+    return np.stack([outs[i] for i in sorted(outs)], axis=1)

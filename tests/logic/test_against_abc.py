@@ -1,10 +1,9 @@
 """Measured against Berkeley ABC (strash; dc2; resyn2; dc2) on evolved-like trees.
 
 Atom level: never more AND nodes than ABC, and strictly fewer where the theory helps. The quick
-test runs a small corpus; the slow one the corpora quoted in docs/compiler.md. The bit-level
-comparison (Yosys, then ABC, on the exported Verilog) is summed: ABC re-derives comparator
-facts at the bit level by itself, so single cases may tie or differ by a node or two either
-way (docs/compiler.md lists them); the total must not grow.
+test runs a small corpus; the slow one the corpora quoted in docs/compiler.md. At the bit level
+(Yosys, then ABC, on the exported Verilog, comparators written bit by bit) the simplified
+circuit never takes more AND nodes than the unsimplified one, tree by tree.
 """
 
 import pytest
@@ -38,8 +37,11 @@ def test_corpus_never_more_than_abc(clustered):
 
 
 @pytest.mark.slow
-def test_bit_level_total_not_larger():
+@pytest.mark.parametrize("clustered", [True, False])
+def test_bit_level_never_larger(clustered):
     require_tool("yosys")
     require_tool("berkeley-abc")
-    rows = [bit_level(c.name, c.tree) for c in corpus(count=30)]
-    assert sum(r.mine for r in rows) <= sum(r.original for r in rows)
+    rows = [bit_level(c.name, c.tree) for c in corpus(count=60, clustered=clustered)[:30]]
+    for r in rows:
+        assert r.mine <= r.original, r
+    assert sum(r.mine for r in rows) < sum(r.original for r in rows)

@@ -19,11 +19,11 @@ from circuitc.logic.corpus import evolved_like
 from circuitc.logic.export.aiger import netlist_aiger
 from circuitc.logic.export.blif import netlist_blif
 from circuitc.logic.export.dot import netlist_dot, render, side_by_side, tree_dot
-from circuitc.logic.export.verilog import netlist_verilog
+from circuitc.logic.export.verilog import _BitBuilder, _Writer, above_chain, bit_gates, greater_chain, netlist_verilog
 from circuitc.logic.external import abc_cec, abc_stats, yosys_blif
 from circuitc.logic.prove import boundary_readings
 from circuitc.tree import PAPER_BRAIN, BatchInterpreter, parse
-from tests.logic.helpers import eval_aag, eval_blif, parse_blif, verilog_testbench
+from tests.logic.helpers import eval_aag, eval_bit_verilog, eval_blif, parse_blif, verilog_testbench
 from tests.strategies import trees
 from tests.toolchain import require_tool
 
@@ -113,11 +113,69 @@ def test_yosys_reads_the_aiger_as_abc_reads_the_blif(compiled, tmp_path):
 
 def test_verilog_signature():
     c = compile_tree(parse(PAPER_BRAIN))
-    text = netlist_verilog(c.netlist)
     sig = ("module circuit(input clk, input rst, " + ", ".join(f"input [9:0] s{i}" for i in range(8))
            + ", output [2:0] y);")
-    assert sig in text
-    assert re.search(r"s7 > s3;", text)
+    bits, operators = netlist_verilog(c.netlist), netlist_verilog(c.netlist, comparators="operators")
+    assert sig in bits and sig in operators
+    assert re.search(r"s7 > s3;", operators)
+    code = [line.split("//")[0] for line in bits.splitlines()]
+    assert not any(">" in line for line in code if "wire" in line)   # no comparator operators
+    assert re.search(r"wire n\d+ = \S+ [|&] \S+;  // IR 0.97 > IR 0.52", bits)
+    with pytest.raises(ValueError):
+        netlist_verilog(c.netlist, comparators="gates")
+
+
+def test_bit_level_comparators_exhaustively():
+    """x > T for every threshold over every reading, x > y over every pair of readings."""
+    x = np.arange(1024)
+    for t in range(0, 1023):
+        w = _Writer()
+        lit = above_chain(w, [f"s0[{j}]" for j in range(10)], t, "n0", "")
+        text = "\n".join(w.lines) + f"\n  assign y[0] = {lit};\n"
+        got = eval_bit_verilog(text, x[:, None])[:, 0]
+        assert (got == (x > t)).all(), t
+        assert w.count == 10 - ((t + 1) & -(t + 1)).bit_length()   # bits above the lowest set bit of T+1
+    w = _Writer()
+    fwd = greater_chain(w, [f"s0[{j}]" for j in range(10)], [f"s1[{j}]" for j in range(10)], "n0", "")
+    back = greater_chain(w, [f"s1[{j}]" for j in range(10)], [f"s0[{j}]" for j in range(10)], "n1", "")
+    assert w.count == 37 + 19        # y > x shares the bit terms of x > y above bit 0
+    pairs = np.stack(np.meshgrid(x, x, indexing="ij"), -1).reshape(-1, 2)
+    text = "\n".join(w.lines) + f"\n  assign y[0] = {fwd};\n  assign y[1] = {back};\n"
+    got = eval_bit_verilog(text, pairs)
+    assert (got[:, 0] == (pairs[:, 0] > pairs[:, 1])).all()
+    assert (got[:, 1] == (pairs[:, 1] > pairs[:, 0])).all()
+
+
+@pytest.mark.parametrize("text", [
+    "(AND (> IR0 0.82) (> IR2 IR0))",                          # x >= 839: x[9], x[8] set
+    "(OR (> IR0 0.3) (> IR0 IR1) (> IR1 0.9))",                 # x > y counts where x <= 306
+    "(AND (> IR1 IR0) (> IR0 0.6) (> IR1 0.7) (NOT (> IR1 0.99)))",
+    "(AND (> IR0 0.6) (OR (> IR0 0.7) (> IR1 IR0)) (NOT (> IR0 0.9)))",
+])
+def test_specialised_comparators_exact_over_every_reading(text):
+    """Comparators specialised to the readings their gate lets matter: the bit-level form
+    equals the netlist over all 1024 x 1024 readings of the two sensors, with fewer gates."""
+    c = compile_tree(parse(f"(PROG {text})"), simplify=False)
+    net = c.netlist
+    gates = bit_gates(net)
+    assert gates.specialised
+    assert gates.ands < _BitBuilder(net, specialise=False).run().ands
+    x = np.arange(1024)
+    pairs = np.stack(np.meshgrid(x, x, indexing="ij"), -1).reshape(-1, 2)
+    raw = np.zeros((len(pairs), len(net.layout)), dtype=np.int64)
+    raw[:, net.sensors_read()] = pairs
+    want, _ = net.evaluate_batch(raw)
+    got = eval_bit_verilog(netlist_verilog(net), raw)
+    assert (got[:, 0] == (want & 1).astype(bool)).all()
+
+
+def test_bit_level_and_operator_verilog_proven_equal(compiled):
+    require_tool("yosys")
+    require_tool("berkeley-abc")
+    for c in compiled:
+        for net in (c.netlist, c.original):
+            assert abc_cec(yosys_blif(netlist_verilog(net), keep_state=True),
+                           yosys_blif(netlist_verilog(net, comparators="operators"), keep_state=True))
 
 
 def test_verilog_simulates_like_the_interpreter(compiled, tmp_path):

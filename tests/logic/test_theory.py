@@ -92,3 +92,38 @@ def test_dc_cubes_restricted_to_variables():
     cover = th.dc_cubes([0, 2])
     assert all(v in (0, 2) for cube in cover.cubes for v, _ in cube)
     assert cover.cubes == ()   # thresholds on different sensors alone never conflict
+
+
+def test_reading_bounds_exact_over_two_sensors():
+    """reading_bounds gives the lowest and highest reading every literal set allows (None
+    when none), checked against all 1024 x 1024 readings."""
+    from circuitc.logic.theory import reading_bounds
+
+    x = np.arange(1024)
+    grid = np.stack(np.meshgrid(x, x, indexing="ij"), -1).reshape(-1, 2)
+    rng = random.Random(3)
+    for _ in range(60):
+        lits = []
+        for _ in range(rng.randint(1, 4)):
+            atom = S(0, 1) if rng.random() < 0.3 else A(rng.randint(0, 1), rng.choice([0, 5, 300, 301, 700, 1022]))
+            lits.append((atom, rng.random() < 0.5))
+        ok = np.ones(len(grid), dtype=bool)
+        for atom, value in lits:
+            holds = grid[:, atom.col] > (atom.threshold if isinstance(atom, A) else grid[:, atom.col2])
+            ok &= holds == value
+        got = reading_bounds(lits)
+        if not ok.any():
+            assert got is None, lits
+            continue
+        for c, (lo, hi) in got.items():
+            assert (lo, hi) == (grid[ok, c].min(), grid[ok, c].max()), (lits, c)
+
+
+def test_reading_bounds_through_sensor_comparisons():
+    from circuitc.logic.theory import reading_bounds
+
+    # raw0 > raw1 > raw2 > 500, raw0 <= 503
+    got = reading_bounds([(S(0, 1), True), (S(1, 2), True), (A(2, 500), True), (A(0, 503), False)])
+    assert got == {0: (503, 503), 1: (502, 502), 2: (501, 501)}
+    assert reading_bounds([(A(0, 500), True)], {0: (0, 400)}) is None
+    assert reading_bounds([], {3: (5, 9)}) == {3: (5, 9)}
