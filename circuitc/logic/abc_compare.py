@@ -83,8 +83,9 @@ class BitRow:
     """One case of the bit-level comparison (Yosys, then ABC's script)."""
 
     name: str
-    original: int
-    mine: int
+    original: int            # the unsimplified tree's Verilog, comparators bit by bit
+    mine: int                # the simplified netlist's Verilog, the same form
+    original_operators: int  # the unsimplified tree's Verilog with Verilog's > comparators
 
     @property
     def verdict(self) -> str:
@@ -92,14 +93,16 @@ class BitRow:
         return "win" if self.mine < self.original else ("tie" if self.mine == self.original else "loss")
 
 
+def _bit_ands(net, comparators: str) -> int:
+    return abc_stats(yosys_blif(netlist_verilog(net, comparators=comparators)), ABC_SCRIPT)[1].ands
+
+
 def bit_level(name: str, tree) -> BitRow:
-    """Compare the bit-level AND counts of the simplified and unsimplified Verilog."""
+    """Compare the bit-level AND counts of the simplified and unsimplified Verilog (and of the
+    unsimplified tree written with Verilog's comparison operators)."""
     compiled = compile_tree(tree)
-    counts = []
-    for net in (compiled.original, compiled.netlist):
-        _, after = abc_stats(yosys_blif(netlist_verilog(net)), ABC_SCRIPT)
-        counts.append(after.ands)
-    return BitRow(name, counts[0], counts[1])
+    return BitRow(name, _bit_ands(compiled.original, "bits"), _bit_ands(compiled.netlist, "bits"),
+                  _bit_ands(compiled.original, "operators"))
 
 
 def summary(rows) -> dict:
@@ -165,7 +168,8 @@ def report(bit_cases: int = 30, deep: int = 60) -> dict:
         cases = corpus(**CORPORA[name])[:bit_cases]
         brow = [bit_level(c.name, c.tree) for c in cases]
         out["bit"][name] = summary(brow)
-        out["bit"][name]["ands"] = {"original": sum(r.original for r in brow), "mine": sum(r.mine for r in brow)}
+        out["bit"][name]["ands"] = {"original": sum(r.original for r in brow), "mine": sum(r.mine for r in brow),
+                                    "original_operators": sum(r.original_operators for r in brow)}
         out["bit"][name]["losses"] = [asdict(r) for r in brow if r.verdict == "loss"]
     return out
 

@@ -43,5 +43,5 @@ def test_bit_level_never_larger(clustered):
     require_tool("berkeley-abc")
     rows = [bit_level(c.name, c.tree) for c in corpus(count=60, clustered=clustered)[:30]]
     for r in rows:
-        assert r.mine <= r.original, r
+        assert r.mine <= r.original and r.mine <= r.original_operators, r
     assert sum(r.mine for r in rows) < sum(r.original for r in rows)
