@@ -22,6 +22,7 @@ a wall or an obstacle (for exploration: times the fraction of such steps).
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from circuitc.tasks.config import FitnessSpec
@@ -103,7 +104,12 @@ class Penalty:
 def _running_sum(start: np.ndarray, terms: np.ndarray) -> np.ndarray:
     """``start + terms[0] + terms[1] + ...`` element-wise, added left to right (never numpy's
     pairwise summation), so the result is the step-by-step loop's to the last bit."""
-    out = np.array(start, dtype=np.float64)
-    for row in terms:
-        out += row
+    return _accumulate(np.array(start, dtype=np.float64), np.ascontiguousarray(terms, dtype=np.float64))
+
+
+@numba.njit(cache=True, nogil=True)
+def _accumulate(out, terms):
+    for s in range(terms.shape[0]):
+        for i in range(terms.shape[1]):
+            out[i] += terms[s, i]
     return out
