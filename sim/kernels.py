@@ -32,6 +32,9 @@ import numpy as np
 from numba import njit, prange
 
 _jit = njit(cache=True, nogil=True)
+# helpers called once per robot and step with many array arguments: inlined where they are
+# used (a call would pass every array's fields one by one)
+_inline = njit(cache=True, nogil=True, inline="always")
 
 _PARALLEL = 1e-12  # |den| at or below this: a ray runs parallel to a segment
 _SIDE = 1.0 + 1e-6  # back-face slack, in body radii
@@ -738,7 +741,7 @@ def visit(x, y, grid, grid_n, visited, n_visited):
         _visit(i, x, y, grid, grid_n, visited, n_visited)
 
 
-@_jit
+@_inline
 def _visit(i, x, y, grid, grid_n, visited, n_visited):
     nx, ny = grid_n[i, 0], grid_n[i, 1]
     if nx > 0:
@@ -802,7 +805,7 @@ def records(lo, hi, obs, virtual, is_ir, n_virtual, front_idx, front_count, moti
 
 # ----------------------------------------------------------------------------- table policies
 
-@_jit
+@_inline
 def table_pair(p, r, raw, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table):
     """Step pair p of a table policy (:mod:`sim.policy`) on robot r's raw readings ``raw[r]``:
     update its delay state and return its output bit, placed at the pair's bit of the index."""
@@ -820,7 +823,7 @@ def table_pair(p, r, raw, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shi
     return (e & 1) << bit[p]
 
 
-@_jit
+@_inline
 def gate_blocks(i, raw, block_start, block_nodes, block_delays, block_root, block_bit, node_kind, node_a, node_b,
                 node_orf, node_inv, node_lcol, node_lval, node_rcol, node_rval, node_slot, delay_src, gate_state,
                 value):
