@@ -44,19 +44,27 @@ class Penalty:
         """True when :meth:`add` needs the brightest light reading."""
         return self.spec.function == "phototaxis"
 
-    def _terms(self, rec: dict, light: np.ndarray | None):
-        """The summed term of a step's records (or of many steps' at once: the arithmetic is
-        element by element), None for a task scored after the trial."""
+    def _parts(self, rec: dict, light: np.ndarray | None):
+        """The summed term of the task as ``(alpha, x, complement, y)``: the term is
+        ``alpha * x' + beta * (1 - v) + gamma * y``, x' = 1 - x when *complement*, else x
+        (None for a task scored after the trial)."""
         f = self.spec
-        v = rec["v"]
         if f.function == "obstacle-avoidance":
-            resp = rec["max_virtual_ir"] if f.response == "virtual-ir" else rec["max_ir"]
-            return f.alpha * resp + f.beta * (1.0 - v) + f.gamma * rec["w"]
+            return rec["max_virtual_ir"] if f.response == "virtual-ir" else rec["max_ir"], False, rec["w"]
         if f.function == "box-pushing":
-            return f.alpha * (1.0 - rec["front"]) + f.beta * (1.0 - v) + f.gamma * rec["wheel_diff"]
+            return rec["front"], True, rec["wheel_diff"]
         if f.function == "phototaxis":
-            return f.alpha * (1.0 - light) + f.beta * (1.0 - v) + f.gamma * rec["w"]
+            return light, True, rec["w"]
         return None
+
+    def _terms(self, rec: dict, light: np.ndarray | None):
+        """The summed term of one step's records, None for a task scored after the trial."""
+        parts = self._parts(rec, light)
+        if parts is None:
+            return None
+        f = self.spec
+        x, complement, y = parts
+        return f.alpha * ((1.0 - x) if complement else x) + f.beta * (1.0 - rec["v"]) + f.gamma * y
 
     def add(self, rec: dict, light: np.ndarray | None = None) -> None:
         """Add one step's records (and, for phototaxis, the brightest light reading in [0, 1])."""
@@ -77,9 +85,12 @@ class Penalty:
             return
         if self.needs_light:
             raise ValueError("phototaxis needs the light readings of each step: use add()")
-        term = self._terms(recs, None)
-        if term is not None:
-            self.sum = _running_sum(self.sum, term)
+        parts = self._parts(recs, None)
+        if parts is not None:
+            f = self.spec
+            x, complement, y = parts
+            self.sum = _sum_terms(np.array(self.sum, dtype=np.float64), f.alpha, x, complement, f.beta, v,
+                                  f.gamma, y)
         if self.spec.bump:
             self.contact = _running_sum(self.contact, recs["bump"].astype(np.float64))
         self.speed = _running_sum(self.speed, v)
@@ -104,7 +115,18 @@ class Penalty:
 def _running_sum(start: np.ndarray, terms: np.ndarray) -> np.ndarray:
     """``start + terms[0] + terms[1] + ...`` element-wise, added left to right (never numpy's
     pairwise summation), so the result is the step-by-step loop's to the last bit."""
-    return _accumulate(np.array(start, dtype=np.float64), np.ascontiguousarray(terms, dtype=np.float64))
+    return _accumulate(np.array(start, dtype=np.float64), np.asarray(terms, dtype=np.float64))
+
+
+@numba.njit(cache=True, nogil=True)
+def _sum_terms(out, alpha, x, complement, beta, v, gamma, y):
+    """Add ``alpha * x' + beta * (1 - v) + gamma * y`` of every step (rows of the [steps, n]
+    arrays) to *out*, step after step, with :meth:`Penalty._terms`'s arithmetic."""
+    for s in range(x.shape[0]):
+        for i in range(x.shape[1]):
+            xs = 1.0 - x[s, i] if complement else x[s, i]
+            out[i] += alpha * xs + beta * (1.0 - v[s, i]) + gamma * y[s, i]
+    return out
 
 
 @numba.njit(cache=True, nogil=True)
