@@ -53,7 +53,10 @@ def _groups(items: Sequence) -> list[tuple[object, np.ndarray]]:
     first appearance: batches share bodies, layouts and tables, so each is packed once."""
     at: dict[int, tuple[object, list[int]]] = {}
     for i, item in enumerate(items):
-        at.setdefault(id(item), (item, []))[1].append(i)
+        entry = at.get(id(item))
+        if entry is None:
+            entry = at[id(item)] = (item, [])
+        entry[1].append(i)
     return [(item, np.array(idx, dtype=np.intp)) for item, idx in at.values()]
 
 
