@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -123,3 +124,12 @@ def test_a_failed_proof_is_reported_not_exported(tree_file, tmp_path, capsys, mo
     target = tmp_path / "x.v"
     assert main(["export", str(tree_file), "--format", "verilog", "-o", str(target)]) == 2
     assert "could not be proven" in capsys.readouterr().err and not target.exists()
+
+
+def test_export_verilog_comparator_forms(tree_file, tmp_path):
+    bits, ops = tmp_path / "bits.v", tmp_path / "ops.v"
+    assert main(["export", str(tree_file), "--format", "verilog", "-o", str(bits)]) == 0
+    assert main(["export", str(tree_file), "--format", "verilog", "--comparators", "operators", "-o", str(ops)]) == 0
+    code = lambda p: [line.split("//")[0] for line in p.read_text().splitlines() if "wire" in line]  # noqa: E731
+    assert not any(">" in line for line in code(bits))           # comparators as gates on the bits
+    assert any(re.search(r"s\d+ > (10'd\d+|s\d+)", line) for line in code(ops))
