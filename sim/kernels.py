@@ -92,42 +92,6 @@ def point_segment_sq(px, py, ax, ay, ux, uy, L):
 
 
 @_jit
-def ray_segment(ox, oy, dx, dy, ax, ay, ux, uy, L, one_sided):
-    """Return ``(s, cos)``: the distance along a ray (origin o, unit direction d) to a segment
-    (inf for a miss) and the cosine between the ray and the segment's normal. A one-sided
-    segment is met only from its right-hand side (the outside of a counter-clockwise polygon)."""
-    wx = ax - ox
-    wy = ay - oy
-    den = dx * uy - dy * ux
-    cos = abs(den)
-    if not (den < -_PARALLEL or (den > _PARALLEL and not one_sided)):
-        return _INF, cos
-    inv = 1.0 / den
-    s = (wx * uy - wy * ux) * inv
-    t = (wx * dy - wy * dx) * inv
-    if s >= 0.0 and t >= 0.0 and t <= L:
-        return s, cos
-    return _INF, cos
-
-
-@_jit
-def ray_circle(ox, oy, dx, dy, cx, cy, cr):
-    """Return ``(s, cos)``: the distance along a ray to a circle ahead of it (inf for a miss) and
-    the cosine between the ray and the surface normal there."""
-    ex = ox - cx
-    ey = oy - cy
-    b = ex * dx + ey * dy
-    cc = ex * ex + ey * ey - cr * cr
-    disc = b * b - cc
-    root = math.sqrt(fmax(disc, 0.0))
-    s = -b - root
-    cos = root / cr
-    if disc >= 0.0 and s >= 0.0:
-        return s, cos
-    return _INF, cos
-
-
-@_jit
 def analytic_ir(x):
     """Return the analytic IR response ``(4 / (1 + x)**2 - 1) / 3`` at normalised distance x."""
     g = 1.0 + fmin(x, 1.0)
@@ -271,11 +235,14 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
     ``near[i]`` is set when a candidate lies within ``near_margin[i]`` of the body's surface.
 
     The same figures laid out for the segment loop, which runs over all rays of a robot at once
-    (branch-free, so the compiler vectorises it; every ray still does :func:`ray_segment`'s
-    arithmetic in its order, and a ray of a sensor out of range changes nothing, as if skipped):
+    (branch-free, so the compiler vectorises it; every ray still does the arithmetic of the
+    reference loop's ray test (:func:`sim.reference._ray_segment`) in its order, and a ray of a
+    sensor out of range changes nothing, as if skipped):
     ``mount_x``, ``mount_y``, ``mount_r2`` [n, mi] are the mounts' columns of *mount*, and
     ``ray_x``, ``ray_y`` [n, K * mi] the rays' directions, ray t of sensor q at ``t * mi + q``.
-    The circles' loop does :func:`ray_circle`'s arithmetic the same way.
+    The circles' loop does :func:`sim.reference._ray_circle`'s arithmetic the same way. Both
+    loops write out the same nearest-hit update: a shared helper, even inlined, measured about
+    25 % slower here (the loops no longer vectorise as well).
 
     A ray that sees something (x = distance / range < 1) adds ``weights[t]`` times its response
     to the sensor's (the largest of its rays', 0 for none): :func:`analytic_ir` at x, or for a
@@ -329,7 +296,7 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
                 ex = (mx - bax) - tt * bux
                 ey = (my - bay) - tt * buy
                 in_range[q] = ex * ex + ey * ey <= mount_r2[i, q]
-            # every ray at once: ray_segment, inlined without branches
+            # every ray at once: the ray-segment test, without branches
             for t in range(K):
                 base = t * mi
                 for q in range(nq):
@@ -374,7 +341,7 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
                 ey = mount_y[i, q] - bcy
                 dm = fmax(math.sqrt(ex * ex + ey * ey) - cr, 0.0)
                 in_range[q] = dm * dm <= mount_r2[i, q]
-            # every ray at once: ray_circle, inlined without branches
+            # every ray at once: the ray-circle test, without branches
             for t in range(K):
                 base = t * mi
                 for q in range(nq):
