@@ -57,20 +57,20 @@ class Penalty:
             return light, True, rec["w"]
         return None
 
-    def _terms(self, rec: dict, light: np.ndarray | None):
-        """The summed term of one step's records, None for a task scored after the trial."""
-        parts = self._parts(rec, light)
-        if parts is None:
-            return None
+    def _add_terms(self, parts, v) -> None:
+        """Add the summed term of every step of *parts* (:meth:`_parts`, arrays ``[steps, n]``)."""
         f = self.spec
         x, complement, y = parts
-        return f.alpha * ((1.0 - x) if complement else x) + f.beta * (1.0 - rec["v"]) + f.gamma * y
+        self.sum = _sum_terms(np.array(self.sum, dtype=np.float64), f.alpha, np.asarray(x, dtype=np.float64),
+                              complement, f.beta, np.asarray(v, dtype=np.float64), f.gamma,
+                              np.asarray(y, dtype=np.float64))
 
     def add(self, rec: dict, light: np.ndarray | None = None) -> None:
         """Add one step's records (and, for phototaxis, the brightest light reading in [0, 1])."""
-        term = self._terms(rec, light)
-        if term is not None:
-            self.sum += term
+        parts = self._parts(rec, light)
+        if parts is not None:
+            x, complement, y = parts
+            self._add_terms((np.asarray(x)[None], complement, np.asarray(y)[None]), np.asarray(rec["v"])[None])
         if self.spec.bump:
             self.contact += rec["bump"]
         self.speed += rec["v"]
@@ -87,10 +87,7 @@ class Penalty:
             raise ValueError("phototaxis needs the light readings of each step: use add()")
         parts = self._parts(recs, None)
         if parts is not None:
-            f = self.spec
-            x, complement, y = parts
-            self.sum = _sum_terms(np.array(self.sum, dtype=np.float64), f.alpha, x, complement, f.beta, v,
-                                  f.gamma, y)
+            self._add_terms(parts, v)
         if self.spec.bump:
             self.contact = _running_sum(self.contact, recs["bump"].astype(np.float64))
         self.speed = _running_sum(self.speed, v)
@@ -121,7 +118,8 @@ def _running_sum(start: np.ndarray, terms: np.ndarray) -> np.ndarray:
 @numba.njit(cache=True, nogil=True)
 def _sum_terms(out, alpha, x, complement, beta, v, gamma, y):
     """Add ``alpha * x' + beta * (1 - v) + gamma * y`` of every step (rows of the [steps, n]
-    arrays) to *out*, step after step, with :meth:`Penalty._terms`'s arithmetic."""
+    arrays) to *out*, step after step (x' = 1 - x when *complement*): the one place the summed
+    term of :class:`Penalty` is computed, for a single step and for a whole trial alike."""
     for s in range(x.shape[0]):
         for i in range(x.shape[1]):
             xs = 1.0 - x[s, i] if complement else x[s, i]
