@@ -256,8 +256,11 @@ class _BitBuilder:
         fixed = tuple((c, fixed_bits(*bounds[c])) for c in atom.cols if c in bounds)
         return tuple((c, f) for c, f in fixed if f)
 
-    def comparator(self, cmp_gid: int, bounds) -> str:
-        sig = self._signature(cmp_gid, bounds)
+    def comparator(self, cmp_gid: int, bounds, sig: tuple | None = None) -> str:
+        """The literal of comparator *cmp_gid* where only readings within *bounds* matter
+        (*sig*: its :meth:`_signature` there, when the caller has it already)."""
+        if sig is None:
+            sig = self._signature(cmp_gid, bounds)
         hit = self.versions.get((cmp_gid, sig))
         if hit is not None:
             return hit
@@ -335,9 +338,10 @@ class _BitBuilder:
                     inner = bounds   # the others clash: this input never matters; keep it
             if lits[i] is not None:
                 cmp_gid, positive = lits[i]
-                if self._signature(cmp_gid, inner):
+                sig = self._signature(cmp_gid, inner)
+                if sig:
                     holds[i] = None
-                lit = self.comparator(cmp_gid, inner)
+                lit = self.comparator(cmp_gid, inner, sig)
                 operands.append(lit if positive else _neg(lit))
             else:
                 operands.append(self.build(f, inner))
