@@ -449,20 +449,66 @@ class Batch:
         last bit (robots run in parallel threads, each on its own rows). Raises ValueError where
         a policy's index falls outside a robot's motor table (the batch is then unusable).
         """
-        if not isinstance(policy, TablePolicy) or policy.n != self.n:
-            raise ValueError(f"expected a TablePolicy for {self.n} robots")
-        if self.table is None:
-            raise ValueError("a table policy needs the batch's motor table")
         steps = int(steps)
         n = self.n
         rec = np.empty((steps, len(kernels.RECORD_ROWS), n))
         bump = np.zeros((steps, n), dtype=bool)
         touched = np.zeros((steps, n), dtype=bool)
         index = np.zeros((steps, n), dtype=np.int64)
+        self._rollout(policy, steps, rec, bump, touched, index, (), np.zeros((0, 3)))
+        out = {name: rec[:, k] for k, name in enumerate(kernels.RECORD_ROWS)}
+        out.update(bump=bump, box_contact=touched, index=index)
+        return out
+
+    def rollout_sums(self, policy: TablePolicy, steps: int, terms: Sequence[tuple[str, float, bool]] = (),
+                     start: dict[str, np.ndarray] | None = None) -> dict[str, np.ndarray]:
+        """Run *steps* control steps under a table policy, like :meth:`rollout_tables`, but keep
+        running sums instead of every step's records; return arrays [n]:
+
+        * ``term``: the sum over steps of ``w0 * x0 + w1 * x1 + ...`` for *terms* ``(record row,
+          weight w, complement)``, x the row's value (``1 - value`` where complement), added left
+          to right (a task's summed fitness term);
+        * ``v``: the sum of the ``v`` record; ``bump``: the steps in contact;
+        * ``coverage`` and ``index``: the last step's.
+
+        The sums start from *start* (``term``, ``v``, ``bump``; default 0) and add the steps in
+        order, so they are, to the last bit, those of adding :meth:`rollout_tables`' records
+        step after step. Nothing of a step outlives it: no [steps, n] array is made.
+        """
+        steps = int(steps)
+        n = self.n
+        names = kernels.RECORD_ROWS
+        if len(terms) > 3:
+            raise ValueError("at most three terms")
+        for name, _, _ in terms:
+            if name not in names:
+                raise ValueError(f"no record row {name!r}")
+        sums = np.zeros((n, 3))
+        for j, key in enumerate(("term", "v", "bump")):
+            if start is not None and key in start:
+                sums[:, j] = np.asarray(start[key], dtype=np.float64)
+        rec = np.zeros((1, len(names), n))
+        bump = np.zeros((1, n), dtype=bool)
+        index = np.zeros((1, n), dtype=np.int64)
+        self._rollout(policy, steps, rec, bump, np.zeros((1, n), dtype=bool), index, terms, sums)
+        return {"term": sums[:, 0].copy(), "v": sums[:, 1].copy(), "bump": sums[:, 2].copy(),
+                "coverage": rec[0, names.index("coverage")].copy(), "index": index[0].copy()}
+
+    def _rollout(self, policy: TablePolicy, steps: int, rec, bump, touched, index, terms, sums) -> None:
+        if not isinstance(policy, TablePolicy) or policy.n != self.n:
+            raise ValueError(f"expected a TablePolicy for {self.n} robots")
+        if self.table is None:
+            raise ValueError("a table policy needs the batch's motor table")
+        n = self.n
         threads = numba.get_num_threads()
         blocks = np.linspace(0, n, min(threads, n) + 1).astype(np.int64)
         bad = np.full(len(blocks) - 1, -1, dtype=np.int64)
         cmd = np.empty((n, 2))
+        n_terms = len(terms)
+        term_row = np.array([kernels.RECORD_ROWS.index(t[0]) for t in terms] + [0] * (3 - n_terms), dtype=np.int64)
+        term_weight = np.array([float(t[1]) for t in terms] + [0.0] * (3 - n_terms))
+        term_complement = np.array([bool(t[2]) for t in terms] + [False] * (3 - n_terms))
+        v_row = kernels.RECORD_ROWS.index("v")
         if self._obs_step != self.steps:
             self._obs = np.empty((n, self.m), dtype=np.int32)
             self._virtual = np.empty((n, self.mv), dtype=np.int32)
@@ -484,7 +530,8 @@ class Batch:
             self.nbox, self.bcx, self.bcy, self.bcos, self.bsin, self.bhx, self.bhy, self._box_off, _BOX_FRACTIONS,
             physics.CONTACT_ITERATIONS, physics.BUMP_DEPTH, self._motion, self.is_ir, self.n_virtual,
             self.front_idx, self.front_count, self.dt, self.max_turn, self.box_start, self.grid, self.grid_n,
-            self.visited, self._n_visited, rec, bump, touched, index, bad)
+            self.visited, self._n_visited, rec, bump, touched, index, bad, n_terms, term_row, term_weight,
+            term_complement, v_row, sums)
         if (bad >= 0).any():
             i = int(bad[bad >= 0][0])
             raise ValueError(f"motor-table index out of range for robot {i}'s table of {self.table_len[i]} commands")
@@ -493,9 +540,6 @@ class Batch:
                 self._broadphase_until = st + BROADPHASE_EVERY
         self.steps += steps
         self._obs_step = -1
-        out = {name: rec[:, k] for k, name in enumerate(kernels.RECORD_ROWS)}
-        out.update(bump=bump, box_contact=touched, index=index)
-        return out
 
     # ------------------------------------------------------------------ state
     def poses(self) -> np.ndarray:

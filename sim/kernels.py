@@ -370,7 +370,9 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
             lut = is_lut[i, q]
             v = 0.0
             for u in range(K):
-                t = (u + half) % K  # the central ray first: it most often gives the maximum
+                t = u + half  # the central ray first: it most often gives the maximum
+                if t >= K:
+                    t -= K  # (no integer division in this loop)
                 lane = t * mi + q
                 if not best_d[lane] < rng:  # x >= 1 (and no division for a miss)
                     continue
@@ -839,6 +841,24 @@ def table_indices(lo, hi, raw, pair_start, unit, bit, state, n_atoms, lcol, lval
         index[i] = k
 
 
+@_inline
+def add_sums(lo, hi, rec, bump, n_terms, term_row, term_weight, term_complement, v_row, sums):
+    """Add one step of robots lo ... hi - 1 to their running sums ``sums[i]``: (0) the term
+    ``w0 * x0 + w1 * x1 + ...`` of *n_terms* record rows (``x = rec[term_row[j], i]``, or
+    ``1 - x`` where ``term_complement[j]``), added left to right; (1) ``rec[v_row, i]``; (2) 1
+    for a bump."""
+    for i in range(lo, hi):
+        if n_terms > 0:
+            x = rec[term_row[0], i]
+            t = term_weight[0] * (1.0 - x if term_complement[0] else x)
+            for j in range(1, n_terms):
+                x = rec[term_row[j], i]
+                t = t + term_weight[j] * (1.0 - x if term_complement[j] else x)
+            sums[i, 0] += t
+        sums[i, 1] += rec[v_row, i]
+        sums[i, 2] += 1.0 if bump[i] else 0.0
+
+
 # ----------------------------------------------------------------------------- whole trials
 
 @njit(cache=True, nogil=True, parallel=True)
@@ -853,7 +873,8 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
                    motor, motor_len, cmd, wheel_channels, max_wheel_speed, substeps, h, lag_end, lag_mean,
                    wheel_radius, wheel_base, has_box, nbox, bcx, bcy, bcos, bsin, bhx, bhy, box_off, fractions,
                    iterations, bump_depth, motion, is_ir, n_virtual, front_idx, front_count, dt, max_turn, box_start,
-                   grid, grid_n, visited, n_visited, rec, bump, touched, index, bad):
+                   grid, grid_n, visited, n_visited, rec, bump, touched, index, bad, n_terms, term_row, term_weight,
+                   term_complement, v_row, sums):
     """Run *steps* control steps of every robot under its table policy, a block of robots
     ``blocks[b] ... blocks[b + 1] - 1`` per thread.
 
@@ -865,6 +886,10 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
     writes ``rec[s]`` [9, n] (rows :data:`RECORD_ROWS`), ``bump[s]``, ``touched[s]`` and
     ``index[s]``. A block where an index falls outside a robot's motor table stops there,
     with ``bad[b]`` = that robot (else -1).
+
+    With *sums* [n, 3] (0 rows: no sums), the arrays hold one step (``rec`` [1, 9, n] and so
+    on, each step written over the last) and every step is added to ``sums[i]`` instead
+    (:func:`add_sums`): the term of *n_terms* weighted record rows, the row *v_row*, the bump.
     """
     for b in prange(blocks.size - 1):
         lo = blocks[b]
@@ -872,8 +897,10 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
         value = np.zeros(node_kind.size, np.int64)
         until = broadphase_until
         bad[b] = -1
+        summing = sums.shape[0] > 0
         for s in range(steps):
             st = step0 + s
+            k = 0 if summing else s  # where this step's records go
             if st >= until:
                 broadphase(lo, hi, x, y, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg, n_cand_seg,
                            cand_circ, n_cand_circ)
@@ -889,14 +916,16 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
             table_indices(lo, hi, obs, pair_start, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset,
                           table, block_start, block_nodes, block_delays, block_root, block_bit, node_kind, node_a,
                           node_b, node_orf, node_inv, node_lcol, node_lval, node_rcol, node_rval, node_slot, delay_src,
-                          gate_state, value, index[s])
-            wrong = table_commands(lo, hi, index[s], motor, motor_len, cmd)
+                          gate_state, value, index[k])
+            wrong = table_commands(lo, hi, index[k], motor, motor_len, cmd)
             if wrong >= 0:
                 bad[b] = wrong
                 break
             move(lo, hi, cmd, keys, st, wheel_channels, level, max_wheel_speed, substeps, h, lag_end, lag_mean,
                  wheel_radius, wheel_base, radius, x, y, th, wl, wr, near, seg, cand_seg, n_cand_seg, circ, cand_circ,
                  n_cand_circ, has_box, nbox, seg_hi, n_circ, bcx, bcy, bcos, bsin, bhx, bhy, box_off, fractions,
-                 iterations, bump_depth, motion, bump[s], touched[s])
+                 iterations, bump_depth, motion, bump[k], touched[k])
             records(lo, hi, obs, virtual, is_ir, n_virtual, front_idx, front_count, motion, dt, max_wheel_speed,
-                    max_turn, th, bcx, bcy, box_start, has_box, x, y, grid, grid_n, visited, n_visited, rec[s])
+                    max_turn, th, bcx, bcy, box_start, has_box, x, y, grid, grid_n, visited, n_visited, rec[k])
+            if summing:
+                add_sums(lo, hi, rec[0], bump[0], n_terms, term_row, term_weight, term_complement, v_row, sums)

@@ -281,8 +281,10 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
     acc = _Accumulator(task, batch, R, steps, len(table), record_poses or rollout, stats or record_poses or rollout)
     light_cols = _light_columns(robots, batch.m) if acc.fitness.needs_light else None
     if whole_trials:
-        # the whole trial in one compiled call: the same steps, to the last bit
-        acc.fitness.add_steps(batch.rollout_tables(pop[0].table_policy(), steps))
+        # the whole trial in one compiled call, summing the penalty as it goes: the same steps and
+        # sums, to the last bit
+        fit = acc.fitness
+        fit.set_sums(batch.rollout_sums(pop[0].table_policy(), steps, fit.terms() or (), fit.start_sums()), steps)
         acc.fitness.reorder(np.argsort(order))  # back to robot rows
         return acc.results(n, trials, batch)
     words = np.zeros(R, np.int64)

@@ -44,33 +44,33 @@ class Penalty:
         """True when :meth:`add` needs the brightest light reading."""
         return self.spec.function == "phototaxis"
 
-    def _parts(self, rec: dict, light: np.ndarray | None):
-        """The summed term of the task as ``(alpha, x, complement, y)``: the term is
-        ``alpha * x' + beta * (1 - v) + gamma * y``, x' = 1 - x when *complement*, else x
-        (None for a task scored after the trial)."""
+    def terms(self) -> list[tuple[str, float, bool]] | None:
+        """Return the task's summed term as ``(record, weight, complement)`` triples, added left
+        to right: ``alpha * x' + beta * (1 - v) + gamma * y`` (x' = 1 - x for a complement). The
+        records are rows of :meth:`sim.core.Batch.step`'s records, or ``light`` (the brightest
+        light reading, phototaxis). None for a task scored after the trial."""
         f = self.spec
         if f.function == "obstacle-avoidance":
-            return rec["max_virtual_ir"] if f.response == "virtual-ir" else rec["max_ir"], False, rec["w"]
-        if f.function == "box-pushing":
-            return rec["front"], True, rec["wheel_diff"]
-        if f.function == "phototaxis":
-            return light, True, rec["w"]
-        return None
+            x, complement, y = ("max_virtual_ir" if f.response == "virtual-ir" else "max_ir"), False, "w"
+        elif f.function == "box-pushing":
+            x, complement, y = "front", True, "wheel_diff"
+        elif f.function == "phototaxis":
+            x, complement, y = "light", True, "w"
+        else:
+            return None
+        return [(x, f.alpha, complement), ("v", f.beta, True), (y, f.gamma, False)]
 
-    def _add_terms(self, parts, v) -> None:
-        """Add the summed term of every step of *parts* (:meth:`_parts`, arrays ``[steps, n]``)."""
-        f = self.spec
-        x, complement, y = parts
-        self.sum = _sum_terms(np.array(self.sum, dtype=np.float64), f.alpha, np.asarray(x, dtype=np.float64),
-                              complement, f.beta, np.asarray(v, dtype=np.float64), f.gamma,
-                              np.asarray(y, dtype=np.float64))
+    def _add_terms(self, rows: list) -> None:
+        """Add the summed term of every step of *rows* (one array ``[steps, n]`` per term)."""
+        terms = self.terms()
+        self.sum = _sum_terms(np.array(self.sum, dtype=np.float64), np.array([t[1] for t in terms], dtype=np.float64),
+                              np.array([t[2] for t in terms]), np.stack([np.asarray(r, dtype=np.float64) for r in rows]))
 
     def add(self, rec: dict, light: np.ndarray | None = None) -> None:
         """Add one step's records (and, for phototaxis, the brightest light reading in [0, 1])."""
-        parts = self._parts(rec, light)
-        if parts is not None:
-            x, complement, y = parts
-            self._add_terms((np.asarray(x)[None], complement, np.asarray(y)[None]), np.asarray(rec["v"])[None])
+        terms = self.terms()
+        if terms is not None:
+            self._add_terms([np.asarray(light if name == "light" else rec[name])[None] for name, _, _ in terms])
         if self.spec.bump:
             self.contact += rec["bump"]
         self.speed += rec["v"]
@@ -85,14 +85,35 @@ class Penalty:
             return
         if self.needs_light:
             raise ValueError("phototaxis needs the light readings of each step: use add()")
-        parts = self._parts(recs, None)
-        if parts is not None:
-            self._add_terms(parts, v)
+        terms = self.terms()
+        if terms is not None:
+            self._add_terms([recs[name] for name, _, _ in terms])
         if self.spec.bump:
             self.contact = _running_sum(self.contact, recs["bump"].astype(np.float64))
         self.speed = _running_sum(self.speed, v)
         self.coverage = recs["coverage"][-1].copy()
         self.steps += len(v)
+
+    def start_sums(self) -> dict[str, np.ndarray]:
+        """Return the running sums so far, as :meth:`sim.core.Batch.rollout_sums` takes them to
+        start from (``term``, ``v``, ``bump``)."""
+        return {"term": self.sum, "v": self.speed, "bump": self.contact}
+
+    def set_sums(self, sums: dict, steps: int) -> None:
+        """Take the sums of :meth:`sim.core.Batch.rollout_sums` over *steps* more steps, started
+        from :meth:`start_sums` with this task's :meth:`terms` (no light): the same state, to the
+        last bit, as :meth:`add_steps` of those steps' records."""
+        if self.needs_light:
+            raise ValueError("phototaxis needs the light readings of each step: use add()")
+        if steps <= 0:
+            return
+        if self.terms() is not None:
+            self.sum = np.array(sums["term"], dtype=np.float64)
+        if self.spec.bump:
+            self.contact = np.array(sums["bump"], dtype=np.float64)
+        self.speed = np.array(sums["v"], dtype=np.float64)
+        self.coverage = np.array(sums["coverage"], dtype=np.float64)
+        self.steps += steps
 
     def reorder(self, index: np.ndarray) -> None:
         """Reorder the robots: robot k becomes the robot at ``index[k]``."""
@@ -116,14 +137,16 @@ def _running_sum(start: np.ndarray, terms: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True, nogil=True)
-def _sum_terms(out, alpha, x, complement, beta, v, gamma, y):
-    """Add ``alpha * x' + beta * (1 - v) + gamma * y`` of every step (rows of the [steps, n]
-    arrays) to *out*, step after step (x' = 1 - x when *complement*): the one place the summed
-    term of :class:`Penalty` is computed, for a single step and for a whole trial alike."""
-    for s in range(x.shape[0]):
-        for i in range(x.shape[1]):
-            xs = 1.0 - x[s, i] if complement else x[s, i]
-            out[i] += alpha * xs + beta * (1.0 - v[s, i]) + gamma * y[s, i]
+def _sum_terms(out, weight, complement, x):
+    """Add ``weight[0] * x0 + weight[1] * x1 + ...`` of every step to *out*, step after step: x
+    [terms, steps, n] holds each term's values (``xj = 1 - x[j]`` where ``complement[j]``),
+    added left to right, as :func:`sim.kernels.add_sums` does inside the compiled rollout."""
+    for s in range(x.shape[1]):
+        for i in range(x.shape[2]):
+            t = weight[0] * (1.0 - x[0, s, i] if complement[0] else x[0, s, i])
+            for j in range(1, x.shape[0]):
+                t = t + weight[j] * (1.0 - x[j, s, i] if complement[j] else x[j, s, i])
+            out[i] += t
     return out
 
 

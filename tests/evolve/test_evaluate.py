@@ -143,9 +143,9 @@ def test_compiled_rollout_equals_stepping(name, monkeypatch):
     # three blocks of robots, interleaved in the batch, whatever this machine's thread count
     monkeypatch.setattr(evaluate_module.numba, "get_num_threads", lambda: 3)
     rollouts = []
-    original = Batch.rollout_tables
-    monkeypatch.setattr(Batch, "rollout_tables",
-                        lambda self, policy, steps: rollouts.append(len(policy.block_root)) or original(self, policy, steps))
+    original = Batch.rollout_sums
+    monkeypatch.setattr(Batch, "rollout_sums", lambda self, policy, steps, *args: rollouts.append(len(policy.block_root))
+                        or original(self, policy, steps, *args))
     task = load_task(name)
     trees = _trees(task.rules, 24, seed=3)
     delays = "(PROG (DELAY (> IR1 0.3)) (NOT (DELAY (DELAY (> IR2 IR5)))) (> IR0 0.5))"

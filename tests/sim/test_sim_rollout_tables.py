@@ -106,3 +106,39 @@ def test_rollout_checks_its_policy():
     b = batch()
     with pytest.raises(ValueError, match="TablePolicy"):
         b.rollout_tables(random_policy(batch(MIX[:2]), 0), 5)
+
+
+@pytest.mark.parametrize("terms", [(), (("max_ir", 0.7, False),),
+                                   (("front", 1.5, True), ("v", 0.25, True), ("wheel_diff", 2.0, False))])
+def test_rollout_sums_add_up_the_records_of_every_step(terms):
+    """rollout_sums keeps running sums of what rollout_tables records, to the last bit: the
+    weighted term added left to right, v, the bumps; the last step's coverage and index."""
+    a, b = batch(MIX * 2), batch(MIX * 2)
+    pa, pb = random_policy(a, 7), random_policy(b, 7)
+    rng = np.random.default_rng(1)
+    start = {"term": rng.random(a.n), "v": rng.random(a.n), "bump": rng.integers(0, 5, a.n).astype(float)}
+    got = a.rollout_sums(pa, 120, terms, start)
+    recs = b.rollout_tables(pb, 120)
+    want = {k: v.copy() for k, v in start.items()}
+    for s in range(120):
+        if terms:
+            t = None
+            for name, weight, complement in terms:
+                x = 1.0 - recs[name][s] if complement else recs[name][s]
+                t = weight * x if t is None else t + weight * x
+            want["term"] = want["term"] + t
+        want["v"] = want["v"] + recs["v"][s]
+        want["bump"] = want["bump"] + recs["bump"][s].astype(float)
+    for k in want:
+        np.testing.assert_array_equal(got[k], want[k], err_msg=k)
+    np.testing.assert_array_equal(got["coverage"], recs["coverage"][-1])
+    np.testing.assert_array_equal(got["index"], recs["index"][-1])
+    np.testing.assert_array_equal(final_state(a), final_state(b))
+
+
+def test_rollout_sums_check_their_terms():
+    b = batch()
+    with pytest.raises(ValueError, match="no record row 'speed'"):
+        b.rollout_sums(random_policy(b, 0), 5, [("speed", 1.0, False)])
+    with pytest.raises(ValueError, match="at most three"):
+        b.rollout_sums(random_policy(b, 0), 5, [("v", 1.0, False)] * 4)
