@@ -28,6 +28,7 @@ starting at 0); the tests compare the two on random trees and inputs.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Sequence
@@ -159,34 +160,65 @@ def _compile_output(root: Node, layout: SensorLayout, max_inputs: int) -> Compil
 
 
 def _table(order, children, layout, atom_index, A: int, n_delays: int) -> np.ndarray:
-    size = 1 << (A + n_delays)
-    code = np.arange(size, dtype=np.int64)
-    vals: list = [None] * len(order)
-    new_state: list = [None] * n_delays
+    """The truth table of one output: entry c (atom bits, then delay bits) holds the output bit
+    and, from bit 1 up, the delays' next state. Each node's column of the table is a Python int
+    used as a bit set (bit c for input code c), so a gate is one integer operation."""
+    width = A + n_delays
+    size = 1 << width
+    full = (1 << size) - 1
+    var = _input_columns(width)
+    vals: list = [0] * len(order)
+    new_state: list = [0] * n_delays
     for i in range(len(order) - 1, -1, -1):
         node, slot = order[i]
         if isinstance(node, (Sensor, Const)):
             continue
-        kids = [vals[j] for j in children[i]]
         if isinstance(node, Compare):
             key = _atom_key(node, layout)
             if key is None:
-                vals[i] = np.full(size, node.left.value > node.right.value)
+                vals[i] = full if node.left.value > node.right.value else 0
             else:
-                vals[i] = ((code >> atom_index[key]) & 1).astype(bool)
+                vals[i] = var[atom_index[key]]
         elif node.op is Op.AND:
-            vals[i] = np.logical_and.reduce(kids)
+            v = full
+            for j in children[i]:
+                v &= vals[j]
+            vals[i] = v
         elif node.op is Op.OR:
-            vals[i] = np.logical_or.reduce(kids)
+            v = 0
+            for j in children[i]:
+                v |= vals[j]
+            vals[i] = v
         elif node.op is Op.NOT:
-            vals[i] = ~kids[0]
+            vals[i] = full ^ vals[children[i][0]]
         else:  # DELAY: outputs its stored bit, stores its input
-            vals[i] = ((code >> (A + slot)) & 1).astype(bool)
-            new_state[slot] = kids[0]
-    entry = vals[0].astype(np.int64)
+            vals[i] = var[A + slot]
+            new_state[slot] = vals[children[i][0]]
+    entry = _bits(vals[0], size)
     for s, v in enumerate(new_state):
-        entry |= v.astype(np.int64) << (1 + s)
-    return entry.astype(np.int32)
+        entry |= _bits(v, size) << (1 + s)
+    return entry
+
+
+def _bits(column: int, size: int) -> np.ndarray:
+    """The bit set *column* as an int32 array of its *size* bits (bit c at index c)."""
+    raw = np.frombuffer(column.to_bytes((size + 7) // 8, "little"), dtype=np.uint8)
+    return np.unpackbits(raw, count=size, bitorder="little").astype(np.int32)
+
+
+@functools.lru_cache(maxsize=None)
+def _input_columns(width: int) -> tuple[int, ...]:
+    """For each input bit k of a *width*-bit code, the bit set of the codes that have it."""
+    size = 1 << width
+    out = []
+    for k in range(width):
+        half = 1 << k
+        column, span = ((1 << half) - 1) << half, 2 * half  # codes 0 .. 2^(k+1) - 1
+        while span < size:
+            column |= column << span
+            span *= 2
+        out.append(column)
+    return tuple(out)
 
 
 def _netlist(order, children, layout, atom_index) -> Netlist:
