@@ -202,21 +202,30 @@ class _Places:
         nodes: list[Node] = []
         parent: list[int] = []
         child: list[int] = []
-        stack: list[tuple[Node, int, int]] = [(c, -1, k) for k, c in reversed(list(enumerate(children_of(tree))))]
-        while stack:
-            node, up, k = stack.pop()
+        height: list[int] = []
+        boolean: list[int] = []
+        operand: list[int] = []
+
+        # recursive (bred trees are at most rules.max_depth <= 64 deep): about twice as fast as
+        # an explicit stack of tuples
+        def visit(node: Node, up: int, k: int) -> None:
             index = len(nodes)
             nodes.append(node)
             parent.append(up)
             child.append(k)
-            if not isinstance(node, (Sensor, Const)):
-                kids = node.children
-                for j in range(len(kids) - 1, -1, -1):
-                    stack.append((kids[j], index, j))
-        height = [0 if isinstance(n, (Sensor, Const)) else n.depth for n in nodes]
+            if isinstance(node, (Sensor, Const)):
+                height.append(0)
+                operand.append(index)
+                return
+            height.append(node.depth)
+            boolean.append(index)
+            for j, kid in enumerate(node.children):
+                visit(kid, index, j)
+
+        for j, kid in enumerate(children_of(tree)):
+            visit(kid, -1, j)
         self.tree, self.nodes, self.parent, self.child, self.height = tree, nodes, parent, child, height
-        self.boolean = [i for i, n in enumerate(nodes) if isinstance(n, (Gate, Compare))]
-        self.operand = [i for i, n in enumerate(nodes) if not isinstance(n, (Gate, Compare))]
+        self.boolean, self.operand = boolean, operand
 
     def point(self, i: int) -> Point:
         """Return point i (its path found through the parents)."""

@@ -124,9 +124,9 @@ def breed(task: Task, seed: int, generation: int, island: int, pop: list[Genome]
     order = ranking(fitness)
     out = [pop[int(i)] for i in order[:ev.elitism]]
     values = np.asarray(fitness, dtype=np.float64).tolist()  # plain floats: tournaments compare many
+    streams = seeds.generators(seed, seeds.BREED, generation, island, count=ev.population)
     for k in range(ev.elitism, ev.population):
-        rng = seeds.generator(seed, seeds.BREED, generation, island, k)
-        out.append(breed_one(task, rng, pop, values))
+        out.append(breed_one(task, streams[k], pop, values))
     return out
 
 

@@ -34,6 +34,12 @@ def generator(seed: int, *key: int) -> np.random.Generator:
     return np.random.Generator(np.random.PCG64(sequence(seed, *key)))
 
 
+def generators(seed: int, *key: int, count: int) -> list[np.random.Generator]:
+    """Return the Generators of the streams at spawn keys ``key + (k,)``, k = 0 ... count - 1:
+    the same streams as :func:`generator` ``(seed, *key, k)``, made in one go."""
+    return [np.random.Generator(np.random.PCG64(s)) for s in sequence(seed, *key).spawn(count)]
+
+
 def trial_seeds(base: np.random.SeedSequence | int, trials: int) -> list[np.random.SeedSequence]:
     """Return the robot seeds of trials 0..trials-1 under *base* (its spawn key extended by j)."""
     ss = base if isinstance(base, np.random.SeedSequence) else np.random.SeedSequence(int(base))
