@@ -473,9 +473,12 @@ class Batch:
 
         The sums start from *start* (``term``, ``v``, ``bump``; default 0) and add the steps in
         order, so they are, to the last bit, those of adding :meth:`rollout_tables`' records
-        step after step. Nothing of a step outlives it: no [steps, n] array is made.
+        step after step. Nothing of a step outlives it: no [steps, n] array is made. *steps*
+        must be at least 1.
         """
         steps = int(steps)
+        if steps < 1:
+            raise ValueError(f"rollout_sums needs at least one step, got {steps}")
         n = self.n
         names = kernels.RECORD_ROWS
         if len(terms) > 3:

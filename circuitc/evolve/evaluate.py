@@ -284,7 +284,8 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
         # the whole trial in one compiled call, summing the penalty as it goes: the same steps and
         # sums, to the last bit
         fit = acc.fitness
-        fit.set_sums(batch.rollout_sums(pop[0].table_policy(), steps, fit.terms() or (), fit.start_sums()), steps)
+        if steps > 0:
+            fit.set_sums(batch.rollout_sums(pop[0].table_policy(), steps, fit.terms() or (), fit.start_sums()), steps)
         acc.fitness.reorder(np.argsort(order))  # back to robot rows
         return acc.results(n, trials, batch)
     words = np.zeros(R, np.int64)

@@ -142,3 +142,5 @@ def test_rollout_sums_check_their_terms():
         b.rollout_sums(random_policy(b, 0), 5, [("speed", 1.0, False)])
     with pytest.raises(ValueError, match="at most three"):
         b.rollout_sums(random_policy(b, 0), 5, [("v", 1.0, False)] * 4)
+    with pytest.raises(ValueError, match="at least one step"):
+        b.rollout_sums(random_policy(b, 0), 0)
