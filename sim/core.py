@@ -60,15 +60,16 @@ def _groups(items: Sequence) -> list[tuple[object, np.ndarray]]:
     return [(item, np.array(idx, dtype=np.intp)) for item, idx in at.values()]
 
 
-def segment_arrays(layouts: Sequence[Layout]):
+def segment_arrays(layouts: Sequence[Layout], groups=None):
     """Return the per-robot segments ``(seg, lo, hi)``: ``seg`` [n, S, 6] holds rows
     ``(ax, ay, ux, uy, L, one_sided)``: four box edges (present when any robot has a box; inert
     for a robot without one), then the walls, then the obstacle edges, then inert padding. Robot
     i's own rows are ``lo[i] ... hi[i] - 1``. Box and obstacle edges (counter-clockwise) are
-    one-sided (1.0), walls two-sided (0.0)."""
-    nbox = 4 if any(lay.box is not None for lay in layouts) else 0
+    one-sided (1.0), walls two-sided (0.0). *groups*: :func:`_groups` of *layouts*, if known."""
+    groups_of = groups if groups is not None else _groups(layouts)
+    nbox = 4 if any(lay.box is not None for lay, _ in groups_of) else 0
     groups = []
-    for lay, idx in _groups(layouts):
+    for lay, idx in groups_of:
         box = [segment_params(e) + (1.0,) for e in rect_edges(lay.box)] if lay.box is not None else [_INERT] * nbox
         static = [segment_params(e) for e in lay.static_segments()]
         one = [0.0] * len(lay.walls) + [1.0] * (4 * len(lay.rects))
@@ -86,14 +87,16 @@ def segment_arrays(layouts: Sequence[Layout]):
     return seg, lo, hi
 
 
-def circle_arrays(layouts: Sequence[Layout]):
+def circle_arrays(layouts: Sequence[Layout], groups=None):
     """Return the per-robot circles ``(circ, count)``: ``circ`` [n, C, 3] rows ``(cx, cy, cr)``
-    with inert padding (at least one row), and each robot's own count."""
-    C = max(1, max(len(lay.circles) for lay in layouts))
+    with inert padding (at least one row), and each robot's own count. *groups*: :func:`_groups`
+    of *layouts*, if known."""
+    groups = groups if groups is not None else _groups(layouts)
+    C = max(1, max(len(lay.circles) for lay, _ in groups))
     circ = np.empty((len(layouts), C, 3))
     circ[:] = (_FAR, _FAR, 0.0)
     count = np.zeros(len(layouts), dtype=np.int64)
-    for lay, idx in _groups(layouts):
+    for lay, idx in groups:
         if lay.circles:
             circ[idx, :len(lay.circles)] = lay.circles
         count[idx] = len(lay.circles)
@@ -274,35 +277,45 @@ class Batch:
 
     def _pack_world(self):
         lays = self.layouts
-        self._seg, self._seg_lo, self._seg_hi = segment_arrays(lays)
-        self._circ, self._n_circ = circle_arrays(lays)
-        self.has_box = np.array([lay.box is not None for lay in lays])
-        boxes = [lay.box if lay.box is not None else (_FAR, _FAR, 0.0, 0.0, 0.0) for lay in lays]
-        self.bcx = np.array([b[0] for b in boxes])
-        self.bcy = np.array([b[1] for b in boxes])
-        self.bhx = np.array([0.5 * b[2] for b in boxes])
-        self.bhy = np.array([0.5 * b[3] for b in boxes])
-        self.bcos = np.array([math.cos(b[4]) for b in boxes])
-        self.bsin = np.array([math.sin(b[4]) for b in boxes])
+        n = self.n
+        groups = _groups(lays)  # a batch's robots share a few layouts (one per trial): pack each once
+        self._seg, self._seg_lo, self._seg_hi = segment_arrays(lays, groups)
+        self._circ, self._n_circ = circle_arrays(lays, groups)
+        self.has_box = np.zeros(n, dtype=bool)
+        self.bcx, self.bcy = np.full(n, _FAR), np.full(n, _FAR)
+        self.bhx, self.bhy = np.zeros(n), np.zeros(n)
+        self.bcos, self.bsin = np.ones(n), np.zeros(n)  # no box: angle 0
+        L = max(1, max(len(lay.lights) for lay, _ in groups))
+        self.n_lights = np.zeros(n, dtype=np.int64)
+        self.lights = np.zeros((n, L, 4))  # (x, y, intensity, half distance)
+        self.lit = np.zeros(n, dtype=bool)
+        self.has_grid = np.zeros(n, dtype=bool)
+        self.grid = np.zeros((n, 4))
+        self.grid[:, 2:] = 1.0  # (x, y, cell width, cell height); no grid: (0, 0, 1, 1)
+        self.grid_n = np.zeros((n, 2), dtype=np.int64)
+        for lay, idx in groups:
+            box = lay.box
+            if box is not None:
+                self.has_box[idx] = True
+                self.bcx[idx], self.bcy[idx] = box[0], box[1]
+                self.bhx[idx], self.bhy[idx] = 0.5 * box[2], 0.5 * box[3]
+                self.bcos[idx], self.bsin[idx] = math.cos(box[4]), math.sin(box[4])
+            self.n_lights[idx] = len(lay.lights)
+            for j, li in enumerate(lay.lights):
+                self.lights[idx, j] = (li.x, li.y, li.intensity, li.half_distance)
+            self.lit[idx] = any(li.intensity > 0 for li in lay.lights)
+            g = lay.grid
+            if g is not None:
+                self.has_grid[idx] = True
+                self.grid[idx] = (g.x, g.y, g.width / g.nx, g.height / g.ny)
+                self.grid_n[idx] = (g.nx, g.ny)
         self.nbox = 4 if self.has_box.any() else 0  # box edges are the first rows of the segment arrays
         # box edge start points relative to the box centre (fixed: the box does not rotate)
         self._box_off = np.zeros((self.n, max(1, self.nbox), 2))
         self._box_off[:, :self.nbox, 0] = self._seg[:, :self.nbox, 0] - self.bcx[:, None]
         self._box_off[:, :self.nbox, 1] = self._seg[:, :self.nbox, 1] - self.bcy[:, None]
-        L = max(1, max(len(lay.lights) for lay in lays))
-        self.n_lights = np.array([len(lay.lights) for lay in lays], dtype=np.int64)
-        self.lights = np.zeros((self.n, L, 4))  # (x, y, intensity, half distance)
-        for i, lay in enumerate(lays):
-            for j, li in enumerate(lay.lights):
-                self.lights[i, j] = (li.x, li.y, li.intensity, li.half_distance)
-        self.lit = np.array([any(li.intensity > 0 for li in lay.lights) for lay in lays])
         self._light_on = self.lit & self.has_light_sensor  # robots whose light sensors see a light
         self._any_light = bool(self._light_on.any())
-        grids = [lay.grid for lay in lays]
-        self.has_grid = np.array([g is not None for g in grids])
-        self.grid = np.array([(g.x, g.y, g.width / g.nx, g.height / g.ny) if g else (0.0, 0.0, 1.0, 1.0)
-                              for g in grids]).reshape(self.n, 4)
-        self.grid_n = np.array([(g.nx, g.ny) if g else (0, 0) for g in grids], dtype=np.int64).reshape(self.n, 2)
         self.grid_cells = self.grid_n.prod(axis=1)
         # the broad phase keeps what lies within sensing or touching reach for BROADPHASE_EVERY steps
         # (margins: 2 D a step, the body's own motion plus push-outs no larger)
