@@ -326,20 +326,18 @@ class PopulationController:
         pair_brain = brain_of[pair_robot]
         tabled = np.asarray([o.table is not None for b in self.brains for o in b.outputs], bool)
         on_table = tabled[first[pair_brain] + pair_bit] if len(pair_robot) else np.zeros(0, bool)
-        self._build_tables(pair_robot[on_table], pair_bit[on_table], pair_brain[on_table], cols)
+        tables = self._build_tables(pair_robot[on_table], pair_bit[on_table], pair_brain[on_table], cols)
         nl_units = list(zip(pair_brain[~on_table].tolist(), pair_bit[~on_table].tolist(),
                             pair_robot[~on_table].tolist()))
-        gates = self._build_netlists(nl_units, cols)
-        n_atoms, lcol, lval, rcol, rval, shift, offset = self._t_units
-        self._policy = TablePolicy(np.searchsorted(self._t_robot, np.arange(n + 1)).astype(np.int64),
-                                   self._t_unit, self._t_bit, np.zeros(len(self._t_robot), np.int64), n_atoms,
-                                   lcol, lval, rcol, rval, shift, offset, self._t_table, **gates)
+        self._policy = TablePolicy(**tables, **self._build_netlists(nl_units, cols))
         self._value = np.zeros(len(self._policy.node_kind), np.int64)  # gate values, scratch
 
     # ------------------------------------------------------------------ table path
-    def _build_tables(self, robots: np.ndarray, bits: np.ndarray, brains: np.ndarray, cols) -> None:
-        """Lay out the table path: one unit per distinct (brain, output), its atoms' operands in
-        reading columns (-1 for a constant) and its table's place in one concatenated table."""
+    def _build_tables(self, robots: np.ndarray, bits: np.ndarray, brains: np.ndarray, cols) -> dict:
+        """Lay out the table path (pairs: robot, output bit, brain, in robot order): one unit per
+        distinct (brain, output), its atoms' operands in reading columns (-1 for a constant) and
+        its table's place in one concatenated table; return them as
+        :class:`sim.policy.TablePolicy` keyword arguments."""
         units: dict[tuple[int, int], int] = {}
         pair_unit = np.empty(len(robots), np.int64)
         for i, key in enumerate(zip(brains.tolist(), bits.tolist())):
@@ -375,11 +373,12 @@ class PopulationController:
                 pieces.append(out.table)
                 at += len(out.table)
             offset[u] = placed[id(out)]
-        self._t_robot = np.ascontiguousarray(robots, np.int64)
-        self._t_bit = np.ascontiguousarray(bits, np.int64)
-        self._t_unit = pair_unit
-        self._t_units = (n_atoms, lcol, lval, rcol, rval, n_atoms.copy(), offset)
-        self._t_table = np.concatenate(pieces).astype(np.int64) if pieces else np.zeros(1, np.int64)
+        robots = np.ascontiguousarray(robots, np.int64)
+        return dict(pair_start=np.searchsorted(robots, np.arange(self.n + 1)).astype(np.int64), unit=pair_unit,
+                    bit=np.ascontiguousarray(bits, np.int64), state=np.zeros(len(robots), np.int64),
+                    n_atoms=n_atoms, lcol=lcol, lval=lval, rcol=rcol, rval=rval, shift=n_atoms.copy(),
+                    offset=offset,
+                    table=np.concatenate(pieces).astype(np.int64) if pieces else np.zeros(1, np.int64))
 
     # ------------------------------------------------------------------ gate blocks
     def _build_netlists(self, units, cols) -> dict:
