@@ -46,6 +46,7 @@ _WHEEL_CHANNELS = np.asarray(WHEEL_CHANNELS, dtype=np.int64)
 _BOX_FRACTIONS = np.asarray(physics.BOX_FRACTIONS)
 _NO_TABLE = np.zeros(4)
 _NO_BOUNDS = np.zeros(1)
+_NO_TERMS = (0, np.zeros(3, dtype=np.int64), np.zeros(3), np.zeros(3, dtype=bool))  # rollout_tables sums nothing
 
 
 def _groups(items: Sequence) -> list[tuple[object, np.ndarray]]:
@@ -66,20 +67,20 @@ def segment_arrays(layouts: Sequence[Layout], groups=None):
     for a robot without one), then the walls, then the obstacle edges, then inert padding. Robot
     i's own rows are ``lo[i] ... hi[i] - 1``. Box and obstacle edges (counter-clockwise) are
     one-sided (1.0), walls two-sided (0.0). *groups*: :func:`_groups` of *layouts*, if known."""
-    groups_of = groups if groups is not None else _groups(layouts)
-    nbox = 4 if any(lay.box is not None for lay, _ in groups_of) else 0
-    groups = []
-    for lay, idx in groups_of:
+    groups = groups if groups is not None else _groups(layouts)
+    nbox = 4 if any(lay.box is not None for lay, _ in groups) else 0
+    packed = []  # (layout, its robots, its rows)
+    for lay, idx in groups:
         box = [segment_params(e) + (1.0,) for e in rect_edges(lay.box)] if lay.box is not None else [_INERT] * nbox
         static = [segment_params(e) for e in lay.static_segments()]
         one = [0.0] * len(lay.walls) + [1.0] * (4 * len(lay.rects))
-        groups.append((lay, idx, box + [p + (o,) for p, o in zip(static, one)]))
-    S = max(1, max(len(rows) for _, _, rows in groups))
+        packed.append((lay, idx, box + [p + (o,) for p, o in zip(static, one)]))
+    S = max(1, max(len(rows) for _, _, rows in packed))
     seg = np.empty((len(layouts), S, 6))
     seg[:] = _INERT
     lo = np.zeros(len(layouts), dtype=np.int64)
     hi = np.zeros(len(layouts), dtype=np.int64)
-    for lay, idx, rows in groups:
+    for lay, idx, rows in packed:
         if rows:
             seg[idx, :len(rows)] = rows
         lo[idx] = 0 if lay.box is not None else nbox
@@ -468,7 +469,7 @@ class Batch:
         bump = np.zeros((steps, n), dtype=bool)
         touched = np.zeros((steps, n), dtype=bool)
         index = np.zeros((steps, n), dtype=np.int64)
-        self._rollout(policy, steps, rec, bump, touched, index, (), np.zeros((0, 3)))
+        self._rollout(policy, steps, rec, bump, touched, index, _NO_TERMS, np.zeros((0, 3)))
         out = {name: rec[:, k] for k, name in enumerate(kernels.RECORD_ROWS)}
         out.update(bump=bump, box_contact=touched, index=index)
         return out
@@ -499,6 +500,10 @@ class Batch:
         for name, _, _ in terms:
             if name not in names:
                 raise ValueError(f"no record row {name!r}")
+        pad = 3 - len(terms)  # the compiled loop takes three slots and the count
+        packed = (len(terms), np.array([names.index(t[0]) for t in terms] + [0] * pad, dtype=np.int64),
+                  np.array([float(t[1]) for t in terms] + [0.0] * pad),
+                  np.array([bool(t[2]) for t in terms] + [False] * pad))
         sums = np.zeros((n, 3))
         for j, key in enumerate(("term", "v", "bump")):
             if start is not None and key in start:
@@ -506,11 +511,13 @@ class Batch:
         rec = np.zeros((1, len(names), n))
         bump = np.zeros((1, n), dtype=bool)
         index = np.zeros((1, n), dtype=np.int64)
-        self._rollout(policy, steps, rec, bump, np.zeros((1, n), dtype=bool), index, terms, sums)
+        self._rollout(policy, steps, rec, bump, np.zeros((1, n), dtype=bool), index, packed, sums)
         return {"term": sums[:, 0].copy(), "v": sums[:, 1].copy(), "bump": sums[:, 2].copy(),
                 "coverage": rec[0, names.index("coverage")].copy(), "index": index[0].copy()}
 
     def _rollout(self, policy: TablePolicy, steps: int, rec, bump, touched, index, terms, sums) -> None:
+        """Run the compiled rollout into *rec*, *bump*, *touched* and *index*; *terms* (count,
+        rows, weights, complements) and *sums* as :func:`sim.kernels.rollout_tables` takes them."""
         if not isinstance(policy, TablePolicy) or policy.n != self.n:
             raise ValueError(f"expected a TablePolicy for {self.n} robots")
         if self.table is None:
@@ -520,10 +527,7 @@ class Batch:
         blocks = np.linspace(0, n, min(threads, n) + 1).astype(np.int64)
         bad = np.full(len(blocks) - 1, -1, dtype=np.int64)
         cmd = np.empty((n, 2))
-        n_terms = len(terms)
-        term_row = np.array([kernels.RECORD_ROWS.index(t[0]) for t in terms] + [0] * (3 - n_terms), dtype=np.int64)
-        term_weight = np.array([float(t[1]) for t in terms] + [0.0] * (3 - n_terms))
-        term_complement = np.array([bool(t[2]) for t in terms] + [False] * (3 - n_terms))
+        n_terms, term_row, term_weight, term_complement = terms
         v_row = kernels.RECORD_ROWS.index("v")
         if self._obs_step != self.steps:
             self._obs = np.empty((n, self.m), dtype=np.int32)
