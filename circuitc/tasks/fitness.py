@@ -26,6 +26,7 @@ import numba
 import numpy as np
 
 from circuitc.tasks.config import FitnessSpec
+from sim.kernels import add_sums
 
 
 class Penalty:
@@ -139,14 +140,17 @@ def _running_sum(start: np.ndarray, terms: np.ndarray) -> np.ndarray:
 @numba.njit(cache=True, nogil=True)
 def _sum_terms(out, weight, complement, x):
     """Add ``weight[0] * x0 + weight[1] * x1 + ...`` of every step to *out*, step after step: x
-    [terms, steps, n] holds each term's values (``xj = 1 - x[j]`` where ``complement[j]``),
-    added left to right, as :func:`sim.kernels.add_sums` does inside the compiled rollout."""
+    [terms, steps, n] holds each term's values (``xj = 1 - x[j]`` where ``complement[j]``).
+    Each step is added by :func:`sim.kernels.add_sums`, the compiled rollout's own sum, with
+    the terms as its record rows (its other two sums go to scratch)."""
+    k, n = x.shape[0], x.shape[2]
+    sums = np.zeros((n, 3))
+    sums[:, 0] = out
+    rows = np.arange(k)
+    no_bump = np.zeros(n, dtype=np.bool_)
     for s in range(x.shape[1]):
-        for i in range(x.shape[2]):
-            t = weight[0] * (1.0 - x[0, s, i] if complement[0] else x[0, s, i])
-            for j in range(1, x.shape[0]):
-                t = t + weight[j] * (1.0 - x[j, s, i] if complement[j] else x[j, s, i])
-            out[i] += t
+        add_sums(0, n, x[:, s, :], no_bump, k, rows, weight, complement, 0, sums)
+    out[:] = sums[:, 0]
     return out
 
 
