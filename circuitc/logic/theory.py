@@ -47,6 +47,18 @@ class DcCover:
     complete: bool
 
 
+def literal_edge(atom: Atom, value: bool) -> tuple[int, int, int]:
+    """Return the constraint edge ``(source, target, weight)`` of *atom* taking *value* (see the
+    module docstring): ``x_target - x_source <= weight``, z the zero node."""
+    if isinstance(atom, SensorAbove):
+        if value:
+            return (atom.col, ZERO, -(atom.threshold + 1))
+        return (ZERO, atom.col, atom.threshold)
+    if value:
+        return (atom.col, atom.col2, -1)
+    return (atom.col2, atom.col, 0)
+
+
 class Theory:
     """The difference-constraint theory of a list of atoms (variable i is ``atoms[i]``)."""
 
@@ -56,14 +68,7 @@ class Theory:
     # -- single literals ------------------------------------------------------------------
     def edge(self, var: int, value: bool) -> tuple[int, int, int]:
         """Return the constraint edge ``(source, target, weight)`` of a literal (see module doc)."""
-        atom = self.atoms[var]
-        if isinstance(atom, SensorAbove):
-            if value:
-                return (atom.col, ZERO, -(atom.threshold + 1))
-            return (ZERO, atom.col, atom.threshold)
-        if value:
-            return (atom.col, atom.col2, -1)
-        return (atom.col2, atom.col, 0)
+        return literal_edge(self.atoms[var], value)
 
     # -- exact decisions ------------------------------------------------------------------
     def _graph(self, literals: Iterable[Literal]):
@@ -275,10 +280,7 @@ def reading_bounds(literals: Iterable[tuple[Atom, bool]],
     cols = set(base)
     for atom, value in literals:
         cols.update(atom.cols)
-        if isinstance(atom, SensorAbove):
-            edges.append((atom.col, ZERO, -(atom.threshold + 1)) if value else (ZERO, atom.col, atom.threshold))
-        else:
-            edges.append((atom.col, atom.col2, -1) if value else (atom.col2, atom.col, 0))
+        edges.append(literal_edge(atom, value))
     nodes = [ZERO, *sorted(cols)]
     inf = float("inf")
     dist = {(u, v): (0 if u == v else inf) for u in nodes for v in nodes}
