@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from circuitc.build.resim import DEFAULT_TRIALS, run_resim
-from circuitc.build.sheet import OUTPUT_FILES, make_sheet, plan_build, write_sheet
+from circuitc.lego.resim import DEFAULT_TRIALS, run_resim
+from circuitc.lego.sheet import OUTPUT_FILES, make_sheet, plan_build, write_sheet
 from circuitc.cli.inputs import load_controller
 from circuitc.errors import CircuitcError
 from circuitc.cli import options

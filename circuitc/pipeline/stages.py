@@ -148,10 +148,10 @@ def stage_trajectory(ctx: RunContext) -> dict[str, Any]:
 def stage_build(ctx: RunContext) -> dict[str, Any]:
     """Make the LEGO build sheet of the best robot (skipped for the fixed Khepera body)."""
     from circuitc.body import BodyPlan
-    from circuitc.build.catalog import load_catalog
-    from circuitc.build.resim import run_resim
-    from circuitc.build.sensors import sensors_to_mount
-    from circuitc.build.sheet import make_sheet, plan_build, write_sheet
+    from circuitc.lego.catalog import load_catalog
+    from circuitc.lego.resim import run_resim
+    from circuitc.lego.sensors import sensors_to_mount
+    from circuitc.lego.sheet import make_sheet, plan_build, write_sheet
 
     best = ctx.best()
     if not isinstance(best.body, BodyPlan):

@@ -8,8 +8,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from circuitc.body import BOUNDS, PAPER_BODY, BodyPlan, check_body_plan
-from circuitc.build.sensors import sensors_to_mount
-from circuitc.build.snap import Box, snap_body
+from circuitc.lego.sensors import sensors_to_mount
+from circuitc.lego.snap import Box, snap_body
 from circuitc.errors import CircuitcError
 from circuitc.tree import PAPER_BRAIN, Sensor, parse
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 from circuitc.body import PAPER_BODY
-from circuitc.build.resim import ResimResult
-from circuitc.build.sheet import make_sheet
+from circuitc.lego.resim import ResimResult
+from circuitc.lego.sheet import make_sheet
 from circuitc.individual import Individual
 from circuitc.tree import parse
 
@@ -45,10 +45,10 @@ def test_sheet_shows_the_comparison_and_the_warning():
 
 
 def test_resim_runs_both_bodies_on_the_same_trials():
-    from circuitc.build.resim import run_resim
-    from circuitc.build.snap import snap_body
-    from circuitc.build.sensors import sensors_to_mount
-    from circuitc.build.catalog import load_catalog
+    from circuitc.lego.resim import run_resim
+    from circuitc.lego.snap import snap_body
+    from circuitc.lego.sensors import sensors_to_mount
+    from circuitc.lego.catalog import load_catalog
     from circuitc.evolve.evaluate import evaluate_controllers
     from circuitc.tasks.config import load_task
 
@@ -63,7 +63,7 @@ def test_resim_runs_both_bodies_on_the_same_trials():
 
 
 def test_resim_without_a_task_is_a_clear_error():
-    from circuitc.build.resim import run_resim
+    from circuitc.lego.resim import run_resim
     from circuitc.errors import CircuitcError
 
     with pytest.raises(CircuitcError, match="names no task"):

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from circuitc.build.catalog import load_catalog
+from circuitc.lego.catalog import load_catalog
 
 TSV = Path(__file__).resolve().parents[1] / "data" / "ldraw-parts.tsv"
 

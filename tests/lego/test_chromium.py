@@ -7,7 +7,7 @@ import re
 import pytest
 
 from circuitc.body import PAPER_BODY
-from circuitc.build.sheet import make_sheet, write_sheet
+from circuitc.lego.sheet import make_sheet, write_sheet
 from circuitc.individual import Individual
 from circuitc.tree import PAPER_BRAIN, parse
 from tests.toolchain import chromium

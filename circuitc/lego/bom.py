@@ -7,8 +7,8 @@ import io
 from collections import OrderedDict
 from dataclasses import dataclass
 
-from circuitc.build.catalog import Catalog, Part, load_catalog
-from circuitc.build.snap import BuildPlan
+from circuitc.lego.catalog import Catalog, Part, load_catalog
+from circuitc.lego.snap import BuildPlan
 
 CSV_HEADER = ("part", "ldraw_file", "name", "quantity")
 

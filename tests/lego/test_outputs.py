@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 from circuitc.body import PAPER_BODY
-from circuitc.build.ldraw import parse_type1
-from circuitc.build.sheet import OUTPUT_FILES, make_sheet, write_sheet
+from circuitc.lego.ldraw import parse_type1
+from circuitc.lego.sheet import OUTPUT_FILES, make_sheet, write_sheet
 from circuitc.cli.main import main
 from circuitc.errors import CircuitcError
 from circuitc.individual import FORMAT, Individual, load_individual

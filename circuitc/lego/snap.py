@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 
 from circuitc.body import BOUNDS, BodyPlan, check_body_plan
-from circuitc.build.catalog import STUD_MM, Catalog, Gear, Kit, Motor, SensorPart, Wheel, load_catalog
+from circuitc.lego.catalog import STUD_MM, Catalog, Gear, Kit, Motor, SensorPart, Wheel, load_catalog
 from circuitc.errors import CircuitcError
 from circuitc.tree.ast import Sensor, SensorKind
 from sim.bodies import LEGO_MAX_WHEEL_SPEED

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from html import escape
 
-from circuitc.build.snap import Box, BuildPlan
+from circuitc.lego.snap import Box, BuildPlan
 
 #: room beyond a sensor label's centre for its text (mm)
 LABEL_MM = 24.0

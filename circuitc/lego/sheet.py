@@ -2,7 +2,7 @@
 
 :func:`make_sheet` builds it all in memory (snapping, BOM, LDraw model, drawing, the built
 individual, and the HTML and Markdown pages through the jinja2 templates in
-``templates/build/``); :func:`write_sheet` then writes the files into a fresh temporary folder
+``templates/lego/``); :func:`write_sheet` then writes the files into a fresh temporary folder
 beside the target and moves them into place, so an error leaves nothing written.
 """
 
@@ -18,12 +18,12 @@ from pathlib import Path
 import jinja2
 
 from circuitc.body import BodyPlan
-from circuitc.build.bom import BomRow, bill_of_materials, bom_csv
-from circuitc.build.catalog import Catalog, load_catalog
-from circuitc.build.drawing import top_view_svg
-from circuitc.build.ldraw import ldraw_model
-from circuitc.build.sensors import sensors_to_mount
-from circuitc.build.snap import BuildPlan, snap_body
+from circuitc.lego.bom import BomRow, bill_of_materials, bom_csv
+from circuitc.lego.catalog import Catalog, load_catalog
+from circuitc.lego.drawing import top_view_svg
+from circuitc.lego.ldraw import ldraw_model
+from circuitc.lego.sensors import sensors_to_mount
+from circuitc.lego.snap import BuildPlan, snap_body
 from circuitc.errors import CircuitcError
 from circuitc.individual import Individual, individual_to_json
 from circuitc.resources import templates_dir
@@ -142,7 +142,7 @@ def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
                catalog: Catalog | None = None, plan: BuildPlan | None = None) -> BuildSheet:
     """Build the whole sheet for individual *ind* on *kit* in memory and return it.
 
-    *resim* is an optional :class:`~circuitc.build.resim.ResimResult` shown side by side on the
+    *resim* is an optional :class:`~circuitc.lego.resim.ResimResult` shown side by side on the
     sheet; *plan* a plan already made by :func:`plan_build` for the same arguments. Raises
     :class:`CircuitcError` as :func:`plan_build` does.
     """
@@ -156,8 +156,8 @@ def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
     env = _environment()
     ctx = _context(ind, plan, bom, svg, source, catalog, resim)
     files = {
-        "sheet.html": env.get_template("build/sheet.html.j2").render(**ctx),
-        "sheet.md": env.get_template("build/sheet.md.j2").render(**ctx),
+        "sheet.html": env.get_template("lego/sheet.html.j2").render(**ctx),
+        "sheet.md": env.get_template("lego/sheet.md.j2").render(**ctx),
         "bom.csv": bom_csv(bom),
         "model.ldr": ldraw_model(plan, title=f"circuitc build of {Path(source).name or 'robot'} ({kit_obj.name})",
                                  catalog=catalog),

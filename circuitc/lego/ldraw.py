@@ -15,8 +15,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from circuitc.build.catalog import LDU_MM, STUD_MM, Catalog, load_catalog
-from circuitc.build.snap import BEAM_MM, SENSOR_LEVEL_MM, WHEEL_GAP_MM, BuildPlan
+from circuitc.lego.catalog import LDU_MM, STUD_MM, Catalog, load_catalog
+from circuitc.lego.snap import BEAM_MM, SENSOR_LEVEL_MM, WHEEL_GAP_MM, BuildPlan
 
 Matrix = tuple[float, float, float, float, float, float, float, float, float]
 
