@@ -50,17 +50,17 @@ def run(quick: bool = False) -> list[BenchRow]:
         times, base_times, mine, base, before = [], [], 0, 0, 0
         for j in range(trees_per_case):
             tree = evolved_like(1000 * k + j, depth, atoms, outputs=2, delays=0.05)
-            seconds, compiled = _best(lambda: compile_tree(tree), 1)
+            seconds, compiled = _best(lambda tree=tree: compile_tree(tree), 1)
             times.append(seconds)
             mine += compiled.metrics_after["aig_ands"]
             before += compiled.metrics_before["aig_ands"]
             if use_abc:
                 aig, keys = compiled.original.to_aig()
                 blif = aig_blif(aig, [f"x{i}" for i in range(len(keys))], [f"z{i}" for i in range(len(aig.outputs))])
-                base_s, (_, stats) = _best(lambda: abc_stats(blif, ABC_SCRIPT), 1)
+                base_s, (_, stats) = _best(lambda blif=blif: abc_stats(blif, ABC_SCRIPT), 1)
                 base += stats.ands
             else:
-                base_s, _ = _best(lambda: Netlist.from_tree(tree), 3)
+                base_s, _ = _best(lambda tree=tree: Netlist.from_tree(tree), 3)
                 base += compiled.metrics_before["aig_ands"]
             base_times.append(base_s)
         goal = {20: "; goal < 1 s", 80: "; goal < 10 s"}.get(atoms, "") if depth == 13 else ""

@@ -89,7 +89,7 @@ def emit_core(ir: CircuitIR, *, title: str = "") -> CoreSources:
                                        f"unsigned word, which holds at most {MAX_OUTPUTS} bits on every target")
     live = used_gates(ir)
     statements = []
-    for i, g in enumerate(ir.gates):
+    for i in range(len(ir.gates)):
         if not live[i]:
             continue
         expr, comment = _expr(ir, i)

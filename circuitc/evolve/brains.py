@@ -35,7 +35,7 @@ from typing import Sequence
 
 import numpy as np
 
-from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Prog, Sensor
+from circuitc.tree.ast import Compare, Const, Node, Op, Prog, Sensor
 from circuitc.tree.interpret import RAW_MAX, SensorLayout, flatten, layout_of_sensors
 from circuitc.tree.validate import distinct_sensors, sensor_order_key
 from sim.kernels import table_indices

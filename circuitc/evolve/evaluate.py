@@ -24,7 +24,6 @@ their order, or on how a population is split into chunks.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from fractions import Fraction
 from typing import Any, Sequence
 
 import numba

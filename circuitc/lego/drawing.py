@@ -74,7 +74,7 @@ def top_view_svg(plan: BuildPlan, *, element_id: str = "robot-top-view") -> str:
         'orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z" fill="context-stroke"/></marker>'
         '<marker id="sarrow" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="4" markerHeight="4" '
         f'orient="auto"><path d="M0,0 L10,5 L0,10 z" fill="{COLOURS["sensor"]}"/></marker></defs>')
-    for i, m in enumerate(plan.sensors):
+    for m in plan.sensors:
         box = m.outline
         add(_poly(box, f"sensor sensor-level-{m.level}", COLOURS["sensor"], ' fill-opacity="0.35"'))
         # the evolved bearing on the evolved body's perimeter

@@ -642,7 +642,7 @@ def share_ands(aig: Aig) -> Aig:
         lev = [(_lit_level(new, level, l), l) for l in lits]
         while len(lev) > 1:
             lev.sort()
-            (la, a), (lb, b) = lev[0], lev[1]
+            (_, a), (_, b) = lev[0], lev[1]
             c = new.and_(a, b)
             lev = lev[2:] + [(_lit_level(new, level, c), c)]
         m[r] = lev[0][1] if lev else 1
@@ -756,7 +756,7 @@ def resynthesize(aig: Aig, theory: Theory, options: Options, log: PassLog, cares
     """
     best = aig
     flat = options.flat_bdd
-    for attempt in range(3):
+    for _attempt in range(3):
         opts = replace(options, flat_bdd=flat, context_bdd=min(options.context_bdd, 2 * flat))
         try:
             cuts = cut_points(aig, opts.flat_bdd, opts.bdd_nodes)

@@ -262,7 +262,10 @@ def _prove_bits(a: Netlist, b: Netlist, start: float) -> Proof:
     detail = {"vars": cnf.nvars, "clauses": len(clauses)}
     if model is None:
         return Proof(True, None, "bits", time.perf_counter() - start, detail)
-    value = lambda v: model[v - 1] > 0
+
+    def value(v: int) -> bool:
+        return model[v - 1] > 0
+
     raw = [sum(1 << i for i, v in enumerate(col) if value(v)) for col in enc.bits]
     state = [value(v) for v in enc.state]
     return Proof(False, _counterexample(a, b, raw, state), "bits", time.perf_counter() - start, detail)

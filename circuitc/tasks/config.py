@@ -23,8 +23,8 @@ from typing import Any, Mapping
 
 from circuitc.body import json_type
 from circuitc.errors import CircuitcError
-from circuitc.evolve.gp import FUNCTIONS, Terminals, TreeRules
 from circuitc.tree.ast import SensorKind
+from circuitc.tree.rules import FUNCTIONS, Terminals, TreeRules
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 

@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from circuitc.evolve import gp
+from circuitc.tree.rules import TreeRules
 from circuitc.evolve.brains import PopulationController, compile_brain
 from circuitc.tree.interpret import BatchInterpreter, sensor_layout
 from circuitc.tree.parser import parse
@@ -43,7 +44,7 @@ def test_population_controller_matches_interpreter(tree_list, seed, max_inputs):
 
 @pytest.mark.parametrize("max_inputs", [0, 6, 12])
 def test_evolved_like_population(max_inputs):
-    rules = gp.TreeRules()
+    rules = TreeRules()
     rng = np.random.default_rng(7)
     pop = gp.ramped_half_and_half([np.random.default_rng(i) for i in range(40)], rules)
     for _ in range(400):

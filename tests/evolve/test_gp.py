@@ -10,21 +10,22 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from circuitc.evolve import gp
+from circuitc.tree.rules import Terminals, TreeRules
 from circuitc.tree.ast import Compare, Const, Gate, Prog, Sensor, SensorKind, walk
 from circuitc.tree.parser import parse
 from circuitc.tree.printer import to_text
 from circuitc.tree.validate import EVOLVED_BODY_RULES, KHEPERA_RULES, depth, validate
 
-FIXED = gp.TreeRules()
-POSITIONED = gp.TreeRules(terminals=gp.Terminals(positioned=True))
-LIGHT = gp.TreeRules(terminals=gp.Terminals(kinds=(SensorKind.IR, SensorKind.LIGHT)))
+FIXED = TreeRules()
+POSITIONED = TreeRules(terminals=Terminals(positioned=True))
+LIGHT = TreeRules(terminals=Terminals(kinds=(SensorKind.IR, SensorKind.LIGHT)))
 
 
-def _population(rules: gp.TreeRules, n: int, seed: int) -> list[Prog]:
+def _population(rules: TreeRules, n: int, seed: int) -> list[Prog]:
     return gp.ramped_half_and_half([np.random.default_rng([seed, i]) for i in range(n)], rules)
 
 
-def _check(tree: Prog, rules: gp.TreeRules, max_depth: int) -> None:
+def _check(tree: Prog, rules: TreeRules, max_depth: int) -> None:
     body_rules = EVOLVED_BODY_RULES if rules.terminals.positioned else KHEPERA_RULES
     validate(tree, body_rules, max_depth=max_depth)
     assert isinstance(tree, Prog) and len(tree.outputs) == rules.outputs
@@ -114,7 +115,7 @@ def test_averaging_thresholds_and_positions():
     rng = np.random.default_rng(3)
     a = parse("(PROG (> IR 0.95 0.20))")
     b = parse("(PROG (> IR 0.05 0.60))")
-    terms = gp.Terminals(positioned=True)
+    terms = Terminals(positioned=True)
     results = {to_text(gp.averaging(rng, a, b, terms)) for _ in range(100)}
     # the threshold averages to 0.4; the positions 0.95 and 0.05 meet at 0 on the circle
     assert results == {"(PROG (> IR 0.95 0.4))", "(PROG (> IR 0 0.20))"}

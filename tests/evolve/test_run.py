@@ -168,7 +168,7 @@ def test_serial_processes_and_dask_agree(tmp_path):
 
 @pytest.mark.slow
 def test_dask_worker_processes_agree(tmp_path):
-    from distributed import Client, LocalCluster
+    from distributed import LocalCluster
 
     task = tiny(evolution__generations=3)
     evolve(task, seed=22, out=tmp_path / "serial")

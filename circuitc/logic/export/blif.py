@@ -71,7 +71,7 @@ def netlist_blif(net, combinational: bool = False, model: str = "circuit") -> st
         outs += [f"d{k}" for k in range(net.n_state)]
     labels = ", ".join(f"{name[g.id]} = {g.atom.label(net.layout)}" for g in atoms)
     lines = [f"# circuitc netlist; atoms: {labels or 'none'}",
-             f"# state bit k is q<k> (the k-th DELAY of the tree in pre-order), reset value 0",
+             "# state bit k is q<k> (the k-th DELAY of the tree in pre-order), reset value 0",
              f".model {model}", ".inputs " + " ".join(ins) if ins else ".inputs", ".outputs " + " ".join(outs)]
     if not combinational:
         for k in range(net.n_state):

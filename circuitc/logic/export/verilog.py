@@ -52,7 +52,7 @@ def netlist_verilog(net, module: str = "circuit", header: str = "", comparators:
     if header:
         lines += [f"// {line}" for line in header.splitlines()]
     lines.append("// inputs: " + ", ".join(f"s{i} = {name}" for i, name in enumerate(net.layout.names)))
-    lines.append(f"// rst: synchronous, active high; state bit k = k-th DELAY of the tree in pre-order")
+    lines.append("// rst: synchronous, active high; state bit k = k-th DELAY of the tree in pre-order")
     if comparators == "bits":
         lines.append("// comparators bit by bit (s<i>[0] the least significant bit)")
     lines.append(f"module {module}(" + ", ".join(ports) + ");")

@@ -1,0 +1,1 @@
+"""`circuitc run`: the stages from evolution to the report, resumable stage by stage."""
