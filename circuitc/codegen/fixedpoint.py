@@ -18,6 +18,7 @@ No firmware computes with floating point. Three conversions need care:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -104,6 +105,80 @@ class LinearScale:
             return "reading 0..1023 used as raw (clamped)"
         ends = f"{self.hi} -> 0, {self.lo} -> 1023" if self.inverted else f"{self.lo} -> 0, {self.hi} -> 1023"
         return f"reading {self.lo}..{self.hi} mapped linearly onto raw 0..1023 ({ends}, rounded, integer only)"
+
+
+def ir_response(x: Fraction | float) -> float:
+    """The simulator's analytic IR response at normalised distance x = d / range: 1 touching,
+    0 from the range on (``(4 / (1 + x)^2 - 1) / 3``, the formula of ``sim.sensors``)."""
+    g = 1.0 + min(max(float(x), 0.0), 1.0)
+    return (4.0 / (g * g) - 1.0) * (1.0 / 3.0)
+
+
+@dataclass(frozen=True)
+class LookupScale:
+    """Map an integer reading lo..lo+len(table)-1 onto raw 0..1023 through a table.
+
+    For a sensor whose reading is a distance, the table holds the simulated IR sensor's raw
+    value at that distance (:func:`distance_table`), so a threshold on raw fires at the same
+    distance on the robot as in the simulator. Readings below ``lo`` take the first entry,
+    readings past the table its last.
+    """
+
+    lo: int
+    table: tuple[int, ...]
+    what: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.table or not all(0 <= v <= RAW_MAX for v in self.table):
+            raise ValueError("a lookup scale needs entries in 0..1023")
+
+    @property
+    def hi(self) -> int:
+        """The last reading with its own table entry."""
+        return self.lo + len(self.table) - 1
+
+    identity = False
+
+    def apply(self, v: int) -> int:
+        """Return raw 0..1023 for the integer reading *v* (the lookup the C does)."""
+        v = min(max(int(v), self.lo), self.hi)
+        return self.table[v - self.lo]
+
+    def c_function(self, name: str, arg_type: str = "long") -> str:
+        """Return a static C89 function ``unsigned short name(arg_type v)`` computing :meth:`apply`."""
+        rows = []
+        for i in range(0, len(self.table), 12):
+            rows.append("        " + ", ".join(str(v) for v in self.table[i:i + 12]))
+        return "\n".join([
+            f"static unsigned short {name}({arg_type} v)",
+            "{",
+            f"    static const unsigned short table[{len(self.table)}] = {{",
+            ",\n".join(rows),
+            "    };",
+            f"    if (v < {self.lo}L) v = {self.lo}L;",
+            f"    if (v > {self.hi}L) v = {self.hi}L;",
+            f"    return table[v - {self.lo}L];",
+            "}",
+        ])
+
+    def describe(self) -> str:
+        """One line for READMEs: how the reading maps onto raw."""
+        return (f"reading {self.lo}..{self.hi} through a {len(self.table)}-entry table onto raw "
+                f"({self.lo} -> {self.table[0]}, {self.hi} -> {self.table[-1]}){': ' + self.what if self.what else ''}")
+
+
+def distance_table(readings: int, cm_per_reading: Fraction, range_cm: Fraction) -> tuple[int, ...]:
+    """Return the simulated IR sensor's raw value for each reading 0..readings-1 of a distance
+    sensor whose reading k means ``k * cm_per_reading`` cm, against a simulated range of
+    *range_cm*: ``floor(1023 * ir_response(d / range) + 0.5)``, the simulator's noiseless
+    quantisation. The table stops at its first 0 (every farther reading is 0 too)."""
+    out: list[int] = []
+    for k in range(readings):
+        if out and out[-1] == 0:
+            break
+        x = Fraction(k) * Fraction(cm_per_reading) / Fraction(range_cm)
+        out.append(int(min(max(math.floor(RAW_MAX * ir_response(x) + 0.5), 0), RAW_MAX)))
+    return tuple(out)
 
 
 @dataclass(frozen=True)

@@ -10,15 +10,17 @@ target     robot, SDK                    compiler               motor units (1.0
 host       this machine (tests, SIL)     gcc (C99 glue)         normalized, printed
 khepera    Khepera I/II, K-Team BIOS     m68k-linux-gnu-gcc     8 mm/s units (75/8)
 khepera4   Khepera IV, libkhepera        arm-linux-gnueabi-gcc  0.6781 mm/s units (111)
-rcx        LEGO RCX, brickOS             h8300-hms-gcc 3.4.6    speed 0..255 + direction
-nxt        LEGO NXT, nxtOSEK             arm-none-eabi-gcc      power -100..100 %
+rcx        LEGO RCX, brickOS             h8300-hms-gcc 3.4.6    PWM duty 0..255 + direction
+nxt        LEGO NXT, nxtOSEK             arm-none-eabi-gcc      PWM duty -100..100 %
 ev3        LEGO EV3, ev3dev-c            arm-linux-gnueabi-gcc  tacho speed_sp (573 cnt/s)
 =========  ============================  =====================  ===========================
 
 Full scale is the simulator's top wheel speed where the robot is the simulated one: the
 Khepera's 75 mm/s (10 rad/s on 7.5 mm wheels, ``sim/bodies.py``) is 75/8 BIOS units and
 75/0.6781 = 111 Khepera IV units; the EV3's 573 tacho counts/s (1 count = 1 degree) is the
-simulated LEGO robot's 10 rad/s. The RCX and NXT take a power, not a speed: 1.0 is full power.
+simulated LEGO robot's 10 rad/s. The RCX and NXT take a PWM duty, not a speed: 1.0 is full
+duty, open loop; their glue scales each wheel by a calibration constant (MOTOR_GAIN_LEFT/RIGHT,
+per mille, measured as docs/firmware.md says) so that full duty matches the simulated speed.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from fractions import Fraction
 
-from circuitc.codegen.fixedpoint import LinearScale
+from circuitc.codegen.fixedpoint import LinearScale, LookupScale, distance_table
 from circuitc.codegen.motors import MotorUnits
 from circuitc.codegen.ports import KHEPERA_IR_ANGLES, Mode, Port
 from circuitc.errors import CircuitcError
@@ -35,6 +37,36 @@ CORE_WARNINGS = ("-std=c89", "-pedantic", "-Wall", "-Wextra", "-Werror")
 GLUE_WARNINGS = ("-Wall", "-Wextra", "-Werror")
 
 IDENTITY = LinearScale(0, 1023)
+
+#: brickOS dsensor.h: the active light sensor's raw words for white and black, and what
+#: ds_scale (x >> 6) makes of them
+LIGHT_RAW_WHITE, LIGHT_RAW_BLACK = 0x5080, 0xFFC0
+RCX_LIGHT = LinearScale(LIGHT_RAW_WHITE >> 6, LIGHT_RAW_BLACK >> 6, inverted=True)
+
+#: the simulated LEGO IR sensor's range (sim.bodies.LEGO_IR_RANGE), cm
+LEGO_IR_RANGE_CM = 10
+#: NXT ultrasonic sensor: ecrobot_get_sonar_sensor in cm -> the simulated IR curve
+NXT_SONAR = LookupScale(0, distance_table(256, Fraction(1), LEGO_IR_RANGE_CM),
+                        "the simulated LEGO IR response at that distance in cm (range 10 cm)")
+#: EV3 IR sensor, IR-PROX: 0..100 spans about 0..70 cm (LEGO), 0.7 cm per step
+EV3_CM_PER_PROX = Fraction(7, 10)
+EV3_IR_PROX = LookupScale(0, distance_table(101, EV3_CM_PER_PROX, LEGO_IR_RANGE_CM),
+                          "proximity x 0.7 cm, the simulated LEGO IR response there (range 10 cm)")
+
+#: the kernel_id.h that nxtOSEK's sg writes from circuit.oil (SG 2.00: the task section is
+#: empty, the APPMODE becomes a bit mask); a compile check needs it beside main.c
+NXT_KERNEL_ID_H = """/* kernel_id.h: as nxtOSEK's sg writes it from circuit.oil (for compile checks) */
+#ifndef KERNEL_ID_H
+#define KERNEL_ID_H
+
+ /****** Object TASK ******/
+
+ /****** Object APPMODE ******/
+
+#define appmode1\t(AppModeType)( 1U << 0 )
+
+#endif\t/* ! KERNEL_ID_H */
+"""
 
 
 @dataclass(frozen=True)
@@ -62,6 +94,15 @@ class Target:
     period_ms: int = 100
     sdk: str = ""
     glue_files: tuple[str, ...] = ("main.c",)
+    sdk_includes: tuple[str, ...] = ()
+    sdk_marker: str = ""
+    sdk_var: str = ""
+    check_files: dict[str, str] = field(default_factory=dict)
+
+    def include_dirs(self, root) -> tuple:
+        """The include folders of the SDK unpacked at *root* (a Path), in the order its own build
+        system passes them."""
+        return tuple(root / d for d in self.sdk_includes)
 
     @property
     def size_tool(self) -> str:
@@ -118,7 +159,8 @@ _register(Target(
     default_modes={"IR": "proximity"},
     motors=MotorUnits("BIOS speed unit (1 pulse/10 ms = 8 mm/s)", Fraction(75, 8), 127, True,
                       "Khepera User Manual 3.1.5: encoder pulse 0.08 mm, speed in pulses per 10 ms"),
-    files=_files("khepera"), sdk="K-Team Khepera BIOS/KOS (sys/kos.h)",
+    files=_files("khepera"), sdk="K-Team Khepera BIOS/KOS (sys/kos.h)", sdk_includes=("include",),
+    sdk_marker="include/sys/kos.h", sdk_var="KTEAM",
 ))
 
 _register(Target(
@@ -130,23 +172,25 @@ _register(Target(
     default_modes={"IR": "proximity"},
     motors=MotorUnits("libkhepera speed unit (KH4_SPEED_TO_MM_S = 0.6781 mm/s)", Fraction(75 * 10000, 6781), 1000,
                       True, "libkhepera kb_khepera4.h: KH4_SPEED_TO_MM_S 0.6781"),
-    files=_files("khepera4"), sdk="libkhepera (khepera/khepera.h)",
+    files=_files("khepera4"), sdk="libkhepera 2.x (khepera/khepera.h)", sdk_includes=("include",),
+    sdk_marker="include/khepera/khepera.h", sdk_var="KHEPERA_ROOT",
 ))
 
 _register(Target(
     name="rcx", title="LEGO RCX (brickOS, H8/3292)", cc="h8300-hms-gcc",
     cpu_flags=(), glue_flags=("-ffreestanding",), hosted=False,
     ports=tuple(Port(str(k), f"SENSOR_{k}", ("active", "passive")) for k in (1, 2, 3)),
-    modes={"active": Mode("active", "IR", LinearScale(0, 1023, inverted=True),
-                          "light sensor in active mode (ds_active): reflected light; ds_scale(SENSOR_n) 0..1023, "
-                          "brighter is lower"),
-           "passive": Mode("passive", "LIGHT", LinearScale(0, 1023, inverted=True),
-                           "light sensor in passive mode (ds_passive): ambient light; ds_scale(SENSOR_n) 0..1023, "
-                           "brighter is lower")},
+    modes={"active": Mode("active", "IR", RCX_LIGHT,
+                          "light sensor in active mode (ds_active): reflected light; ds_scale(SENSOR_n) from "
+                          "LIGHT_RAW_WHITE>>6 = 322 (1023) to LIGHT_RAW_BLACK>>6 = 1023 (0)"),
+           "passive": Mode("passive", "LIGHT", RCX_LIGHT,
+                           "light sensor in passive mode (ds_passive): ambient light; ds_scale(SENSOR_n) from "
+                           "322 (bright, 1023) to 1023 (dark, 0)")},
     default_modes={"IR": "active", "LIGHT": "passive"},
-    motors=MotorUnits("brickOS speed 0..255 (MIN_SPEED..MAX_SPEED) plus direction", Fraction(255), 255, False,
+    motors=MotorUnits("brickOS PWM duty 0..255 (MIN_SPEED..MAX_SPEED) plus direction", Fraction(255), 255, False,
                       "brickOS dmotor.h: MIN_SPEED 0, MAX_SPEED 255; MotorDirection off/fwd/rev/brake"),
-    files=_files("rcx"), sdk="brickOS (dsensor.h, dmotor.h, unistd.h)",
+    files=_files("rcx"), sdk="brickOS 0.9.0 (dsensor.h, dmotor.h, unistd.h, time.h)", sdk_includes=("include", "boot"),
+    sdk_marker="Makefile.user", sdk_var="BRICKOS_ROOT",
 ))
 
 _register(Target(
@@ -158,27 +202,34 @@ _register(Target(
                                 "brighter is lower"),
            "light": Mode("light", "LIGHT", LinearScale(0, 1023, inverted=True),
                          "light sensor, lamp off (ecrobot_set_light_sensor_inactive): A/D 0..1023, brighter is lower"),
-           "sonar": Mode("sonar", "IR", LinearScale(0, 10, inverted=True),
-                         "ultrasonic sensor (ecrobot_get_sonar_sensor): distance in cm, 0 cm -> 1023, 10 cm "
-                         "and beyond -> 0 (the simulated LEGO IR range)")},
+           "sonar": Mode("sonar", "IR", NXT_SONAR,
+                         "ultrasonic sensor (ecrobot_get_sonar_sensor): distance in cm through the simulated "
+                         "LEGO IR curve, 0 cm -> 1023, 10 cm and beyond -> 0; no reading keeps the last")},
     default_modes={"IR": "light-active", "LIGHT": "light"},
-    motors=MotorUnits("nxt_motor_set_speed power -100..100 %", Fraction(100), 100, True,
-                      "nxtOSEK ecrobot_interface.h: nxt_motor_set_speed(port, speed_percent, brake)"),
-    files=_files("nxt", ("circuit.oil",)), sdk="nxtOSEK (kernel.h, kernel_id.h, ecrobot_interface.h)",
+    motors=MotorUnits("nxt_motor_set_speed PWM duty -100..100 %", Fraction(100), 100, True,
+                      "nxtOSEK nxt_motors.h: nxt_motor_set_speed(port, speed_percent, brake)"),
+    files=_files("nxt", ("circuit.oil",)), sdk="nxtOSEK 3.02 (kernel.h, kernel_id.h, ecrobot_interface.h)",
+    sdk_includes=("lejos_nxj/src/nxtvm/platform/nxt", "lejos_nxj/src/nxtvm/javavm", "ecrobot/bios", "ecrobot",
+                  "ecrobot/c", "c++", "toppers_osek/kernel", "toppers_osek/com", "toppers_osek/include",
+                  "toppers_osek/config/at91sam7s-gnu", "toppers_osek/config/at91sam7s-gnu/lego_nxt",
+                  "toppers_osek/sg", "toppers_osek/syslib/at91sam7s-gnu/lego_nxt"),
+    check_files={"kernel_id.h": NXT_KERNEL_ID_H}, sdk_marker="ecrobot/ecrobot.mak", sdk_var="NXTOSEK",
 ))
 
 _register(Target(
     name="ev3", title="LEGO EV3 (ev3dev, ev3dev-c)", cc="arm-linux-gnueabi-gcc",
-    cpu_flags=("-mcpu=arm926ej-s",), glue_flags=("-std=gnu99",), hosted=True,
+    cpu_flags=("-march=armv4t", "-mtune=arm926ej-s"), glue_flags=("-std=gnu99",), hosted=True,
     ports=tuple(Port(str(k), f"INPUT_{k}", ("ir-prox", "ambient")) for k in (1, 2, 3, 4)),
-    modes={"ir-prox": Mode("ir-prox", "IR", LinearScale(0, 100, inverted=True),
-                           "EV3 IR sensor, mode IR-PROX: proximity 0..100 (100 = about 70 cm)"),
+    modes={"ir-prox": Mode("ir-prox", "IR", EV3_IR_PROX,
+                           "EV3 IR sensor, mode IR-PROX: proximity 0..100 (about 0.7 cm each) through the "
+                           "simulated LEGO IR curve (range 10 cm)"),
            "ambient": Mode("ambient", "LIGHT", LinearScale(0, 100),
                            "EV3 color sensor, mode COL-AMBIENT: ambient light 0..100 %")},
     default_modes={"IR": "ir-prox", "LIGHT": "ambient"},
     motors=MotorUnits("tacho speed_sp in counts/s (large motor: 360 counts/rev, max_speed 1050)", Fraction(573), 1050,
                       True, "ev3dev tacho-motor class: speed_sp in tacho counts per second, up to max_speed"),
-    files=_files("ev3"), sdk="ev3dev-c (ev3.h, ev3_port.h, ev3_sensor.h, ev3_tacho.h)",
+    files=_files("ev3"), sdk="ev3dev-c (ev3.h, ev3_port.h, ev3_sensor.h, ev3_tacho.h)", sdk_includes=("source/ev3",),
+    sdk_marker="source/ev3/ev3.h", sdk_var="EV3DEV_C",
 ))
 
 

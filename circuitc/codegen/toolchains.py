@@ -1,8 +1,9 @@
 """Running the targets' compilers: compile checks and object sizes.
 
 A check compiles, never links: the core (``circuit.c``) as strict C89 with warnings as
-errors, and the glue with warnings as errors against the SDK headers found in an include
-folder (the vendor's, or the stand-ins of ``tests/sdk_stubs``). Object sizes come from the
+errors, and the glue with warnings as errors against the SDK whose root folder is given (the
+vendor's, or a stand-in tree of ``tests/sdk_stubs`` with the same layout): every include
+folder comes from that root, as the SDK's own build system derives it. Object sizes come from the
 binutils ``size -A`` of the same cross toolchain, section by section.
 """
 
@@ -100,12 +101,16 @@ class CheckReport:
                 "objects": {o.source: o.as_dict() for o in self.objects}}
 
 
-def check_target(target: Target, files: Mapping[str, str], sdk_include: Path | None = None,
+def check_target(target: Target, files: Mapping[str, str], sdk_root: Path | None = None,
                  glue: bool = True) -> CheckReport:
-    """Compile the core and (with SDK headers in *sdk_include*) the glue of *files*.
+    """Compile the core and (with the SDK unpacked at *sdk_root*) the glue of *files*.
 
-    The core needs no SDK; the glue is compiled only when *sdk_include* is given (else the
-    report says so). Returns ``status="skipped"`` when the target's compiler is not installed.
+    *sdk_root* is the SDK's root folder as its users unpack it (a brickOS tree, the nxtOSEK
+    root, the ev3dev-c root, the libkhepera or KOS prefix) or a stand-in with the same layout;
+    the include folders come from :meth:`Target.include_dirs`, and the files the SDK's build
+    would generate (:attr:`Target.check_files`) are written beside the sources. The core needs
+    no SDK; the glue is compiled only when *sdk_root* is given (else the report says so).
+    Returns ``status="skipped"`` when the target's compiler is not installed.
     """
     if not tool_available(target.cc):
         return CheckReport(target.name, target.cc, "skipped", f"{target.cc} is not installed")
@@ -116,10 +121,12 @@ def check_target(target: Target, files: Mapping[str, str], sdk_include: Path | N
         reports = [compile_object(target, folder, "circuit.c", target.core_flags)]
         reason = ""
         if glue:
-            if sdk_include is None and target.name != "host":
-                reason = "glue not compiled: no SDK headers given (--sdk DIR)"
+            if sdk_root is None and target.name != "host":
+                reason = "glue not compiled: no SDK given (--sdk ROOT)"
             else:
-                includes = [Path(sdk_include).resolve()] if sdk_include else []
+                includes = target.include_dirs(Path(sdk_root).resolve()) if sdk_root else ()
+                for name, text in target.check_files.items():
+                    (folder / name).write_text(text)
                 for source in target.glue_files:
                     reports.append(compile_object(target, folder, source, target.all_glue_flags, includes))
     status = "ok" if all(r.ok for r in reports) else "failed"

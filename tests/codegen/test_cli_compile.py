@@ -75,7 +75,7 @@ def test_check_without_sdk_checks_the_core_only(tmp_path, capsys):
     src = write(tmp_path, "(PROG (> IR2 0.3))")
     assert main(["compile", str(src), "-t", "rcx", "-o", str(tmp_path / "o"), "--check"]) == 0
     out = capsys.readouterr().out
-    assert "check (h8300-hms-gcc): ok" in out and "no SDK headers" in out and "circuit.o: .text" in out
+    assert "check (h8300-hms-gcc): ok" in out and "no SDK given" in out and "circuit.o: .text" in out
 
 
 def test_port_pins_reach_the_glue(tmp_path):
@@ -83,7 +83,7 @@ def test_port_pins_reach_the_glue(tmp_path):
     out = tmp_path / "nxt"
     assert main(["compile", str(src), "-t", "nxt", "-o", str(out), "--port", "IR 0.5=S4:sonar"]) == 0
     main_c = (out / "main.c").read_text()
-    assert "ecrobot_init_sonar_sensor(NXT_PORT_S4)" in main_c and "sonar_cm(NXT_PORT_S4)" in main_c
+    assert "ecrobot_init_sonar_sensor(NXT_PORT_S4)" in main_c and "ecrobot_get_sonar_sensor(NXT_PORT_S4)" in main_c
     assert "ecrobot_set_light_sensor_active(NXT_PORT_S1)" in main_c
 
 
@@ -116,7 +116,10 @@ def test_generated_makefile_check_target(tmp_path, name):
     src = write(tmp_path, "(PROG (> IR2 0.3) (OR (> IR3 IR0) (DELAY (> 0.6 IR0))))")
     out = tmp_path / name
     assert main(["compile", str(src), "-t", name, "-o", str(out)]) == 0
-    r = subprocess.run(["make", "-s", "check", f"CC={target.cc}", f"SDK_INCLUDE={STUBS / name}"],
+    for generated, text in target.check_files.items():  # what nxtOSEK's sg writes from the OIL
+        (out / generated).write_text(text)
+    cc = [] if name in ("rcx", "nxt") else [f"CC={target.cc}"]  # brickOS and nxtOSEK name their own
+    r = subprocess.run(["make", "-s", "check", *cc, f"{target.sdk_var}={STUBS / name}"],
                        cwd=out, capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     assert (out / "circuit.o").exists() and (out / "main.o").exists()

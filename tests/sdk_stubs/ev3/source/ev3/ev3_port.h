@@ -1,6 +1,8 @@
-/* Stand-in for ev3dev-c's "ev3_port.h" (declarations only; see README.md). */
-#ifndef STUB_EV3_PORT_H
-#define STUB_EV3_PORT_H
+/* Stand-in for ev3dev-c source/ev3/ev3_port.h: port identifiers (the port's character). */
+#ifndef EV3_PORT_H
+#define EV3_PORT_H
+
+#include "ev3.h"
 
 #define EV3_PORT__NONE_ 0
 #define EXT_PORT__NONE_ EV3_PORT__NONE_
@@ -14,5 +16,7 @@
 #define OUTPUT_B 66
 #define OUTPUT_C 67
 #define OUTPUT_D 68
+
+extern int ev3_port_init(void);
 
 #endif
