@@ -147,3 +147,32 @@ def test_build_record_sets_scale_filter_and_ports(tmp_path, capsys):
     src.write_text(json.dumps(ind))
     assert main(["compile", str(src), "-t", "nxt", "-o", str(tmp_path / "mux")]) == 2
     assert "multiplexer" in capsys.readouterr().err and not (tmp_path / "mux").exists()
+
+
+def test_sdk_must_be_the_targets_root(tmp_path, capsys):
+    """--sdk takes the SDK's root: the ev3dev-c root for ev3 is not a brickOS tree."""
+    src = write(tmp_path, "(PROG (> IR2 0.3))")
+    out = tmp_path / "o"
+    assert main(["compile", str(src), "-t", "rcx", "-o", str(out), "--check", "--sdk", str(STUBS / "ev3")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--sdk" in err[0] and "Makefile.user" in err[0]
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("name", ["rcx", "nxt", "ev3", "khepera4", "khepera"])
+def test_check_with_the_sdk_root_compiles_the_glue(tmp_path, capsys, name):
+    require_tool(TARGETS[name].cc)
+    src = write(tmp_path, "(PROG (> IR2 0.3))")
+    assert main(["compile", str(src), "-t", name, "-o", str(tmp_path / "o"), "--check", "--json",
+                 "--sdk", str(STUBS / name)]) == 0
+    report = json.loads(capsys.readouterr().out)["check"]
+    assert report["status"] == "ok" and set(report["objects"]) == {"circuit.c", "main.c"}
+
+
+def test_nxt_readme_names_the_real_output(tmp_path):
+    src = write(tmp_path, "(PROG (> IR2 0.3))")
+    assert main(["compile", str(src), "-t", "nxt", "-o", str(tmp_path / "o")]) == 0
+    for f in ("README.md", "Makefile"):
+        text = (tmp_path / "o" / f).read_text()
+        assert "circuit_rxe.rxe" not in text and "NXTOSEK_ROOT" not in text
+    assert "circuit.rxe" in (tmp_path / "o" / "README.md").read_text()

@@ -28,7 +28,7 @@ FAKES = HERE / "fakes"
 SPIN = [["1", "1"], ["-1", "1"]]  # word 0: forward, word 1: left wheel backward
 
 
-def run_glue(tmp_path: Path, name: str, tree: str, env: dict, *, table=SPIN, ports=()) -> list[str]:
+def run_glue(tmp_path: Path, name: str, tree: str, env: dict, *, table=SPIN, ports=(), defines=()) -> list[str]:
     """Build *tree*'s firmware for target *name* with *table*, compile its main.c for the host
     against the stand-ins, link the fake SDK, run it with the scenario *env*; return its lines."""
     gcc = require_tool("gcc")
@@ -42,7 +42,7 @@ def run_glue(tmp_path: Path, name: str, tree: str, env: dict, *, table=SPIN, por
         (folder / file).write_text(text)
     includes = [f"-I{d}" for d in target.include_dirs(STUBS / name)]
     steps = [
-        [gcc, "-std=gnu99", "-Wall", "-Werror", "-Wno-main", *includes, "-c", "main.c", "-o", "main.o"],
+        [gcc, "-std=gnu99", "-Wall", "-Werror", "-Wno-main", *defines, *includes, "-c", "main.c", "-o", "main.o"],
         [gcc, "-std=c89", "-pedantic", "-Wall", "-Werror", "-c", "circuit.c", "-o", "circuit.o"],
         [gcc, "-std=gnu99", "-Wall", "-Werror", "-Wno-unused-function", f"-I{FAKES}", "-c", str(FAKES / f"{name}.c"), "-o", "fake.o"],
         [gcc, "main.o", "circuit.o", "fake.o", "-o", "glue"],
@@ -132,3 +132,10 @@ def test_ev3_ir_proximity_follows_the_simulated_range(tmp_path):
     about 2 cm (raw 591 > 0.3)."""
     lines = run_glue(tmp_path, "ev3", "(PROG (> IR 0.5 0.3))", {"FAKE_STEPS": 4, "FAKE_READINGS": "10,3"})
     assert left_commands(lines, LEFT["ev3"]) == [573, -573, -573, -573]
+
+
+@pytest.mark.parametrize("name, pattern, full", [("rcx", r"motor_a_speed (\d+)", 255), ("nxt", LEFT["nxt"], 100)])
+def test_pwm_gain_scales_each_wheel(tmp_path, name, pattern, full):
+    """MOTOR_GAIN_LEFT (per mille) scales the left wheel's duty, rounded half away from zero."""
+    lines = run_glue(tmp_path, name, "(PROG (> 0.2 0.3))", {"FAKE_STEPS": 2}, defines=["-DMOTOR_GAIN_LEFT=500"])
+    assert left_commands(lines, pattern)[0] == (full + 1) // 2
