@@ -81,6 +81,12 @@ def test_cc_on_the_command_line_still_wins(tmp_path, name):
         assert compiler_of(line) == cc
 
 
+def test_khepera4_program_is_built_with_the_cpu_flags(tmp_path):
+    folder = firmware_folder(tmp_path, "khepera4")
+    link = next(line for line in compile_lines(make_n(folder)) if "-lkhepera" in line)
+    assert " ".join(TARGETS["khepera4"].cpu_flags) in link
+
+
 def test_khepera_objcopy_follows_the_compiler(tmp_path):
     folder = firmware_folder(tmp_path, "khepera")
     assert "m68k-elf-objcopy -O srec circuit.elf circuit.s37" in make_n(folder)
