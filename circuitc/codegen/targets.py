@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
+from pathlib import Path
 
 from circuitc.codegen.fixedpoint import LinearScale, LookupScale, distance_table
 from circuitc.codegen.motors import MotorUnits
@@ -99,8 +100,8 @@ class Target:
     sdk_var: str = ""
     check_files: dict[str, str] = field(default_factory=dict)
 
-    def include_dirs(self, root) -> tuple:
-        """The include folders of the SDK unpacked at *root* (a Path), in the order its own build
+    def include_dirs(self, root: Path) -> tuple[Path, ...]:
+        """Return the include folders of the SDK unpacked at *root*, in the order its own build
         system passes them."""
         return tuple(root / d for d in self.sdk_includes)
 

@@ -139,3 +139,12 @@ def test_pwm_gain_scales_each_wheel(tmp_path, name, pattern, full):
     """MOTOR_GAIN_LEFT (per mille) scales the left wheel's duty, rounded half away from zero."""
     lines = run_glue(tmp_path, name, "(PROG (> 0.2 0.3))", {"FAKE_STEPS": 2}, defines=["-DMOTOR_GAIN_LEFT=500"])
     assert left_commands(lines, pattern)[0] == (full + 1) // 2
+
+
+def test_khepera_wheel_order_can_be_swapped(tmp_path):
+    """mot_new_speed_2m's argument order is unconfirmed: (left, right) unless MOT_RIGHT_FIRST."""
+    table = [["1", "0.5"], ["1", "0.5"]]
+    plain = run_glue(tmp_path / "a", "khepera", "(PROG (> 0.2 0.3))", {"FAKE_STEPS": 2}, table=table)
+    swapped = run_glue(tmp_path / "b", "khepera", "(PROG (> 0.2 0.3))", {"FAKE_STEPS": 2}, table=table,
+                       defines=["-DMOT_RIGHT_FIRST=1"])
+    assert "mot_new_speed_2m 9 5" in plain and "mot_new_speed_2m 5 9" in swapped
