@@ -32,8 +32,8 @@ def register(subparsers) -> None:
     p.add_argument("-o", "--output", required=True, metavar="DIR", type=options.output_folder, help="folder to write the files into")
     p.add_argument("--check", action="store_true",
                    help="compile the output with the target's cross compiler when it is installed")
-    p.add_argument("--sdk", metavar="DIR", type=options.input_folder, help="the target SDK's root folder as unpacked (brickOS tree, nxtOSEK root, ev3dev-c root, libkhepera "
-                        "or KOS prefix), for checking main.c too; the include folders are derived from it")
+    p.add_argument("--sdk", metavar="DIR", type=options.input_folder, help="the target SDK's root folder as unpacked (brickOS tree, nxtOSEK root, ev3dev-c root, built "
+                        "libkhepera root, KOS folder), for checking main.c too; the include folders are derived from it")
     p.add_argument("--json", action="store_true", help="print a JSON report, with object sizes per section")
     p.add_argument("--task", metavar="TASK",
                    help="the task whose motor table and control period to use (default: the individual's task, "
@@ -125,7 +125,7 @@ def run_compile(args) -> int:
                         title=to_text(controller.tree), command_scale=scale, motor_filter_s=tau)
     report = None
     if args.check or args.json:
-        if args.sdk and target.sdk_marker and not (Path(args.sdk) / target.sdk_marker).is_file():
+        if args.sdk and not target.is_sdk_root(Path(args.sdk)):
             raise CircuitcError("--sdk", f"{args.sdk} is not a {target.name} SDK root: it has no {target.sdk_marker}")
         report = check_target(target, fw.files, Path(args.sdk) if args.sdk else None)
     written = write_firmware(fw, args.output)

@@ -102,8 +102,13 @@ class Target:
 
     def include_dirs(self, root: Path) -> tuple[Path, ...]:
         """Return the include folders of the SDK unpacked at *root*, in the order its own build
-        system passes them."""
-        return tuple(root / d for d in self.sdk_includes)
+        system passes them; an entry with a ``*`` is the first folder matching it (libkhepera
+        builds into ``build-<target system>/``)."""
+        return tuple(_first_match(root, d) for d in self.sdk_includes)
+
+    def is_sdk_root(self, root: Path) -> bool:
+        """True when *root* has the SDK's marker file (:attr:`sdk_marker`, ``*`` allowed)."""
+        return not self.sdk_marker or _first_match(root, self.sdk_marker).is_file()
 
     @property
     def size_tool(self) -> str:
@@ -119,6 +124,14 @@ class Target:
     def all_glue_flags(self) -> tuple[str, ...]:
         """Flags for the glue (``main.c``): warnings as errors, plus the target's own."""
         return GLUE_WARNINGS + ("-Os",) + self.cpu_flags + self.glue_flags
+
+
+def _first_match(root: Path, pattern: str) -> Path:
+    """Return ``root / pattern``, or with a ``*`` in it the first (sorted) existing match."""
+    if "*" not in pattern:
+        return root / pattern
+    matches = sorted(root.glob(pattern))
+    return matches[0] if matches else root / pattern
 
 
 def _files(name: str, extra: tuple[str, ...] = ()) -> dict[str, str]:
@@ -173,8 +186,8 @@ _register(Target(
     default_modes={"IR": "proximity"},
     motors=MotorUnits("libkhepera speed unit (KH4_SPEED_TO_MM_S = 0.6781 mm/s)", Fraction(75 * 10000, 6781), 1000,
                       True, "libkhepera kb_khepera4.h: KH4_SPEED_TO_MM_S 0.6781"),
-    files=_files("khepera4"), sdk="libkhepera 2.x (khepera/khepera.h)", sdk_includes=("include",),
-    sdk_marker="include/khepera/khepera.h", sdk_var="KHEPERA_ROOT",
+    files=_files("khepera4"), sdk="libkhepera 2.x (khepera/khepera.h)", sdk_includes=("build-*/include",),
+    sdk_marker="build-*/include/khepera/khepera.h", sdk_var="LIBKHEPERA_ROOT",
 ))
 
 _register(Target(

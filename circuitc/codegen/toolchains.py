@@ -106,7 +106,7 @@ def check_target(target: Target, files: Mapping[str, str], sdk_root: Path | None
     """Compile the core and (with the SDK unpacked at *sdk_root*) the glue of *files*.
 
     *sdk_root* is the SDK's root folder as its users unpack it (a brickOS tree, the nxtOSEK
-    root, the ev3dev-c root, the libkhepera or KOS prefix) or a stand-in with the same layout;
+    root, the ev3dev-c root, the built libkhepera root, the KOS folder) or a stand-in with the same layout;
     the include folders come from :meth:`Target.include_dirs`, and the files the SDK's build
     would generate (:attr:`Target.check_files`) are written beside the sources. The core needs
     no SDK; the glue is compiled only when *sdk_root* is given (else the report says so).

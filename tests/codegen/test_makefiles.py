@@ -81,10 +81,15 @@ def test_cc_on_the_command_line_still_wins(tmp_path, name):
         assert compiler_of(line) == cc
 
 
-def test_khepera4_program_is_built_with_the_cpu_flags(tmp_path):
+def test_khepera4_program_is_built_with_the_cpu_flags_from_the_libkhepera_build(tmp_path):
+    """libkhepera builds into build-<target system>/include and /lib (K-Team's template
+    Makefile); the Makefile finds that folder under LIBKHEPERA_ROOT."""
     folder = firmware_folder(tmp_path, "khepera4")
-    link = next(line for line in compile_lines(make_n(folder)) if "-lkhepera" in line)
+    build = STUBS / "khepera4" / "build-khepera-3.18.18-custom"
+    link = next(line for line in compile_lines(make_n(folder, *sdk_args("khepera4"))) if "-lkhepera" in line)
     assert " ".join(TARGETS["khepera4"].cpu_flags) in link
+    assert f"-I{build}/include" in link and f"-L{build}/lib" in link
+    assert TARGETS["khepera4"].include_dirs(STUBS / "khepera4") == (build / "include",)
 
 
 def test_khepera_objcopy_follows_the_compiler(tmp_path):
