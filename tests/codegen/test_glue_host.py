@@ -81,6 +81,14 @@ def test_the_period_is_kept_by_absolute_deadlines(tmp_path, name):
     assert all(until - start == 86 for start, until in w[1:]), w
 
 
+@pytest.mark.parametrize("name", ["rcx", "nxt", "ev3", "khepera4", "khepera"])
+def test_an_overrun_period_is_not_caught_up(tmp_path, name):
+    """Step 1 works 150 ms: no wait, and the next period starts then (no burst of short ones)."""
+    lines = run_glue(tmp_path, name, "(PROG (> IR 0.5 0.3))", {"FAKE_STEPS": 3, "FAKE_WORK_MS": "20,150,20"})
+    (a0, d0), (a1, d1), (a2, d2) = waits(lines)
+    assert d0 - a0 == 80 and a1 == d0 + 150 + 20 and d1 == d0 + 150 + 100 and d2 == d1 + 100
+
+
 def test_rcx_brake_holds_the_motor_at_full_duty(tmp_path):
     """brickOS drives the brake pattern only while the duty's running sum carries: a stopped
     wheel is dir brake with MAX_SPEED, not speed 0 (which coasts)."""

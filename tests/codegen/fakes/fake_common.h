@@ -51,9 +51,13 @@ static long fake_reading(void)
     return fake_list("FAKE_READINGS", fake_step, 0);
 }
 
+static int fake_work_calls = 0;
+
+/* half a step's work: every glue makes two wheel commands a step (or calls this twice) */
 static void fake_work(void)
 {
-    fake_now_ms += (unsigned long)fake_env("FAKE_WORK_MS", 0) / 2;
+    fake_now_ms += (unsigned long)fake_list("FAKE_WORK_MS", fake_work_calls / 2, 0) / 2;
+    fake_work_calls++;
 }
 
 /* a wait until absolute time t_ms: print it, advance the clock, end the run after FAKE_STEPS */
