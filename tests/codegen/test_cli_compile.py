@@ -75,7 +75,7 @@ def test_check_without_sdk_checks_the_core_only(tmp_path, capsys):
     src = write(tmp_path, "(PROG (> IR2 0.3))")
     assert main(["compile", str(src), "-t", "rcx", "-o", str(tmp_path / "o"), "--check"]) == 0
     out = capsys.readouterr().out
-    assert "check (h8300-hms-gcc): ok" in out and "no SDK headers" in out and "circuit.o: .text" in out
+    assert "check (h8300-hms-gcc): ok" in out and "no SDK given" in out and "circuit.o: .text" in out
 
 
 def test_port_pins_reach_the_glue(tmp_path):
@@ -83,7 +83,7 @@ def test_port_pins_reach_the_glue(tmp_path):
     out = tmp_path / "nxt"
     assert main(["compile", str(src), "-t", "nxt", "-o", str(out), "--port", "IR 0.5=S4:sonar"]) == 0
     main_c = (out / "main.c").read_text()
-    assert "ecrobot_init_sonar_sensor(NXT_PORT_S4)" in main_c and "sonar_cm(NXT_PORT_S4)" in main_c
+    assert "ecrobot_init_sonar_sensor(NXT_PORT_S4)" in main_c and "ecrobot_get_sonar_sensor(NXT_PORT_S4)" in main_c
     assert "ecrobot_set_light_sensor_active(NXT_PORT_S1)" in main_c
 
 
@@ -116,7 +116,10 @@ def test_generated_makefile_check_target(tmp_path, name):
     src = write(tmp_path, "(PROG (> IR2 0.3) (OR (> IR3 IR0) (DELAY (> 0.6 IR0))))")
     out = tmp_path / name
     assert main(["compile", str(src), "-t", name, "-o", str(out)]) == 0
-    r = subprocess.run(["make", "-s", "check", f"CC={target.cc}", f"SDK_INCLUDE={STUBS / name}"],
+    for generated, text in target.check_files.items():  # what nxtOSEK's sg writes from the OIL
+        (out / generated).write_text(text)
+    cc = [] if name in ("rcx", "nxt") else [f"CC={target.cc}"]  # brickOS and nxtOSEK name their own
+    r = subprocess.run(["make", "-s", "check", *cc, f"{target.sdk_var}={STUBS / name}"],
                        cwd=out, capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     assert (out / "circuit.o").exists() and (out / "main.o").exists()
@@ -144,3 +147,32 @@ def test_build_record_sets_scale_filter_and_ports(tmp_path, capsys):
     src.write_text(json.dumps(ind))
     assert main(["compile", str(src), "-t", "nxt", "-o", str(tmp_path / "mux")]) == 2
     assert "multiplexer" in capsys.readouterr().err and not (tmp_path / "mux").exists()
+
+
+def test_sdk_must_be_the_targets_root(tmp_path, capsys):
+    """--sdk takes the SDK's root: the ev3dev-c root for ev3 is not a brickOS tree."""
+    src = write(tmp_path, "(PROG (> IR2 0.3))")
+    out = tmp_path / "o"
+    assert main(["compile", str(src), "-t", "rcx", "-o", str(out), "--check", "--sdk", str(STUBS / "ev3")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--sdk" in err[0] and "Makefile.user" in err[0]
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("name", ["rcx", "nxt", "ev3", "khepera4", "khepera"])
+def test_check_with_the_sdk_root_compiles_the_glue(tmp_path, capsys, name):
+    require_tool(TARGETS[name].cc)
+    src = write(tmp_path, "(PROG (> IR2 0.3))")
+    assert main(["compile", str(src), "-t", name, "-o", str(tmp_path / "o"), "--check", "--json",
+                 "--sdk", str(STUBS / name)]) == 0
+    report = json.loads(capsys.readouterr().out)["check"]
+    assert report["status"] == "ok" and set(report["objects"]) == {"circuit.c", "main.c"}
+
+
+def test_nxt_readme_names_the_real_output(tmp_path):
+    src = write(tmp_path, "(PROG (> IR2 0.3))")
+    assert main(["compile", str(src), "-t", "nxt", "-o", str(tmp_path / "o")]) == 0
+    for f in ("README.md", "Makefile"):
+        text = (tmp_path / "o" / f).read_text()
+        assert "circuit_rxe.rxe" not in text and "NXTOSEK_ROOT" not in text
+    assert "circuit.rxe" in (tmp_path / "o" / "README.md").read_text()
