@@ -1,6 +1,7 @@
 """A Gymnasium-style single-robot environment on the batched core (a :class:`~sim.core.Batch` of one).
 
-It follows Gymnasium's API without depending on it: ``reset(seed=, options=) -> (obs, info)`` and
+It follows Gymnasium's API without depending on it (the real ``gymnasium.Env``, with spaces,
+``np_random`` and rendering, is :class:`sim.gym.SimEnv`): ``reset(seed=, options=) -> (obs, info)`` and
 ``step(action) -> (obs, reward, terminated, truncated, info)``. The physics is the batched
 core's, never a copy. Observations are the raw readings (int32, 0 ... 1023) of the robot's
 sensors; an action is a motor-table index (an int, when a table is given) or a pair of normalized
@@ -48,11 +49,14 @@ class RobotEnv:
         """Start an episode; return ``(obs, info)``.
 
         *seed* (an int or SeedSequence) fixes the episode's noise, random layout and start pose;
-        without one, episodes use seeds 0, 1, 2, ... in turn. ``options["start_pose"]`` may give
+        without one, episodes use seeds 0, 1, 2, ... in turn, or s + 1, s + 2, ... after an
+        episode with the int seed s. ``options["start_pose"]`` may give
         the (x, y, heading) to start from.
         """
         if seed is None:
-            seed, self._next_seed = self._next_seed, self._next_seed + 1
+            seed = self._next_seed
+        if isinstance(seed, (int, np.integer)):
+            self._next_seed = int(seed) + 1
         start = None
         if options and "start_pose" in options:
             start = np.asarray(options["start_pose"], dtype=np.float64).reshape(1, 3)
@@ -71,6 +75,8 @@ class RobotEnv:
         """
         if self.batch is None:
             raise RuntimeError("call reset() before step()")
+        if self.batch.steps >= self.max_steps:
+            raise RuntimeError(f"the episode was truncated after {self.max_steps} steps: call reset() before step()")
         if isinstance(action, (int, np.integer)):
             act = np.array([int(action)], dtype=np.int64)
         else:

@@ -63,3 +63,14 @@ def test_bench_quick_smoke():
         assert set(row) == {"case", "value", "unit", "baseline", "baseline_name"}
         assert row["unit"] == "robot-steps/s" and row["baseline_name"] == "per-robot loop"
         assert row["value"] > 0 and row["baseline"] > 0
+
+
+def test_env_continues_after_a_seed_and_refuses_steps_after_truncation():
+    env = RobotEnv(khepera(light=False), "obstacle-avoidance", max_steps=2)
+    env.reset(seed=9)
+    env.reset()
+    assert env.seed == 10
+    env.step([1.0, 1.0])
+    env.step([1.0, 1.0])
+    with pytest.raises(RuntimeError, match="truncated"):
+        env.step([1.0, 1.0])
