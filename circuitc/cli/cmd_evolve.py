@@ -4,6 +4,7 @@ measuring them as the paper does."""
 from __future__ import annotations
 
 import json
+import shlex
 import sys
 
 from circuitc.errors import CircuitcError
@@ -33,7 +34,10 @@ def _add_task_options(p, generations_help: str = "generations (default: the task
     group = p.add_mutually_exclusive_group()
     group.add_argument("--workers", type=int, metavar="N", help="evaluate in N local worker processes")
     group.add_argument("--scheduler", metavar="ADDRESS", help="evaluate on the Dask cluster at ADDRESS (tcp://host:8786)")
+    p.add_argument("--worker-timeout", type=float, default=60.0, metavar="S",
+                   help="with --scheduler: stop (resumable) after S seconds with no live Dask worker (default: 60)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object (progress goes to stderr)")
 
 
 def register(subparsers) -> None:
@@ -108,7 +112,28 @@ def _executor(args):
 
     if args.workers is not None and args.workers < 1:
         raise CircuitcError("--workers", f"must be a whole number >= 1, got {args.workers}")
-    return make_executor(args.workers, args.scheduler)
+    if not args.worker_timeout > 0:  # also refuses nan
+        raise CircuitcError("--worker-timeout", f"must be a number of seconds > 0, got {args.worker_timeout}")
+    return make_executor(args.workers, args.scheduler, args.worker_timeout)
+
+
+def resume_command(command: str, args) -> str:
+    """Return the command line that resumes this *command* (``evolve`` adds ``--resume``;
+    ``experiment`` is resumed by running it again)."""
+    argv = [a for a in sys.argv[1:] if a != "--resume"]
+    if argv[:1] != [command]:  # called from Python, not the shell: name the essentials
+        argv = [command, args.task, "--out", str(args.out)]
+    return shlex.join(["circuitc"] + argv + (["--resume"] if command != "experiment" else []))
+
+
+def _cluster_lost(err, command: str, args) -> CircuitcError:
+    what = f"{err.what}; the checkpoint in {args.out} is kept; resume with: {resume_command(command, args)}"
+    return CircuitcError(err.where, what)
+
+
+def print_json(value) -> None:
+    """Print *value* as one JSON object on stdout (the summary under --json)."""
+    print(json.dumps(value, indent=2, default=str))
 
 
 def _progress(args) -> bool:
@@ -117,6 +142,7 @@ def _progress(args) -> bool:
 
 def run_evolve(args) -> int:
     """Evolve, then print where the results are and the best individual's penalty."""
+    from circuitc.evolve.executors import ClusterLost
     from circuitc.evolve.run import evolve
     from circuitc.tree.printer import to_text
 
@@ -125,9 +151,18 @@ def run_evolve(args) -> int:
     try:
         result = evolve(task, seed=args.seed, out=args.out, executor=executor, resume=args.resume,
                         progress=_progress(args))
+    except ClusterLost as err:
+        raise _cluster_lost(err, "evolve", args) from None
     finally:
         executor.close()
     best = result.best
+    if args.json:
+        print_json({"task": task.name, "out": str(args.out), "best_penalty": best.fitness,
+                    "fitness_trials": best.extra["fitness_trials"], "generation": best.extra["generation"],
+                    "seconds": result.seconds, "brain": to_text(best.brain),
+                    "body": best.body.as_dict() if task.coevolve else None,
+                    "files": ["best.json", "log.csv", "fitness.png", "config.toml", "checkpoint.json"]})
+        return 0
     print(f"{task.name}: best penalty {best.fitness:.6g} over {best.extra['fitness_trials']} trials "
           f"(found in generation {best.extra['generation']}), {result.seconds:.1f} s")
     print(f"  brain  {to_text(best.brain)}")
@@ -145,13 +180,22 @@ def run_experiment(args) -> int:
 
     if args.runs < 1:
         raise CircuitcError("--runs", f"must be a whole number >= 1, got {args.runs}")
+    from circuitc.evolve.executors import ClusterLost
+
     task = load_task_from_args(args)
     executor = _executor(args)
+    log = (lambda line: print(line, file=sys.stderr, flush=True)) if args.json else print
     try:
         summary = experiment(task, runs=args.runs, out=args.out, seed=args.seed, executor=executor,
-                             progress=_progress(args), log=print)
+                             progress=_progress(args), log=log)
+    except ClusterLost as err:
+        raise _cluster_lost(err, "experiment", args) from None
     finally:
         executor.close()
+    if args.json:
+        print_json({"task": task.name, "out": str(args.out), "runs": args.runs, **summary,
+                    "files": ["curves.csv", "curves.png", "best.json", "trajectory.png", "summary.json"]})
+        return 0
     print(f"{task.name}: {args.runs} runs, {summary['seconds']:.1f} s of run time; final best penalty "
           f"{summary['final_best']:.6g} (mean over runs), population mean {summary['final_mean']:.6g}")
     print(f"  best robot: run {summary['best_run']} ({summary['best_fitness']:.6g}); files in {args.out}: "

@@ -6,7 +6,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from circuitc.cli.cmd_evolve import _add_task_options, _executor, _progress, load_task_from_args
+from circuitc.cli.cmd_evolve import _add_task_options, _executor, _progress, load_task_from_args, print_json
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
 
@@ -41,9 +41,13 @@ def run(args) -> int:
         raise CircuitcError(str(out), "exists and is not a folder")
     ctx = RunContext(evolution_task=task, out=out, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
                      kit=args.kit, verify_trials=args.verify_trials, resume=args.resume, progress=_progress(args),
+                     worker_timeout=args.worker_timeout,
                      log=lambda line: print(line, file=sys.stderr, flush=True) if not args.quiet else None)
     argv = ["circuitc"] + [a for a in sys.argv[1:] if a != "--resume"] + ["--resume"]
     hint = shlex.join(argv) if sys.argv[1:2] == ["run"] else f"circuitc run {shlex.quote(args.task)} --out {shlex.quote(str(out))} --resume"
-    run_pipeline(ctx, resume_hint=hint)
+    summaries = run_pipeline(ctx, resume_hint=hint)
+    if args.json:
+        print_json({"task": task.name, "out": str(out), "report": str(out / "report.html"), "stages": summaries})
+        return 0
     print(f"{out / 'report.html'}")
     return 0

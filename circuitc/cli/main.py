@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import json
 import sys
 from typing import Sequence
 
@@ -36,7 +37,8 @@ class OneLineParser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors follow the one-line error convention."""
 
     def error(self, message: str):  # noqa: D401 - argparse API
-        where = self.prog.replace("circuitc ", "", 1) if self.prog != "circuitc" else "circuitc"
+        # the top-level parser's errors need no place: the line starts "circuitc: error:" already
+        where = self.prog.replace("circuitc ", "", 1) if self.prog != "circuitc" else ""
         raise CircuitcError(where, message)
 
 
@@ -54,21 +56,36 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def wants_json(argv: Sequence[str]) -> bool:
+    """True when the command line asks for JSON output (``--json`` before any ``--``)."""
+    argv = list(argv)
+    return "--json" in (argv[:argv.index("--")] if "--" in argv else argv)
+
+
+def report_error(err: CircuitcError, as_json: bool) -> int:
+    """Print *err* as the one line on stderr (and, under --json, as a JSON object on stdout);
+    return the exit status."""
+    print(f"circuitc: error: {err.one_line()}", file=sys.stderr)
+    if as_json:
+        print(json.dumps({"error": {"where": err.where, "what": " ".join(err.what.split()),
+                                    "message": err.one_line(), "status": EXIT_USAGE}}))
+    return EXIT_USAGE
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``circuitc`` command with *argv* (default: ``sys.argv[1:]``); return the exit status."""
+    as_json = wants_json(sys.argv[1:] if argv is None else argv)
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
         return int(args.func(args) or 0)
     except CircuitcError as err:
-        print(f"circuitc: error: {err.one_line()}", file=sys.stderr)
-        return EXIT_USAGE
+        return report_error(err, as_json)
     except OSError as err:  # a file the system would not let us read or write
         if isinstance(err, BrokenPipeError):
             return 0
         where = err.filename if err.filename is not None else "circuitc"
-        print(f"circuitc: error: {CircuitcError(where, err.strerror or str(err)).one_line()}", file=sys.stderr)
-        return EXIT_USAGE
+        return report_error(CircuitcError(where, err.strerror or str(err)), as_json)
     except KeyboardInterrupt:
         print("circuitc: error: interrupted", file=sys.stderr)
         return 130

@@ -28,6 +28,7 @@ class RunContext:
     seed: int = 0
     workers: int | None = None
     scheduler: str | None = None
+    worker_timeout: float = 60.0  # s without a live Dask worker before the evolve stage stops
     kit: str = "nxt"
     verify_trials: int = 10
     resume: bool = False
@@ -62,7 +63,7 @@ def stage_evolve(ctx: RunContext) -> dict[str, Any]:
 
     task = ctx.evolution_task
     folder = ctx.stage_dir("evolve")
-    executor = make_executor(ctx.workers, ctx.scheduler)
+    executor = make_executor(ctx.workers, ctx.scheduler, ctx.worker_timeout)
     try:
         resume = ctx.resume and (folder / "checkpoint.json").exists()
         result = evolve(task, seed=ctx.seed, out=folder, executor=executor, resume=resume, progress=ctx.progress)

@@ -121,3 +121,11 @@ def test_build_stage_adds_multiplexers_when_the_brain_needs_more_ports(tmp_path)
     ctx.kit = "rcx"
     with pytest.raises(CircuitcError, match="3 sensor ports"):
         stage_build(ctx)
+
+
+def test_run_json_prints_the_stage_summaries(run_dir, capsys):
+    assert main(["run", "coevolve-obstacle-avoidance", "--out", str(run_dir), *TINY, "--resume", "--json"]) == 0
+    cap = capsys.readouterr()
+    summary = json.loads(cap.out)
+    assert summary["report"] == str(run_dir / "report.html") and cap.err == ""  # --quiet
+    assert summary["stages"]["verify"] == json.loads((run_dir / "verify" / "stage.json").read_text())
