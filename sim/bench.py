@@ -5,6 +5,9 @@ sensors, 5 % noise and a Braitenberg-style obstacle-avoiding controller that rea
 every step. Cases: the ``obstacle-avoidance`` arena with n = 1, 100 and 1000 robots, and regular
 polygon arenas of 4, 16 and 64 walls with n = 1000 (how the cost grows with the wall count).
 The per-robot loop's rate does not depend on n; it is measured on a few robots in the same world.
+One more case times one robot in the obstacle arena stepped by :class:`sim.single.SingleRobot`
+(one compiled call a step, what a Gymnasium user's loop runs) against ``Batch.step`` with n = 1,
+both under the same fixed sequence of wheel commands (no controller in the loop).
 Times are wall-clock, best of several rounds, measured side by side in one process.
 """
 
@@ -19,10 +22,12 @@ import numpy as np
 from sim.bodies import khepera
 from sim.core import Batch
 from sim.reference import ReferenceRobot
+from sim.single import SingleRobot
 from sim.world import load_world
 
 UNIT = "robot-steps/s"
 BASELINE = "per-robot loop"
+SINGLE_BASELINE = "Batch.step, n=1"
 
 
 def braitenberg(raw: np.ndarray) -> np.ndarray:
@@ -89,6 +94,44 @@ def loop_rate(world, robots: int, steps: int, rounds: int, warmup: int = 5) -> f
     return robots * steps / _best(go, rounds)
 
 
+def wheel_commands(steps: int) -> np.ndarray:
+    """Return a fixed sequence of *steps* wheel commands [steps, 2]: forward with slow turns
+    both ways and, now and then, a spin (the open-loop drive of the single-robot case)."""
+    t = np.arange(steps)
+    left = np.where(t % 50 < 5, -0.8, 0.9 + 0.1 * np.sin(0.05 * t))
+    right = np.where(t % 50 < 5, 0.8, 0.9 - 0.1 * np.sin(0.05 * t))
+    return np.stack([left, right], axis=1)
+
+
+def single_rate(world, steps: int, rounds: int, warmup: int = 20) -> float:
+    """Return robot-steps/s of one Khepera in *world* stepped by :class:`~sim.single.SingleRobot`."""
+    robot = SingleRobot(Batch(khepera(light=False), world, [0]))
+    for left, right in wheel_commands(warmup):
+        robot.step_wheels(left, right)
+    pairs = [(float(a), float(b)) for a, b in wheel_commands(steps)]
+    step = robot.step_wheels
+
+    def go():
+        for left, right in pairs:
+            step(left, right)
+
+    return steps / _best(go, rounds)
+
+
+def batch_one_rate(world, steps: int, rounds: int, warmup: int = 20) -> float:
+    """Return robot-steps/s of the same robot and commands stepped by ``Batch.step`` (n = 1)."""
+    batch = Batch(khepera(light=False), world, [0])
+    for cmd in wheel_commands(warmup):
+        batch.step(cmd[None])
+    cmds = [c[None].copy() for c in wheel_commands(steps)]
+
+    def go():
+        for cmd in cmds:
+            batch.step(cmd)
+
+    return steps / _best(go, rounds)
+
+
 def run(quick: bool = False) -> list[dict]:
     """Run the benchmark and return its rows: ``{"case", "value", "unit", "baseline", "baseline_name"}``.
 
@@ -104,6 +147,11 @@ def run(quick: bool = False) -> list[dict]:
         value = batch_rate("obstacle-avoidance", n, steps, rounds)
         rows.append({"case": f"obstacle arena, n={n}", "value": value, "unit": UNIT,
                      "baseline": base, "baseline_name": BASELINE})
+    single_steps, single_rounds = (20, 1) if quick else (5000, 5)
+    rows.append({"case": "obstacle arena, one robot, one call a step",
+                 "value": single_rate("obstacle-avoidance", single_steps, single_rounds), "unit": UNIT,
+                 "baseline": batch_one_rate("obstacle-avoidance", single_steps // 10 or 1, single_rounds),
+                 "baseline_name": SINGLE_BASELINE})
     for walls in (4, 16, 64):
         world = polygon_world(walls)
         base = loop_rate(world, loop_robots, loop_steps, loop_rounds)
@@ -120,7 +168,8 @@ def main() -> int:
     quick = "--quick" in sys.argv[1:]
     for row in run(quick=quick):
         ratio = row["value"] / row["baseline"]
-        print(f"{row['case']:28s} {row['value']:>12,.0f} {row['unit']}   loop {row['baseline']:>8,.0f}   {ratio:7.1f}x")
+        print(f"{row['case']:44s} {row['value']:>12,.0f} {row['unit']}   {row['baseline_name']} "
+              f"{row['baseline']:>8,.0f}   {ratio:7.1f}x")
     return 0
 
 

@@ -46,6 +46,7 @@ from sim.bodies import RobotSpec
 from sim.core import DEFAULT_DT, DEFAULT_FRONT, Batch
 from sim.noise import NOISE_LEVEL
 from sim.rollout import RECORD_NAMES
+from sim.single import SingleRobot
 from sim.world import load_world
 
 Penalty = Callable[[Mapping[str, np.ndarray], np.ndarray], np.ndarray]
@@ -149,6 +150,7 @@ class SimEnv(gymnasium.Env):
         self.observation_space = self._setup.observation_space
         self.action_space = self._setup.action_space
         self.batch: Batch | None = None
+        self._robot: SingleRobot | None = None
         self._penalty: Penalty | None = None
         self._drawer = None
         self._window = None
@@ -170,10 +172,11 @@ class SimEnv(gymnasium.Env):
         super().reset(seed=seed)
         robot_seed = draw_seed(self.np_random)
         self.batch = self._setup.batch([robot_seed], _start_poses(options, 1))
+        self._robot = SingleRobot(self.batch)  # one compiled call a step, the Batch's bits
         self._penalty = self._setup.penalty(1)
         self._drawer = None
         self._last_word = None
-        obs = self.batch.observe()[0].copy()
+        obs = self._robot.observation().copy()
         info = {"pose": self.batch.poses()[0], "robot_seed": robot_seed}
         if self.render_mode == "human":
             self.render()
@@ -185,18 +188,23 @@ class SimEnv(gymnasium.Env):
         *info* holds the step's records (``max_ir``, ``v``, ``w``, ``bump``, ... as floats),
         ``penalty`` (= -reward) and ``pose`` after the step.
         """
-        if self.batch is None:
+        robot = self._robot
+        if robot is None:
             raise gymnasium.error.ResetNeeded("call reset() before step()")
-        if self.batch.steps >= self._setup.max_steps:
+        if robot.steps >= self._setup.max_steps:
             raise gymnasium.error.ResetNeeded(f"the episode was truncated after {self._setup.max_steps} steps: "
                                               "call reset() before step()")
-        raw = self.batch.observe()
-        act = self._setup.actions(action, 1)
-        rec = self.batch.step(act)
+        raw = robot.observation()[None].copy()
+        if self._setup.discrete:
+            self._last_word = int(np.asarray(action).reshape(()))
+            robot.step_index(self._last_word)
+        else:
+            a = np.asarray(action, dtype=np.float64).reshape(2)
+            robot.step_wheels(float(a[0]), float(a[1]))
+        rec = robot.records()
         pen = np.asarray(self._penalty(rec, raw), dtype=np.float64)
-        self._last_word = int(act[0]) if self._setup.discrete else None
-        obs = self.batch.observe()[0].copy()
-        truncated = self.batch.steps >= self._setup.max_steps
+        obs = robot.observation().copy()
+        truncated = robot.steps >= self._setup.max_steps
         info = _step_info(rec, 0, self.batch, pen[0])
         if self.render_mode == "human":
             self.render()
@@ -205,7 +213,7 @@ class SimEnv(gymnasium.Env):
     def render(self):
         """Return the current frame as an [H, W, 3] uint8 array (``rgb_array``), or show it in a
         window (``human``, returns None); None without a render mode."""
-        if self.render_mode is None or self.batch is None:
+        if self.render_mode is None or self._robot is None:
             if self.render_mode is not None:
                 gymnasium.logger.warn("call reset() before render()")
             return None
@@ -223,8 +231,8 @@ class SimEnv(gymnasium.Env):
             self._drawer = FrameDrawer(b.robots[0], b.layouts[0])
         box = (b.bcx[0], b.bcy[0], float(np.arctan2(b.bsin[0], b.bcos[0]))) if b.has_box[0] else None
         visited = b.visited[0][:int(b.grid_n[0].prod())] if b.layouts[0].grid is not None else None
-        caption = f"step {b.steps}" + (f"  word {self._last_word}" if self._last_word is not None else "")
-        self._drawer.draw(b.poses()[0], b.observe()[0], box=box, visited=visited, caption=caption)
+        caption = f"step {self._robot.steps}" + (f"  word {self._last_word}" if self._last_word is not None else "")
+        self._drawer.draw(b.poses()[0], self._robot.observation(), box=box, visited=visited, caption=caption)
         return self._drawer.rgb()
 
     def _show(self, frame: np.ndarray) -> None:
@@ -247,6 +255,7 @@ class SimEnv(gymnasium.Env):
             plt.close(self._window[0])
             self._window = None
         self.batch = None
+        self._robot = None
         self._drawer = None
 
 

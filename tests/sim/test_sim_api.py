@@ -61,8 +61,9 @@ def test_bench_quick_smoke():
     assert len(rows) >= 5
     for row in rows:
         assert set(row) == {"case", "value", "unit", "baseline", "baseline_name"}
-        assert row["unit"] == "robot-steps/s" and row["baseline_name"] == "per-robot loop"
+        assert row["unit"] == "robot-steps/s" and row["baseline_name"] in (bench.BASELINE, bench.SINGLE_BASELINE)
         assert row["value"] > 0 and row["baseline"] > 0
+    assert [r["baseline_name"] for r in rows].count(bench.SINGLE_BASELINE) == 1
 
 
 def test_env_continues_after_a_seed_and_refuses_steps_after_truncation():
