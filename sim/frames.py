@@ -39,9 +39,11 @@ def sensor_segments(robot: RobotSpec, pose) -> np.ndarray:
 
 
 class FrameDrawer:
-    """Draws frames of *robot* in *layout* at *size* pixels (width, height) and *dpi*."""
+    """Draws frames of *robot* in *layout* at *size* pixels (width, height) and *dpi*; *bounds*
+    (x0, y0, x1, y1) the part of the world shown (default: the layout's drawing bounds)."""
 
-    def __init__(self, robot: RobotSpec, layout: Layout, *, size: tuple[int, int] = (400, 400), dpi: int = 100):
+    def __init__(self, robot: RobotSpec, layout: Layout, *, size: tuple[int, int] = (400, 400), dpi: int = 100,
+                 bounds: tuple[float, float, float, float] | None = None):
         # a bare Figure with an Agg canvas renders off screen and leaves pyplot's state alone
         from matplotlib import colormaps
         from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -86,7 +88,7 @@ class FrameDrawer:
         ax.add_patch(self._body)
         self._heading, = ax.plot([], [], color="navy", lw=1.5, zorder=4)
         self._caption = self.fig.text(0.5, 0.95, "", ha="center", va="center", fontsize=9, family="monospace")
-        x0, y0, x1, y1 = lay.bounds
+        x0, y0, x1, y1 = bounds if bounds is not None else lay.bounds
         pad = 0.03 * max(x1 - x0, y1 - y0)
         ax.set_xlim(x0 - pad, x1 + pad)
         ax.set_ylim(y0 - pad, y1 + pad)

@@ -31,7 +31,11 @@ def register(subparsers) -> None:
     p.add_argument("--test", action="store_true", help="use the task's test world (the coupling test's changed "
                                                        "environments) instead of its training world")
     p.add_argument("--plot", metavar="OUT.png", type=options.picture_file, help="draw the trajectory of one trial (PNG or SVG)")
-    p.add_argument("--plot-trial", type=int, default=0, metavar="J", help="the trial --plot draws (default: 0)")
+    p.add_argument("--animate", metavar="OUT", type=options.replay_file,
+                   help="write a replay of one trial: an animated .gif, an .mp4 (needs ffmpeg) or an .html page "
+                        "that plays it (body, sensor rays coloured by reading, the output word of every step)")
+    p.add_argument("--plot-trial", type=int, default=0, metavar="J",
+                   help="the trial --plot and --animate draw (default: 0)")
     p.add_argument("--json", action="store_true", help="print the trials as JSON")
     p.set_defaults(func=run)
 
@@ -86,13 +90,21 @@ def run(args) -> int:
     controller = BatchInterpreter(ctl.tree)
     world = task.test_world if args.test else None
     res = evaluate_controllers(task, [controller], [body], trials=args.trials, seed=args.seed, steps=args.steps,
-                               world=world, rollout=bool(args.plot))
+                               world=world, rollout=bool(args.plot or args.animate))
     trials = res.trial_dicts(0)
     if args.plot:
         from sim.plot import plot_trajectory
 
         title = f"{task.name}, trial {args.plot_trial} (seed {args.seed})"
         plot_trajectory(res.rollout, args.plot, robot=args.plot_trial, title=title)
+    if args.animate:
+        from sim.replay import replay_from_rollout, write_replay
+
+        title = f"{task.name}, trial {args.plot_trial} (seed {args.seed})"
+        try:
+            write_replay(replay_from_rollout(res.rollout, args.plot_trial, title=title), args.animate)
+        except ValueError as err:  # no ffmpeg for an .mp4
+            raise CircuitcError("--animate", str(err)) from None
     summary = {
         "task": task.name, "trials": args.trials, "seed": args.seed, "steps": args.steps or task.steps,
         "world": "test" if args.test else "training",
@@ -120,4 +132,6 @@ def run(args) -> int:
           f"{summary['mean_coverage']:.1%}{tail}")
     if args.plot:
         print(f"trajectory of trial {args.plot_trial}: {args.plot}")
+    if args.animate:
+        print(f"replay of trial {args.plot_trial}: {args.animate}")
     return 0

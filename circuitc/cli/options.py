@@ -63,6 +63,13 @@ def picture_file(text: str) -> str:
     return output_file(text)
 
 
+def replay_file(text: str) -> str:
+    """An output file ending in .gif, .mp4 or .html (a replay)."""
+    if Path(text).suffix.lower() not in (".gif", ".mp4", ".html"):
+        raise argparse.ArgumentTypeError(f"{text!r}: a replay must end in .gif, .mp4 or .html")
+    return output_file(text)
+
+
 def input_folder(text: str) -> str:
     """A folder that exists."""
     if not Path(text).is_dir():

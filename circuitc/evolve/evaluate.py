@@ -299,7 +299,7 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
         if light_cols is not None:
             light_now = (raw * light_cols).max(axis=1) / 1023.0
         rec = batch.step(words)
-        acc.add(rec, light_now)
+        acc.add(rec, light_now, raw)
     return acc.results(n, trials, batch)
 
 
@@ -336,8 +336,9 @@ class _Accumulator:
         self.poses = [poses] if keep_poses else None
         self.boxes = [batch.boxes()] if keep_poses else None
         self.records: dict[str, list] = {} if keep_poses else None
+        self.sensors: list | None = [] if keep_poses else None  # the readings each step started from
 
-    def add(self, rec: dict, light: np.ndarray | None) -> None:
+    def add(self, rec: dict, light: np.ndarray | None, raw: np.ndarray | None = None) -> None:
         self.fitness.add(rec, light)
         if not self.stats:
             return
@@ -359,6 +360,8 @@ class _Accumulator:
             self.boxes.append(self.batch.boxes())
             for k, val in rec.items():
                 self.records.setdefault(k, []).append(np.array(val, copy=True))
+            if raw is not None:
+                self.sensors.append(np.array(raw, copy=True))
 
     def results(self, n: int, trials: int, batch) -> TrialResults:
         mean_speed = self.speed / max(self.steps, 1)
@@ -369,7 +372,7 @@ class _Accumulator:
         if self.keep:
             stacked = np.stack(self.poses)  # [T+1, R, 3]
             poses = stacked.transpose(1, 0, 2).reshape(n, trials, self.steps + 1, 3)
-            rollout = _make_rollout(stacked, np.stack(self.boxes), self.records, batch)
+            rollout = _make_rollout(stacked, np.stack(self.boxes), self.records, batch, self.sensors)
         return TrialResults(
             penalty=penalty.reshape(shape), bumps=self.bumps.reshape(shape), bump_steps=self.bump_steps.reshape(shape),
             distance=self.distance.reshape(shape), coverage=np.asarray(self.coverage, float).reshape(shape),
@@ -378,10 +381,12 @@ class _Accumulator:
             rollout=rollout)
 
 
-def _make_rollout(poses: np.ndarray, boxes: np.ndarray, records: dict, batch):
-    """A :class:`sim.rollout.Rollout` of the run, for :mod:`sim.plot`."""
+def _make_rollout(poses: np.ndarray, boxes: np.ndarray, records: dict, batch, sensors: list | None = None):
+    """A :class:`sim.rollout.Rollout` of the run, for :mod:`sim.plot` and :mod:`sim.replay`
+    (*sensors*: the readings [n, m] each step started from, if kept)."""
     from sim.rollout import Rollout
 
     stacked = {k: np.stack(v) for k, v in records.items()}
+    readings = np.stack(sensors) if sensors else None
     return Rollout({k: v for k, v in stacked.items() if k not in ("command", "index")}, poses, boxes,
-                   stacked.get("command"), stacked.get("index"), None, None, batch)
+                   stacked.get("command"), stacked.get("index"), readings, None, batch)

@@ -36,6 +36,14 @@ def inline_svg(path: Path) -> str | None:
     return _XML_PROLOGUE.sub("", text, count=1)
 
 
+def inline_fragment(path: Path) -> str | None:
+    """Return the HTML fragment in *path* (a replay player), ready to inline; None when missing."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError:
+        return None
+
+
 def render_report(out: Path, summaries: dict[str, dict]) -> str:
     """Return the HTML of the report for the run folder *out* from the stage *summaries*."""
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(templates_dir())),
@@ -51,6 +59,8 @@ def render_report(out: Path, summaries: dict[str, dict]) -> str:
         "tree": inline_svg(out / pictures["tree"]) if pictures.get("tree") else None,
         "netlist": inline_svg(out / pictures["netlist"]) if pictures.get("netlist") else None,
         "drawing": inline_svg(out / build["drawing"]) if build.get("built") else None,
+        "replay": inline_fragment(out / summaries["trajectory"]["replay_part"])
+        if summaries.get("trajectory", {}).get("replay_part") else None,
     }
     return env.get_template("report/report.html.j2").render(
         version=__version__, s=summaries, images=images, out=out.name)

@@ -130,6 +130,7 @@ def stage_trajectory(ctx: RunContext) -> dict[str, Any]:
     """Run the best robot on a few test trials and draw its first trajectory."""
     from circuitc.evolve.evaluate import evaluate_controllers
     from sim.plot import plot_trajectory
+    from sim.replay import replay_fragment, replay_from_rollout, write_replay
 
     best = ctx.best()
     task = ctx.task()
@@ -137,10 +138,14 @@ def stage_trajectory(ctx: RunContext) -> dict[str, Any]:
     trials = max(1, ctx.verify_trials)
     res = evaluate_controllers(task, [best.brain], [best.body], trials=trials, seed=ctx.seed + 1,
                                world=task.test_world, rollout=True)
-    plot_trajectory(res.rollout, folder / "trajectory.png", robot=0,
-                    title=f"{task.name}: test trial 0, penalty {res.penalty[0, 0]:.4g}, bumps {int(res.bumps[0, 0])}")
+    title = f"{task.name}: test trial 0, penalty {res.penalty[0, 0]:.4g}, bumps {int(res.bumps[0, 0])}"
+    plot_trajectory(res.rollout, folder / "trajectory.png", robot=0, title=title)
+    replay = replay_from_rollout(res.rollout, 0, title=title)
+    write_replay(replay, folder / "replay.html")
+    atomic.write_text(folder / "replay.part.html", replay_fragment(replay, element_id="replay") + "\n")
     return {
-        "picture": "trajectory/trajectory.png", "trials": trials, "seed": ctx.seed + 1,
+        "picture": "trajectory/trajectory.png", "replay": "trajectory/replay.html",
+        "replay_part": "trajectory/replay.part.html", "trials": trials, "seed": ctx.seed + 1,
         "mean_penalty": float(res.penalty[0].mean()), "successes": int(res.successes[0]),
         "mean_distance": float(res.distance[0].mean()), "mean_coverage": float(res.coverage[0].mean()),
     }

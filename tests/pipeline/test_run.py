@@ -63,9 +63,24 @@ def test_report_in_chromium_shows_every_part(run_dir, tmp_path):
 
 
 def test_report_screenshot_is_not_blank(run_dir, tmp_path):
+    import numpy as np
+    from PIL import Image
+
     png = tmp_path / "report.png"
-    shot = chromium(tmp_path, f"--screenshot={png}", "--window-size=1100,3000", (run_dir / "report.html").as_uri())
+    shot = chromium(tmp_path, f"--screenshot={png}", "--window-size=1100,3000", "--virtual-time-budget=3000",
+                    (run_dir / "report.html").as_uri())
     assert shot.returncode == 0 and png.stat().st_size > 50_000, shot.stderr[-2000:]
+    with Image.open(png) as im:
+        top = np.asarray(im.convert("RGB"))[:900].reshape(-1, 3).astype(int)
+    # the replay player in the first screen drew the robot (its script places the hidden body)
+    assert (np.abs(top - (0xB0, 0xC4, 0xDE)).sum(axis=1) < 6).sum() > 100
+
+
+def test_report_embeds_the_replay_of_the_best_robot(run_dir):
+    html = (run_dir / "report.html").read_text()
+    assert '<div class="circuitc-replay" id="replay">' in html and 'href="trajectory/replay.html"' in html
+    page = (run_dir / "trajectory" / "replay.html").read_text()
+    assert page.startswith("<!DOCTYPE html>") and "circuitc-replay" in page
 
 
 def test_a_failed_stage_stops_keeps_earlier_work_and_resume_finishes(tmp_path, monkeypatch, capsys):
