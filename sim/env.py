@@ -14,7 +14,7 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from sim.bodies import RobotSpec
+from sim.bodies import RobotSpec, khepera
 from sim.core import DEFAULT_DT, DEFAULT_FRONT, Batch
 from sim.noise import NOISE_LEVEL
 from sim.rollout import RECORD_NAMES
@@ -24,19 +24,22 @@ from sim.world import load_world
 class RobotEnv:
     """One robot in one world, Gymnasium style.
 
-    *robot* and *world* are as for :class:`~sim.core.Batch`; *motor_table* a [k, 2] table (then
+    *robot* and *world* are as for :class:`~sim.core.Batch` (robot None: the Khepera, with its
+    light sensors only where the world has lights); *motor_table* a [k, 2] table (then
     actions are ints in [0, k)); *max_steps* the episode length (``truncated`` turns True at it);
     *reward* a function of the step's info dict (the records of :meth:`Batch.step` as floats)
     returning a float (default: reward 0.0; fitness is the caller's business).
     """
 
-    def __init__(self, robot: RobotSpec, world, *, motor_table=None, dt: float = DEFAULT_DT,
+    def __init__(self, robot: RobotSpec | None, world, *, motor_table=None, dt: float = DEFAULT_DT,
                  max_steps: int = 1000, reward: Callable[[Mapping[str, Any]], float] | None = None,
                  front_sensors=DEFAULT_FRONT, ir_table=None, noise: float = NOISE_LEVEL):
         if not isinstance(max_steps, int) or max_steps < 1:
             raise ValueError(f"max_steps must be a whole number >= 1, got {max_steps!r}")
-        self.robot = robot
         self.world = load_world(world)
+        if robot is None:  # the Khepera, its light sensors only where the world has lights
+            robot = khepera(light=bool(self.world.base.lights))
+        self.robot = robot
         self.motor_table = None if motor_table is None else np.asarray(motor_table, dtype=np.float64)
         self.dt, self.max_steps, self.reward_fn = dt, max_steps, reward
         self._options = dict(front_sensors=front_sensors, ir_table=ir_table, noise=noise)

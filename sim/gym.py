@@ -70,6 +70,14 @@ def render_modes() -> list[str]:
     return ["rgb_array", "human"] if display_available() else ["rgb_array"]
 
 
+def default_robot(world) -> RobotSpec:
+    """Return the Khepera for *world* (a WorldSpec): with its light sensors only where the world
+    has lights, so an IR-only world gives 8 readings, not 16."""
+    from sim.bodies import khepera
+
+    return khepera(light=bool(world.base.lights))
+
+
 def draw_seed(rng: np.random.Generator) -> int:
     """Return the robot seed of an episode, drawn from *rng*."""
     return int(rng.integers(0, SEED_LIMIT))
@@ -78,14 +86,16 @@ def draw_seed(rng: np.random.Generator) -> int:
 class _Setup:
     """What a SimEnv and a SimVectorEnv share: the robot, world, table, spaces and options."""
 
-    def __init__(self, robot: RobotSpec, world, motor_table, discrete: bool, max_steps: int,
+    def __init__(self, robot: RobotSpec | None, world, motor_table, discrete: bool, max_steps: int,
                  penalty: PenaltyFactory | None, dt: float, front_sensors, ir_table, noise: float):
         if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
             raise ValueError(f"max_steps must be a whole number >= 1, got {max_steps!r}")
+        self.world = load_world(world)
+        if robot is None:
+            robot = default_robot(self.world)
         if not isinstance(robot, RobotSpec):
             raise TypeError(f"robot must be a sim RobotSpec, got {type(robot).__name__}")
         self.robot = robot
-        self.world = load_world(world)
         self.motor_table = None if motor_table is None else np.asarray(motor_table, dtype=np.float64)
         if discrete and self.motor_table is None:
             raise ValueError("a discrete action space needs a motor table")
@@ -128,7 +138,7 @@ def _step_info(rec: Mapping[str, np.ndarray], i: int, batch: Batch, penalty: flo
 class SimEnv(gymnasium.Env):
     """One robot in one world as a Gymnasium environment (see the module docstring).
 
-    *robot* a :class:`~sim.bodies.RobotSpec`; *world* a built-in world name, TOML path, config
+    *robot* a :class:`~sim.bodies.RobotSpec` (None: :func:`default_robot`); *world* a built-in world name, TOML path, config
     dict or WorldSpec; *motor_table* a [k, 2] table of (left, right) commands (needed when
     *discrete*); *max_steps* the episode length; *penalty* a penalty factory (module
     docstring); *render_mode* None, ``"rgb_array"`` or ``"human"`` (a window; needs a display);
@@ -138,7 +148,7 @@ class SimEnv(gymnasium.Env):
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": round(1.0 / DEFAULT_DT)}
 
-    def __init__(self, robot: RobotSpec, world, *, motor_table=None, discrete: bool = False, max_steps: int = 1000,
+    def __init__(self, robot: RobotSpec | None, world, *, motor_table=None, discrete: bool = False, max_steps: int = 1000,
                  penalty: PenaltyFactory | None = None, render_mode: str | None = None, dt: float = DEFAULT_DT,
                  front_sensors=DEFAULT_FRONT, ir_table=None, noise: float = NOISE_LEVEL):
         self._setup = _Setup(robot, world, motor_table, discrete, max_steps, penalty, dt, front_sensors, ir_table, noise)
@@ -272,7 +282,7 @@ class SimVectorEnv(VectorEnv):
     module docstring); the other arguments are :class:`SimEnv`'s (``render_mode`` only
     ``"rgb_array"``: :meth:`render` returns one frame per robot)."""
 
-    def __init__(self, num_envs: int, robot: RobotSpec, world, *, motor_table=None, discrete: bool = False,
+    def __init__(self, num_envs: int, robot: RobotSpec | None, world, *, motor_table=None, discrete: bool = False,
                  max_steps: int = 1000, penalty: PenaltyFactory | None = None, render_mode: str | None = None,
                  dt: float = DEFAULT_DT, front_sensors=DEFAULT_FRONT, ir_table=None, noise: float = NOISE_LEVEL):
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:

@@ -153,3 +153,53 @@ def test_vector_env_renders_one_frame_per_robot():
     frames = env.render()
     assert len(frames) == 2 and all(f.dtype == np.uint8 and f.ndim == 3 for f in frames)
     assert not np.array_equal(frames[0], frames[1])
+
+
+HUMAN = """
+import matplotlib.pyplot as plt
+from sim.bodies import khepera
+from sim.gym import SimEnv
+env = SimEnv(khepera(light=False), "obstacle-avoidance", max_steps=3, render_mode="human")
+assert "human" in env.metadata["render_modes"]
+env.reset(seed=0)
+for _ in range(3):
+    env.step(env.action_space.sample())
+assert plt.get_fignums() == [1], plt.get_fignums()
+env.close()
+assert plt.get_fignums() == []
+print("shown")
+"""
+
+
+def test_human_mode_opens_a_window_where_a_display_exists(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    from tests.toolchain import require_tool
+
+    xvfb = require_tool("xvfb-run")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path), MPLBACKEND="TkAgg")
+    done = subprocess.run([xvfb, "-a", sys.executable, "-c", HUMAN], capture_output=True, text=True, timeout=120,
+                          env=env, cwd=tmp_path)
+    assert done.returncode == 0 and "shown" in done.stdout, done.stderr[-2000:]
+
+
+def test_human_mode_is_refused_without_a_display(monkeypatch):
+    import sys
+
+    if sys.platform in ("darwin", "win32"):
+        pytest.skip("macOS and Windows always have a display")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(ValueError, match="no display"):
+        make(render_mode="human")
+    assert make().metadata["render_modes"] == ["rgb_array"]
+
+
+def test_default_robot_reads_light_only_where_the_world_has_lights():
+    from sim.env import RobotEnv
+
+    assert SimEnv(None, "obstacle-avoidance").observation_space.shape == (8,)
+    assert SimEnv(None, "phototaxis").observation_space.shape == (16,)
+    assert RobotEnv(None, "obstacle-avoidance").reset(seed=1)[0].shape == (8,)
