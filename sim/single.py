@@ -17,6 +17,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import carray, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from sim import kernels, physics
 from sim.core import _BOX_FRACTIONS, _WEIGHTS, _WHEEL_CHANNELS, BROADPHASE_EVERY, Batch
@@ -68,37 +71,65 @@ WHEELS = -1
 
 
 # ----------------------------------------------------------------------------- views of the buffer
-# The buffer holds one pool per dtype (float64, int64, bool, uint64, int32; their byte extents
-# in the last five rows of the slot table); a slot is a run of its pool, row k of the table
-# (element offset, size, shape...). Slicing a pool costs nothing; reshaping and reinterpreting
-# bytes cost a little, so each happens once per call.
-_POOLS = "fibuo"
+# Row k of the slot table is (byte offset, size, shape...). A slot's array is made from the
+# buffer's address (numba.carray: no reference count, no reshape checks), a few nanoseconds
+# each; the buffer outlives every call, as the SingleRobot that owns it does.
+@intrinsic
+def _address(typingctx, addr):
+    """The integer *addr* as a void pointer."""
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], cgutils.voidptr_t)
+    return types.voidptr(types.intp), codegen
 
 
 @_inline
-def _pool(buf, lay, p, itemsize):
-    row = lay.shape[0] - len(_POOLS) + p
-    return buf[lay[row, 0]:lay[row, 0] + itemsize * lay[row, 1]]
+def _f1(base, lay, k):
+    return carray(_address(base + lay[k, 0]), (lay[k, 1],), np.float64)
 
 
 @_inline
-def _s(pool, lay, k):
-    return pool[lay[k, 0]:lay[k, 0] + lay[k, 1]]
+def _f2(base, lay, k):
+    return carray(_address(base + lay[k, 0]), (lay[k, 2], lay[k, 3]), np.float64)
 
 
 @_inline
-def _s2(pool, lay, k):
-    return _s(pool, lay, k).reshape((lay[k, 2], lay[k, 3]))
+def _f3(base, lay, k):
+    return carray(_address(base + lay[k, 0]), (lay[k, 2], lay[k, 3], lay[k, 4]), np.float64)
 
 
 @_inline
-def _s3(pool, lay, k):
-    return _s(pool, lay, k).reshape((lay[k, 2], lay[k, 3], lay[k, 4]))
+def _f4(base, lay, k):
+    return carray(_address(base + lay[k, 0]), (lay[k, 2], lay[k, 3], lay[k, 4], lay[k, 5]), np.float64)
 
 
 @_inline
-def _s4(pool, lay, k):
-    return _s(pool, lay, k).reshape((lay[k, 2], lay[k, 3], lay[k, 4], lay[k, 5]))
+def _i1(base, lay, k):
+    return carray(_address(base + lay[k, 0]), (lay[k, 1],), np.int64)
+
+
+@_inline
+def _i2(base, lay, k):
+    return carray(_address(base + lay[k, 0]), (lay[k, 2], lay[k, 3]), np.int64)
+
+
+@_inline
+def _b1(base, lay, k):
+    return carray(_address(base + lay[k, 0]), (lay[k, 1],), np.bool_)
+
+
+@_inline
+def _b2(base, lay, k):
+    return carray(_address(base + lay[k, 0]), (lay[k, 2], lay[k, 3]), np.bool_)
+
+
+@_inline
+def _u1(base, lay, k):
+    return carray(_address(base + lay[k, 0]), (lay[k, 1],), np.uint64)
+
+
+@_inline
+def _o2(base, lay, k):
+    return carray(_address(base + lay[k, 0]), (lay[k, 2], lay[k, 3]), np.int32)
 
 
 # ----------------------------------------------------------------------------- the step
@@ -130,26 +161,22 @@ def step_one(buf, lay, left, right, index):
     :data:`OBSERVE_ONLY` just the current readings. Leaves the step's records in the ``rec``,
     ``flags`` and ``index`` slots and the next step's readings in ``_obs``; returns :data:`OK`,
     :data:`BAD_INDEX` or :data:`NOT_FINITE` (nothing moved then)."""
-    F = _pool(buf, lay, 0, 8).view(np.float64)
-    I = _pool(buf, lay, 1, 8).view(np.int64)
-    B = _pool(buf, lay, 2, 1).view(np.bool_)
-    U = _pool(buf, lay, 3, 8).view(np.uint64)
-    O = _pool(buf, lay, 4, 4).view(np.int32)
-    ctl, ipar, fpar = _s(I, lay, CTL), _s(I, lay, IPAR), _s(F, lay, FPAR)
-    x, y, th, wl, wr = _s(F, lay, X), _s(F, lay, Y), _s(F, lay, TH), _s(F, lay, WL), _s(F, lay, WR)
-    seg, seg_lo, seg_hi = _s3(F, lay, SEG), _s(I, lay, SEG_LO), _s(I, lay, SEG_HI)
-    circ, n_circ, broad_reach = _s3(F, lay, CIRC), _s(I, lay, N_CIRC), _s(F, lay, BROAD_REACH)
-    cand_seg, n_cand_seg = _s2(I, lay, CAND_SEG), _s(I, lay, N_CAND_SEG)
-    cand_circ, n_cand_circ = _s2(I, lay, CAND_CIRC), _s(I, lay, N_CAND_CIRC)
-    radius, reach, near_margin, n_ir = _s(F, lay, RADIUS), _s(F, lay, REACH), _s(F, lay, NEAR_MARGIN), _s(I, lay, N_IR)
-    ir_mount, ir_rays, ir_lut = _s3(F, lay, IR_MOUNT), _s4(F, lay, IR_RAYS), _s2(B, lay, IR_LUT)
-    weights, near, resp = _s(F, lay, WEIGHTS), _s(B, lay, NEAR), _s2(F, lay, RESP)
-    lut, bounds = _s(F, lay, LUT), _s(F, lay, BOUNDS)
-    mount_x, mount_y, mount_r2 = _s2(F, lay, MOUNT_X), _s2(F, lay, MOUNT_Y), _s2(F, lay, MOUNT_R2)
-    ray_x, ray_y, ir_slot, values = _s2(F, lay, RAY_X), _s2(F, lay, RAY_Y), _s2(I, lay, IR_SLOT), _s2(F, lay, VALUES)
-    light_on, n_light, light_body = _s(B, lay, LIGHT_ON), _s(I, lay, N_LIGHT), _s3(F, lay, LIGHT_BODY)
-    light_slot, lights, n_lights = _s2(I, lay, LIGHT_SLOT), _s3(F, lay, LIGHTS), _s(I, lay, N_LIGHTS)
-    keys, channels, obs, virtual = _s(U, lay, KEYS), _s(I, lay, CHANNELS), _s2(O, lay, OBS), _s2(O, lay, VIRTUAL)
+    A = buf.ctypes.data
+    ctl, ipar, fpar = _i1(A, lay, CTL), _i1(A, lay, IPAR), _f1(A, lay, FPAR)
+    x, y, th, wl, wr = _f1(A, lay, X), _f1(A, lay, Y), _f1(A, lay, TH), _f1(A, lay, WL), _f1(A, lay, WR)
+    seg, seg_lo, seg_hi = _f3(A, lay, SEG), _i1(A, lay, SEG_LO), _i1(A, lay, SEG_HI)
+    circ, n_circ, broad_reach = _f3(A, lay, CIRC), _i1(A, lay, N_CIRC), _f1(A, lay, BROAD_REACH)
+    cand_seg, n_cand_seg = _i2(A, lay, CAND_SEG), _i1(A, lay, N_CAND_SEG)
+    cand_circ, n_cand_circ = _i2(A, lay, CAND_CIRC), _i1(A, lay, N_CAND_CIRC)
+    radius, reach, near_margin, n_ir = _f1(A, lay, RADIUS), _f1(A, lay, REACH), _f1(A, lay, NEAR_MARGIN), _i1(A, lay, N_IR)
+    ir_mount, ir_rays, ir_lut = _f3(A, lay, IR_MOUNT), _f4(A, lay, IR_RAYS), _b2(A, lay, IR_LUT)
+    weights, near, resp = _f1(A, lay, WEIGHTS), _b1(A, lay, NEAR), _f2(A, lay, RESP)
+    lut, bounds = _f1(A, lay, LUT), _f1(A, lay, BOUNDS)
+    mount_x, mount_y, mount_r2 = _f2(A, lay, MOUNT_X), _f2(A, lay, MOUNT_Y), _f2(A, lay, MOUNT_R2)
+    ray_x, ray_y, ir_slot, values = _f2(A, lay, RAY_X), _f2(A, lay, RAY_Y), _i2(A, lay, IR_SLOT), _f2(A, lay, VALUES)
+    light_on, n_light, light_body = _b1(A, lay, LIGHT_ON), _i1(A, lay, N_LIGHT), _f3(A, lay, LIGHT_BODY)
+    light_slot, lights, n_lights = _i2(A, lay, LIGHT_SLOT), _f3(A, lay, LIGHTS), _i1(A, lay, N_LIGHTS)
+    keys, channels, obs, virtual = _u1(A, lay, KEYS), _i1(A, lay, CHANNELS), _o2(A, lay, OBS), _o2(A, lay, VIRTUAL)
     step = ctl[0]
     if ctl[2] != step:
         _observe(step, ctl, ipar, fpar, x, y, th, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg,
@@ -158,10 +185,10 @@ def step_one(buf, lay, left, right, index):
                  light_on, n_light, light_body, light_slot, lights, n_lights, keys, channels, obs, virtual)
     if index == OBSERVE_ONLY:
         return OK
-    cmd, idx = _s2(F, lay, CMD), _s(I, lay, INDEX)
+    cmd, idx = _f2(A, lay, CMD), _i1(A, lay, INDEX)
     if index >= 0:
         idx[0] = index
-        if kernels.table_commands(0, 1, idx, _s3(F, lay, TABLE), _s(I, lay, TABLE_LEN), cmd) >= 0:
+        if kernels.table_commands(0, 1, idx, _f3(A, lay, TABLE), _i1(A, lay, TABLE_LEN), cmd) >= 0:
             return BAD_INDEX
     else:
         if not (math.isfinite(left) and math.isfinite(right)):
@@ -169,19 +196,19 @@ def step_one(buf, lay, left, right, index):
         idx[0] = -1
         cmd[0, 0] = min(max(left, -1.0), 1.0)
         cmd[0, 1] = min(max(right, -1.0), 1.0)
-    motion, flags = _s2(F, lay, MOTION), _s2(B, lay, FLAGS)
-    max_wheel_speed, has_box = _s(F, lay, MAX_WHEEL_SPEED), _s(B, lay, HAS_BOX)
-    bcx, bcy = _s(F, lay, BCX), _s(F, lay, BCY)
-    kernels.move(0, 1, cmd, keys, step, _s(I, lay, WHEEL_CHANNELS), fpar[2], max_wheel_speed, _s(I, lay, SUBSTEPS),
-                 _s(F, lay, H), _s(F, lay, LAG_END), _s(F, lay, LAG_MEAN), _s(F, lay, WHEEL_RADIUS),
-                 _s(F, lay, WHEEL_BASE), radius, x, y, th, wl, wr, near, seg, cand_seg, n_cand_seg, circ, cand_circ,
-                 n_cand_circ, has_box, ipar[2], seg_hi, n_circ, bcx, bcy, _s(F, lay, BCOS), _s(F, lay, BSIN),
-                 _s(F, lay, BHX), _s(F, lay, BHY), _s3(F, lay, BOX_OFF), _s(F, lay, FRACTIONS), ipar[3], fpar[3],
+    motion, flags = _f2(A, lay, MOTION), _b2(A, lay, FLAGS)
+    max_wheel_speed, has_box = _f1(A, lay, MAX_WHEEL_SPEED), _b1(A, lay, HAS_BOX)
+    bcx, bcy = _f1(A, lay, BCX), _f1(A, lay, BCY)
+    kernels.move(0, 1, cmd, keys, step, _i1(A, lay, WHEEL_CHANNELS), fpar[2], max_wheel_speed, _i1(A, lay, SUBSTEPS),
+                 _f1(A, lay, H), _f1(A, lay, LAG_END), _f1(A, lay, LAG_MEAN), _f1(A, lay, WHEEL_RADIUS),
+                 _f1(A, lay, WHEEL_BASE), radius, x, y, th, wl, wr, near, seg, cand_seg, n_cand_seg, circ, cand_circ,
+                 n_cand_circ, has_box, ipar[2], seg_hi, n_circ, bcx, bcy, _f1(A, lay, BCOS), _f1(A, lay, BSIN),
+                 _f1(A, lay, BHX), _f1(A, lay, BHY), _f3(A, lay, BOX_OFF), _f1(A, lay, FRACTIONS), ipar[3], fpar[3],
                  motion, flags[0], flags[1])
-    kernels.records(0, 1, obs, virtual, _s2(B, lay, IS_IR), _s(I, lay, N_VIRTUAL), _s2(I, lay, FRONT_IDX),
-                    _s(I, lay, FRONT_COUNT), motion, fpar[4], max_wheel_speed, _s(F, lay, MAX_TURN), th, bcx, bcy,
-                    _s2(F, lay, BOX_START), has_box, x, y, _s2(F, lay, GRID), _s2(I, lay, GRID_N),
-                    _s2(B, lay, VISITED), _s(I, lay, N_VISITED), _s2(F, lay, REC))
+    kernels.records(0, 1, obs, virtual, _b2(A, lay, IS_IR), _i1(A, lay, N_VIRTUAL), _i2(A, lay, FRONT_IDX),
+                    _i1(A, lay, FRONT_COUNT), motion, fpar[4], max_wheel_speed, _f1(A, lay, MAX_TURN), th, bcx, bcy,
+                    _f2(A, lay, BOX_START), has_box, x, y, _f2(A, lay, GRID), _i2(A, lay, GRID_N),
+                    _b2(A, lay, VISITED), _i1(A, lay, N_VISITED), _f2(A, lay, REC))
     ctl[0] = step + 1
     _observe(step + 1, ctl, ipar, fpar, x, y, th, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg,
              n_cand_seg, cand_circ, n_cand_circ, radius, reach, near_margin, n_ir, ir_mount, ir_rays, ir_lut,
@@ -227,27 +254,17 @@ class SingleRobot:
             if a.ndim != ndim:
                 raise AssertionError(f"slot {name}: expected {ndim} dimensions, got {a.shape}")
             arrays.append(a)
-        # one pool per dtype, each 8-byte aligned, slots packed in their pool
-        pool_size = {c: 0 for c in _POOLS}
-        element = []
-        for (name, code, ndim), a in zip(_SLOTS, arrays):
-            element.append(pool_size[code])
-            pool_size[code] += a.size
-        start, total = {}, 0
-        for c in _POOLS:
-            start[c] = total
-            total += -(-pool_size[c] * np.dtype(_DTYPES[c]).itemsize // 8) * 8
+        offsets, total = [], 0
+        for a in arrays:
+            offsets.append(total)
+            total += -(-a.nbytes // 8) * 8  # every slot starts 8-byte aligned (the buffer is 16)
         self._buf = np.zeros(max(total, 8), dtype=np.uint8)
-        self._lay = np.zeros((len(_SLOTS) + len(_POOLS), 6), dtype=np.int64)
-        for p, c in enumerate(_POOLS):
-            self._lay[len(_SLOTS) + p, :2] = (start[c], pool_size[c])
+        self._lay = np.zeros((len(_SLOTS), 6), dtype=np.int64)
         views = {}
-        for k, ((name, code, ndim), a, off) in enumerate(zip(_SLOTS, arrays, element)):
+        for k, ((name, code, ndim), a, off) in enumerate(zip(_SLOTS, arrays, offsets)):
             self._lay[k, :2] = (off, a.size)
             self._lay[k, 2:2 + ndim] = a.shape
-            item = np.dtype(_DTYPES[code]).itemsize
-            byte = start[code] + item * off
-            view = self._buf[byte:byte + a.nbytes].view(a.dtype).reshape(a.shape)
+            view = self._buf[off:off + a.nbytes].view(a.dtype).reshape(a.shape)
             view[...] = a
             views[name] = view
             if name not in own or name in ("_obs", "_virtual", "table", "table_len"):
