@@ -5,8 +5,10 @@ It depends on numpy and numba (matplotlib for pictures) and knows nothing of cir
 * bodies: :func:`khepera`, :func:`parametric_robot`, :func:`robot_from_body`, :class:`RobotSpec`, :class:`Sensor`;
 * worlds: :func:`load_world` (built-in name, TOML path or dict), :func:`builtin_config`, :data:`BUILTIN_WORLDS`;
 * the batched core: :class:`Batch` (n robots, each in its own world) and :func:`run` (a T-step rollout);
-* one robot, Gymnasium style: :class:`RobotEnv`;
-* pictures: :func:`plot_trajectory`;
+* one robot, Gymnasium style: :class:`RobotEnv`; one robot, one compiled call a step:
+  :class:`sim.single.SingleRobot`;
+* with Gymnasium installed, a real ``gymnasium.Env`` and vector env: :mod:`sim.gym`;
+* pictures: :func:`plot_trajectory`; replays (GIF, MP4, an HTML player): :mod:`sim.replay`;
 * errors: :class:`SimConfigError` for user mistakes.
 
 See ``docs/simulator.md`` for the model, units, sources and formats.
