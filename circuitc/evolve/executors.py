@@ -183,7 +183,6 @@ class DaskExecutor:
         from concurrent.futures import CancelledError
 
         from distributed import wait
-
         from distributed.client import ClosedClientError
 
         config, digest, plain = dict(task.config), config_digest(task.config), _plain(genomes)
@@ -221,7 +220,8 @@ class DaskExecutor:
         try:
             return self.client.gather(futures)
         except KilledWorker as err:
-            raise self._lost(f"workers kept dying while they ran a chunk ({err.last_worker.address if err.last_worker else 'unknown worker'})") from None
+            last = getattr(err.last_worker, "address", err.last_worker)
+            raise self._lost(f"workers kept dying while they ran a chunk (the last: {last})") from None
         except (CancelledError, OSError, TimeoutError, ClosedClientError) as err:
             raise self._lost(f"lost the Dask scheduler ({type(err).__name__})") from None
 
