@@ -79,3 +79,42 @@ def test_worker_timeout_must_be_positive(tmp_path, capsys):
     error = _json_error(capsys, "evolve", "obstacle-avoidance", "--out", tmp_path / "x", "--worker-timeout", "0",
                         "--json")
     assert error["where"] == "--worker-timeout"
+
+
+def test_lost_scheduler_is_the_one_line_error_and_the_checkpoint_is_kept(tmp_path, capsys):
+    import threading
+    import time
+
+    distributed = pytest.importorskip("distributed")
+    out = tmp_path / "run"
+    cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
+
+    def close_after_a_checkpoint():
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            try:
+                state = json.loads((out / "checkpoint.json").read_text())
+            except (OSError, ValueError):
+                state = {}
+            if state.get("generation", 0) >= 2:
+                cluster.close()
+                return
+            time.sleep(0.01)
+
+    closer = threading.Thread(target=close_after_a_checkpoint)
+    closer.start()
+    try:
+        status = main(["evolve", "obstacle-avoidance", "--pop", "20", "--generations", "400", "--trials", "2",
+                       "--steps", "100", "--quiet", "--out", str(out), "--scheduler", cluster.scheduler_address,
+                       "--json"])
+    finally:
+        closer.join()
+        cluster.close()
+    cap = capsys.readouterr()
+    # the scheduler runs in this test's process, so its own shutdown log lines come first
+    lines = [ln for ln in cap.err.splitlines() if " - distributed." not in ln and ln.strip()]
+    error = json.loads(cap.out)["error"]
+    assert status == 2 and lines == [f"circuitc: error: {error['message']}"]
+    assert error["where"] == "--scheduler" and "scheduler" in error["what"] and error["what"].endswith("--resume")
+    checkpoint = json.loads((out / "checkpoint.json").read_text())
+    assert checkpoint["generation"] >= 2 and not (out / "best.json").exists()
