@@ -68,25 +68,47 @@ def task_robot(task: Task, body: BodyPlan | None = None, sensors=None) -> simbod
 
 
 class TaskPenalty:
-    """The per-step penalty of n robots in *task*: each step, how much the task's penalty
-    (:class:`~circuitc.tasks.fitness.Penalty`) of the trial so far grew. *light_cols* marks the
-    reading columns of light sensors (phototaxis reads the brightest)."""
+    """The per-step penalty of n robots in *task* (:mod:`circuitc.tasks.fitness`). For a task
+    summed over steps: ``alpha * x' + beta * (1 - v) + gamma * y`` (its
+    :meth:`~circuitc.tasks.fitness.Penalty.terms`) plus ``bump`` for a step in contact; for
+    exploration, scored after the trial, how much the trial's penalty so far grew this step.
+    *light_cols* marks the reading columns of light sensors (phototaxis reads the brightest).
+    Records may be arrays [n] or, for one robot, numbers: the arithmetic is the same."""
 
     def __init__(self, task: Task, n: int, light_cols: np.ndarray):
-        self.penalty = Penalty(task.fitness, n)
+        self.spec = task.fitness
+        self.terms = Penalty(task.fitness, n).terms()
         self.light_cols = light_cols
-        self.before = self.penalty.value()
+        self.speed = self.contact = 0.0
+        self.steps = 0
+        f = self.spec
+        self.before = f.alpha + f.beta  # exploration's penalty before the first step (nothing visited, speed 0)
 
-    def __call__(self, records: Mapping[str, np.ndarray], raw: np.ndarray) -> np.ndarray:
+    def __call__(self, records: Mapping[str, Any], raw: np.ndarray):
         """Add one step (its *records* and the readings *raw* [n, m] it started from); return
-        the penalty of that step [n]."""
-        light = None
-        if self.penalty.needs_light:
-            light = (raw * self.light_cols).max(axis=1) / 1023.0
-        self.penalty.add(records, light)
-        now = self.penalty.value()
-        step, self.before = now - self.before, now
-        return step
+        the penalty of that step ([n], or a number)."""
+        f = self.spec
+        if self.terms is None:  # exploration
+            self.steps += 1
+            self.speed = self.speed + records["v"]
+            steps = self.steps
+            now = f.alpha * (1.0 - records["coverage"]) + f.beta * (1.0 - self.speed / steps)
+            if f.bump:
+                self.contact = self.contact + 1.0 * records["bump"]
+                now = now + f.bump * self.contact / steps
+            step, self.before = now - self.before, now
+            return step
+        total = 0.0
+        for name, weight, complement in self.terms:
+            if name == "light":
+                x = (raw * self.light_cols).max(axis=1) / 1023.0
+                x = x[0] if np.ndim(records["v"]) == 0 else x
+            else:
+                x = records[name]
+            total = total + weight * (1.0 - x if complement else x)
+        if f.bump:
+            total = total + f.bump * (1.0 * records["bump"])
+        return total
 
 
 def task_penalty(task: Task, robot: simbodies.RobotSpec):

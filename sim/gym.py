@@ -9,9 +9,10 @@ This module needs ``gymnasium`` (``pip install 'circuitc[gym]'``); the rest of `
   ``discrete=True``, an index into the motor table, ``Discrete(k)``.
 * Reward: minus the step's penalty, as the *penalty* factory computes it from the step's
   records (default: reward 0). ``penalty(n)`` returns a function of ``(records, raw)`` (the
-  records of :meth:`sim.core.Batch.step`, arrays [n], and the readings [n, m] the step started
-  from) that returns the penalty [n]; it may keep state over an episode (a new one is made
-  for every episode).
+  records of :meth:`sim.core.Batch.step`, arrays [n] -- or, for one :class:`SimEnv`, Python
+  numbers -- and the readings [n, m] the step started from) that returns the penalty [n] (or
+  a number); it may keep state over an episode (a new one is made for every episode). Doing the
+  same arithmetic on numbers as on arrays, it gives a SimEnv and a SimVectorEnv the same bits.
 * Episodes never terminate (no task has a terminal state: a trial is a fixed time); they are
   truncated after *max_steps* steps. A step after that raises until :meth:`reset` is called.
 * Seeding: ``reset(seed=s)`` seeds ``np_random``; each episode's robot seed (its noise, random
@@ -128,13 +129,6 @@ def _start_poses(options: Mapping[str, Any] | None, n: int):
     return None
 
 
-def _step_info(rec: Mapping[str, np.ndarray], i: int, batch: Batch, penalty: float) -> dict[str, Any]:
-    info: dict[str, Any] = {name: float(rec[name][i]) for name in RECORD_NAMES}
-    info["penalty"] = float(penalty)
-    info["pose"] = batch.poses()[i]
-    return info
-
-
 class SimEnv(gymnasium.Env):
     """One robot in one world as a Gymnasium environment (see the module docstring).
 
@@ -211,14 +205,18 @@ class SimEnv(gymnasium.Env):
         else:
             a = np.asarray(action, dtype=np.float64).reshape(2)
             robot.step_wheels(float(a[0]), float(a[1]))
-        rec = robot.records()
-        pen = np.asarray(self._penalty(rec, raw), dtype=np.float64)
+        info: dict[str, Any] = robot.record_values()  # plain floats: the penalty's arithmetic is the same
+        pen = self._penalty(info, raw)
+        pen = float(pen if np.ndim(pen) == 0 else np.asarray(pen).reshape(-1)[0])
         obs = robot.observation().copy()
         truncated = robot.steps >= self._setup.max_steps
-        info = _step_info(rec, 0, self.batch, pen[0])
+        for name in ("bump", "box_contact"):
+            info[name] = float(info[name])
+        info["penalty"] = pen
+        info["pose"] = robot.pose()
         if self.render_mode == "human":
             self.render()
-        return obs, float(-pen[0]), False, truncated, info
+        return obs, -pen, False, truncated, info
 
     def render(self):
         """Return the current frame as an [H, W, 3] uint8 array (``rgb_array``), or show it in a

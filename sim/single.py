@@ -304,6 +304,22 @@ class SingleRobot:
         a = np.asarray(action, dtype=np.float64).reshape(2)
         return self.step_wheels(float(a[0]), float(a[1]))
 
+    def pose(self) -> np.ndarray:
+        """Return the pose (x, y, heading) [3], the heading wrapped as :meth:`Batch.poses` wraps it."""
+        v = self._views
+        x, y, th = v["x"][0], v["y"][0], v["th"][0]
+        if not abs(th) <= np.pi:
+            th = np.remainder(th + np.pi, 2.0 * np.pi) - np.pi
+        return np.array([x, y, th])
+
+    def record_values(self) -> dict[str, float]:
+        """Return the last step's records as Python numbers: the float rows of
+        :data:`sim.kernels.RECORD_ROWS` and ``bump``, ``box_contact`` (bools)."""
+        v = self._views
+        out = dict(zip(kernels.RECORD_ROWS, v["rec"][:, 0].tolist()))
+        out["bump"], out["box_contact"] = v["flags"][:, 0].tolist()
+        return out
+
     def records(self) -> dict[str, np.ndarray]:
         """Return the last step's records (arrays [1]) as :meth:`sim.core.Batch.step` names them."""
         v = self._views
