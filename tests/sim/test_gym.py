@@ -179,6 +179,7 @@ def test_human_mode_opens_a_window_where_a_display_exists(tmp_path):
     from tests.toolchain import require_tool
 
     xvfb = require_tool("xvfb-run")
+    pytest.importorskip("tkinter")  # matplotlib's window backend
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path), MPLBACKEND="TkAgg")
     done = subprocess.run([xvfb, "-a", sys.executable, "-c", HUMAN], capture_output=True, text=True, timeout=120,
                           env=env, cwd=tmp_path)
