@@ -4,7 +4,9 @@ Each command lives in its own module under :mod:`circuitc.cli` and exposes
 ``register(subparsers)``, which adds its parser and sets ``func`` to the function that runs it.
 ``func(args)`` returns the exit status. A :class:`~circuitc.errors.CircuitcError` anywhere below
 is printed as one line, ``circuitc: error: WHERE: WHAT``, and the command exits with status 2;
-so is an ``OSError`` (a file the system refuses to read or write), naming the file.
+so is an ``OSError`` (a file the system refuses to read or write), naming the file. Under
+``--json`` the error is also printed on stdout, as ``{"error": {"where", "what", "message",
+"status"}}``.
 """
 
 from __future__ import annotations
