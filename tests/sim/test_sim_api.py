@@ -61,5 +61,17 @@ def test_bench_quick_smoke():
     assert len(rows) >= 5
     for row in rows:
         assert set(row) == {"case", "value", "unit", "baseline", "baseline_name"}
-        assert row["unit"] == "robot-steps/s" and row["baseline_name"] == "per-robot loop"
+        assert row["unit"] == "robot-steps/s" and row["baseline_name"] in (bench.BASELINE, bench.SINGLE_BASELINE)
         assert row["value"] > 0 and row["baseline"] > 0
+    assert [r["baseline_name"] for r in rows].count(bench.SINGLE_BASELINE) == 1
+
+
+def test_env_continues_after_a_seed_and_refuses_steps_after_truncation():
+    env = RobotEnv(khepera(light=False), "obstacle-avoidance", max_steps=2)
+    env.reset(seed=9)
+    env.reset()
+    assert env.seed == 10
+    env.step([1.0, 1.0])
+    env.step([1.0, 1.0])
+    with pytest.raises(RuntimeError, match="truncated"):
+        env.step([1.0, 1.0])
