@@ -1,18 +1,22 @@
 """Atomic output: write to a temporary file beside the target, then rename over it.
 
 A reader (or a crash) never sees a half-written file: the target either keeps its old
-contents or has the new ones in full.
+contents or has the new ones in full. Only a regular file is ever replaced (a device node or a
+symbolic link is refused, see :mod:`circuitc.outputs`); the path ``-`` writes to standard
+output; temporary files an earlier, killed write of the same target left are removed first.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import sys
 import tempfile
 from pathlib import Path
 from typing import IO, Iterator
 
 from circuitc.errors import CircuitcError
+from circuitc.outputs import check_replaceable, clean_temporaries, is_stdout
 
 
 @contextlib.contextmanager
@@ -23,9 +27,15 @@ def atomic_open(path: str | os.PathLike, mode: str = "w", encoding: str | None =
     body raises, the temporary file is removed and *path* is left untouched; a file the system
     will not let us write raises :class:`~circuitc.errors.CircuitcError` naming *path*.
     """
+    if is_stdout(path):
+        yield _Unclosed(sys.stdout.buffer if "b" in mode else sys.stdout)
+        sys.stdout.flush()
+        return
     target = Path(path)
+    check_replaceable(target)
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
+        clean_temporaries(target.parent, target.name)
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     except OSError as err:
         raise CircuitcError(str(target), f"cannot write here: {err.strerror or err}") from None
@@ -43,6 +53,19 @@ def atomic_open(path: str | os.PathLike, mode: str = "w", encoding: str | None =
         if isinstance(err, OSError):
             raise CircuitcError(str(target), f"cannot write here: {err.strerror or err}") from None
         raise
+
+
+class _Unclosed:
+    """Standard output handed out as a target file: writes go through, close does nothing."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+    def close(self) -> None:
+        """Leave standard output open."""
 
 
 def write_text(path: str | os.PathLike, text: str) -> None:

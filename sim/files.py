@@ -22,7 +22,7 @@ def write_atomically(path: str | os.PathLike, write: Callable[[Path], None]) -> 
     target = Path(path)
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f"{target.suffix}.tmp", dir=target.parent)
     except OSError as err:
         raise OSError(err.errno, err.strerror, str(target)) from None
     os.close(fd)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from circuitc.lego.resim import DEFAULT_TRIALS, run_resim
 from circuitc.lego.sheet import OUTPUT_FILES, make_sheet, plan_build, write_sheet
+from circuitc import outputs
 from circuitc.cli.inputs import load_controller
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
@@ -20,6 +21,7 @@ def register(subparsers) -> None:
     p.add_argument("file", help="individual .json with an evolved body")
     p.add_argument("--kit", required=True, metavar="KIT", help=f"the LEGO kit: {', '.join(KITS)}")
     p.add_argument("-o", "--output", required=True, metavar="DIR", type=options.output_folder, help="folder to write the sheet into")
+    p.add_argument("--force", action="store_true", help="write into DIR even when it holds files this command did not make")
     p.add_argument("--multiplexer", action="store_true",
                    help="allow a sensor port multiplexer (a named third-party part) when the brain reads more "
                         "sensors than the brick has ports")
@@ -33,6 +35,9 @@ def register(subparsers) -> None:
 
 def run_build_sheet(args) -> int:
     """Build the sheet for ``args.file`` on ``args.kit`` and write it into ``args.output``."""
+    folder = outputs.OutputFolder(args.output, "build-sheet", force=args.force, option="--output",
+                                  known=("sheet.html",))
+    folder.check()
     ctl = load_controller(args.file)
     if ctl.individual is None:
         raise CircuitcError(ctl.source, "a build sheet needs an individual file (brain and body), not a bare tree")
@@ -45,7 +50,8 @@ def run_build_sheet(args) -> int:
                           where=ctl.source)
     sheet = make_sheet(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer, resim=resim,
                        plan=plan)
-    paths = write_sheet(sheet, args.output)
+    with folder:
+        paths = write_sheet(sheet, args.output)
     plan = sheet.plan
     print(f"{args.output}: {len(paths)} files for {plan.kit.name}: wheel {plan.wheel.lego_size or plan.wheel.id}, "
           f"{plan.wheel_base_studs}-stud wheel base, {len(plan.sensors)} sensors"

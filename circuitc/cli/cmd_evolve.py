@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import sys
 
+from circuitc import outputs
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
 
@@ -34,6 +35,8 @@ def _add_task_options(p, generations_help: str = "generations (default: the task
     group.add_argument("--workers", type=int, metavar="N", help="evaluate in N local worker processes")
     group.add_argument("--scheduler", metavar="ADDRESS", help="evaluate on the Dask cluster at ADDRESS (tcp://host:8786)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--force", action="store_true",
+                   help="write into --out even when it holds files this command did not make")
 
 
 def register(subparsers) -> None:
@@ -74,6 +77,7 @@ def register(subparsers) -> None:
     p.add_argument("--bases", metavar="LIST", help="wheel bases, cm (default: 8, the smallest buildable; evolved; = body size)")
     p.add_argument("--radii", metavar="LIST", help="wheel radii, cm (default: 1, 2, 3, evolved)")
     p.add_argument("--out", metavar="DIR", type=options.output_folder, help="write coupling.md and coupling.json there")
+    p.add_argument("--force", action="store_true", help="write into --out even when it holds files this command did not make")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     p.set_defaults(func=run_coupling)
 
@@ -121,10 +125,17 @@ def run_evolve(args) -> int:
     from circuitc.tree.printer import to_text
 
     task = load_task_from_args(args)
+    from circuitc.tasks.worlds import check_worlds
+
+    folder = outputs.OutputFolder(args.out, "evolve", force=args.force, known=("checkpoint.json",))
+    folder.check()
+    check_worlds(task)
     executor = _executor(args)
     try:
-        result = evolve(task, seed=args.seed, out=args.out, executor=executor, resume=args.resume,
-                        progress=_progress(args))
+        with folder:
+            outputs.resume_hint = outputs.resume_command("--resume")
+            result = evolve(task, seed=args.seed, out=args.out, executor=executor, resume=args.resume,
+                            progress=_progress(args))
     finally:
         executor.close()
     best = result.best
@@ -146,10 +157,14 @@ def run_experiment(args) -> int:
     if args.runs < 1:
         raise CircuitcError("--runs", f"must be a whole number >= 1, got {args.runs}")
     task = load_task_from_args(args)
+    folder = outputs.OutputFolder(args.out, "experiment", force=args.force, known=("curves.csv", "run-00"))
+    folder.check()
     executor = _executor(args)
     try:
-        summary = experiment(task, runs=args.runs, out=args.out, seed=args.seed, executor=executor,
-                             progress=_progress(args), log=print)
+        with folder:
+            outputs.resume_hint = outputs.resume_command(None)  # finished runs are kept: the same command resumes
+            summary = experiment(task, runs=args.runs, out=args.out, seed=args.seed, executor=executor,
+                                 progress=_progress(args), log=print)
     finally:
         executor.close()
     print(f"{task.name}: {args.runs} runs, {summary['seconds']:.1f} s of run time; final best penalty "
@@ -193,6 +208,9 @@ def run_coupling(args) -> int:
     from circuitc.individual import load_individual
     from circuitc.tasks.config import load_task
 
+    folder = outputs.OutputFolder(args.out, "coupling", force=args.force) if args.out else None
+    if folder is not None:
+        folder.check()
     ind = load_individual(args.file)
     name = args.task or ind.task
     if name is None:
@@ -205,8 +223,9 @@ def run_coupling(args) -> int:
         raise CircuitcError("--trials", f"must be a whole number >= 1, got {trials}")
     table = coupling_table(task, ind, trials=trials, seed=args.seed, sizes=_levels(args.sizes, "--sizes"),
                            bases=_levels(args.bases, "--bases"), radii=_levels(args.radii, "--radii"))
-    if args.out:
-        write_outputs(table, args.out)
+    if folder is not None:
+        with folder:
+            write_outputs(table, args.out)
     if args.json:
         print(json.dumps(table, indent=2))
     else:

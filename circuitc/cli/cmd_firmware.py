@@ -6,6 +6,7 @@ import json
 import sys
 from pathlib import Path
 
+from circuitc import outputs
 from circuitc.cli.inputs import load_controller
 from circuitc.codegen import netlist
 from circuitc.codegen.buildrecord import build_settings
@@ -30,6 +31,7 @@ def register(subparsers) -> None:
     p.add_argument("--target", "-t", required=True, choices=list(TARGETS), metavar="TARGET",
                    help=f"one of: {', '.join(TARGETS)}")
     p.add_argument("-o", "--output", required=True, metavar="DIR", type=options.output_folder, help="folder to write the files into")
+    p.add_argument("--force", action="store_true", help="write into DIR even when it holds files this command did not make")
     p.add_argument("--check", action="store_true",
                    help="compile the output with the target's cross compiler when it is installed")
     p.add_argument("--sdk", metavar="DIR", type=options.input_folder, help="folder with the target SDK's headers, for checking main.c too")
@@ -94,6 +96,9 @@ def _table_for(args, controller, n_outputs: int):
 def run_compile(args) -> int:
     """Compile ``args.file`` for ``args.target`` into ``args.output``; return the exit status."""
     target = get_target(args.target)
+    folder = outputs.OutputFolder(args.output, "compile", force=args.force, option="--output",
+                                  known=("circuit.h", "circuit.c"))
+    folder.check()
     controller = load_controller(args.file)
     requests = [parse_port_option(p) for p in args.port]
     build = None
@@ -125,7 +130,8 @@ def run_compile(args) -> int:
     report = None
     if args.check or args.json:
         report = check_target(target, fw.files, Path(args.sdk) if args.sdk else None)
-    written = write_firmware(fw, args.output)
+    with folder:
+        written = write_firmware(fw, args.output)
     if args.json:
         out = {"output": str(Path(args.output)), **fw.summary(), "check": report.as_dict() if report else None,
                "sizes": {o.source.replace(".c", ".o"): o.sections for o in (report.objects if report else ()) if o.ok}}

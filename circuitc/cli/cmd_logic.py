@@ -36,7 +36,8 @@ def register(subparsers) -> None:
                     "draw the netlist (or the tree with --graph tree); svg and png need Graphviz.")
     p.add_argument("file", help="tree file, individual .json, or - for standard input")
     p.add_argument("--format", required=True, choices=FORMATS, help="output format")
-    p.add_argument("-o", "--output", required=True, metavar="OUT", type=options.output_file, help="file to write")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", type=options.output_file_or_stdout,
+                   help="file to write (- for standard output)")
     p.add_argument("--no-simplify", action="store_true", help="export the tree's own, unsimplified netlist")
     p.add_argument("--graph", choices=("netlist", "tree"), default="netlist",
                    help="for dot/svg/png: draw the netlist (default) or the tree")
@@ -50,7 +51,8 @@ def register(subparsers) -> None:
         description="Draw the tree and the simplified netlist side by side with Graphviz. The format "
                     "follows the extension of OUT (.svg or .png) unless --format is given.")
     p.add_argument("file", help="tree file, individual .json, or - for standard input")
-    p.add_argument("-o", "--output", required=True, metavar="OUT", type=options.output_file, help="picture to write (.svg or .png)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", type=options.output_file_or_stdout,
+                   help="picture to write (.svg or .png; - for standard output, with --format)")
     p.add_argument("--format", choices=("svg", "png", "dot"), help="picture format (default: from OUT)")
     p.add_argument("--title", help="caption of the picture (default: the file name)")
     p.set_defaults(func=run_show)

@@ -6,6 +6,7 @@ import shlex
 import sys
 from pathlib import Path
 
+from circuitc import outputs
 from circuitc.cli.cmd_evolve import _add_task_options, _executor, _progress, load_task_from_args
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
@@ -37,13 +38,15 @@ def run(args) -> int:
     task = load_task_from_args(args)
     _executor(args).close()  # check --workers / --scheduler before hours of work
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise CircuitcError(str(out), "exists and is not a folder")
+    folder = outputs.OutputFolder(out, "run", force=args.force, known=("evolve/stage.json", "evolve/checkpoint.json"))
+    folder.check()
     ctx = RunContext(evolution_task=task, out=out, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
                      kit=args.kit, verify_trials=args.verify_trials, resume=args.resume, progress=_progress(args),
                      log=lambda line: print(line, file=sys.stderr, flush=True) if not args.quiet else None)
     argv = ["circuitc"] + [a for a in sys.argv[1:] if a != "--resume"] + ["--resume"]
     hint = shlex.join(argv) if sys.argv[1:2] == ["run"] else f"circuitc run {shlex.quote(args.task)} --out {shlex.quote(str(out))} --resume"
-    run_pipeline(ctx, resume_hint=hint)
+    with folder:
+        outputs.resume_hint = hint
+        run_pipeline(ctx, resume_hint=hint)
     print(f"{out / 'report.html'}")
     return 0

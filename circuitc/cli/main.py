@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 from typing import Sequence
 
 from circuitc import __version__
+from circuitc import outputs
 from circuitc.errors import CircuitcError
 
 #: command modules, in the order ``--help`` lists them
@@ -56,6 +58,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``circuitc`` command with *argv* (default: ``sys.argv[1:]``); return the exit status."""
+    outputs.resume_hint = ""
+    outputs.command_line = list(sys.argv[1:] if argv is None else argv)
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
@@ -70,7 +74,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"circuitc: error: {CircuitcError(where, err.strerror or str(err)).one_line()}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
-        print("circuitc: error: interrupted", file=sys.stderr)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut the clean-up short
+        hint = f"; resume with: {outputs.resume_hint}" if outputs.resume_hint else ""
+        print(f"circuitc: error: interrupted{hint}", file=sys.stderr)
         return 130
 
 

@@ -10,6 +10,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from circuitc.errors import CircuitcError
+from circuitc.outputs import check_replaceable, is_stdout
+
 #: seeds are numpy SeedSequence entropy: non-negative integers
 MAX_SEED = 2 ** 63 - 1
 
@@ -26,29 +29,45 @@ def seed(text: str) -> int:
 
 
 def _parent_folder(path: Path, text: str) -> None:
-    parent = path.parent
-    if not parent.exists():
-        raise argparse.ArgumentTypeError(f"{text!r}: the folder {str(parent)!r} does not exist")
-    if not parent.is_dir():
-        raise argparse.ArgumentTypeError(f"{text!r}: {str(parent)!r} is not a folder")
+    """Refuse a path whose nearest existing ancestor is not a folder (missing ones are created)."""
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise argparse.ArgumentTypeError(f"{text!r}: {str(parent)!r} is not a folder")
+            return
 
 
 def output_file(text: str) -> str:
-    """A file to write: not empty, not a folder, in a folder that exists."""
+    """A file to write: not empty, not a folder, not a device or link; missing folders are made."""
     if not text.strip():
         raise argparse.ArgumentTypeError("the output file name is empty")
     path = Path(text)
-    if path.is_dir():
+    if path.is_dir() and not path.is_symlink():
         raise argparse.ArgumentTypeError(f"{text!r} is a folder, not a file")
     _parent_folder(path, text)
+    try:
+        check_replaceable(path)
+    except CircuitcError as err:
+        raise argparse.ArgumentTypeError(err.one_line()) from None
     return text
 
 
+def output_file_or_stdout(text: str) -> str:
+    """Like :func:`output_file`, and ``-`` for standard output."""
+    return text if is_stdout(text) else output_file(text)
+
+
 def output_folder(text: str) -> str:
-    """A folder to write into: not empty, a folder if it exists, else inside one that exists."""
+    """A folder to write into: not empty, a folder (not a link) if it exists; missing folders are made.
+
+    Whether an existing folder may be written (made by this command, or ``--force``) is checked
+    by the command (:class:`circuitc.outputs.OutputFolder`), which knows its name.
+    """
     if not text.strip():
         raise argparse.ArgumentTypeError("the output folder name is empty")
     path = Path(text)
+    if path.is_symlink():
+        raise argparse.ArgumentTypeError(f"{text!r} is a symbolic link: give the folder itself")
     if path.exists() and not path.is_dir():
         raise argparse.ArgumentTypeError(f"{text!r} exists and is not a folder")
     if not path.exists():

@@ -86,6 +86,13 @@ class SerialExecutor:
         pass
 
 
+def _ignore_interrupts() -> None:
+    """Let a worker ignore Ctrl-C: the command it serves handles the interrupt and stops it."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 class ProcessExecutor:
     """Evaluate chunks in *workers* local processes (started once, with ``spawn``)."""
 
@@ -97,7 +104,8 @@ class ProcessExecutor:
 
         self.workers = workers
         self._pool = concurrent.futures.ProcessPoolExecutor(max_workers=workers,
-                                                            mp_context=multiprocessing.get_context("spawn"))
+                                                            mp_context=multiprocessing.get_context("spawn"),
+                                                            initializer=_ignore_interrupts)
 
     def evaluate(self, task, genomes, entropy, spawn_key, trials) -> np.ndarray:
         """Return the penalties ``[n, trials]`` of *genomes*, computed in chunks on the workers."""

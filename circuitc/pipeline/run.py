@@ -10,14 +10,19 @@ Stages, in order (each writes into its own folder of the run folder):
     build       build/        the LEGO build sheet (robots with an evolved body)
     report      report.html   everything above on one self-contained page
 
-A finished stage records its summary as ``<folder>/stage.json``. A stage that fails stops the
-run with the one-line error; what earlier stages wrote stays, and ``--resume`` carries on from
-the first unfinished stage (evolution itself resumes from its checkpoint).
+A finished stage records its summary as ``<folder>/stage.json``, with the SHA-256 of every
+file it wrote. A stage that fails stops the run with the one-line error; what earlier stages
+wrote stays, and ``--resume`` carries on from the first unfinished stage (evolution itself
+resumes from its checkpoint). A finished stage is kept only when each of its recorded files is
+still there, unchanged and readable; otherwise it runs again, and so does every stage after it.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
+import re
+from pathlib import Path
 from typing import Callable
 
 from circuitc import atomic
@@ -38,6 +43,60 @@ STAGES: list[tuple[str, str, Callable[[RunContext], dict]]] = [
 ]
 
 
+#: a stage's files outside its own folder
+EXTRA_FILES = {"report": ("report.html",)}
+#: the key of stage.json that records the stage's files and their digests
+FILES_KEY = "stage_files"
+
+
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def stage_files(out: Path, name: str, folder: str) -> dict[str, str]:
+    """Return ``{relative path: sha256}`` of every file stage *name* left in the run folder *out*.
+
+    Its own folder's files (stage.json and hidden files left out) and its :data:`EXTRA_FILES`.
+    """
+    found: dict[str, str] = {}
+    root = out / folder
+    paths = sorted(p for p in root.rglob("*") if p.is_file()) if root.is_dir() else []
+    paths += [out / extra for extra in EXTRA_FILES.get(name, ()) if (out / extra).is_file()]
+    for path in paths:
+        rel = path.relative_to(out).as_posix()
+        if path.name == "stage.json" and path.parent == root or any(part.startswith(".") for part in Path(rel).parts):
+            continue
+        found[rel] = _digest(path)
+    return found
+
+
+def damaged_file(out: Path, summary: dict) -> str | None:
+    """Return why a finished stage's files cannot be kept (``"PATH: missing"``), or None when all are sound.
+
+    Each file recorded in *summary* must be present, hash as recorded and, for JSON, parse.
+    """
+    files = summary.get(FILES_KEY) if isinstance(summary, dict) else None
+    if not isinstance(files, dict):
+        return "stage.json records no files"
+    for rel, digest in files.items():
+        path = out / rel
+        if not path.is_file():
+            return f"{rel}: missing"
+        try:
+            if _digest(path) != digest:
+                return f"{rel}: changed since the stage wrote it"
+            if path.suffix == ".json":
+                json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as err:
+            return f"{rel}: unreadable ({getattr(err, 'strerror', None) or err})"
+    return None
+
+
+def _without_stage_prefix(text: str, name: str) -> str:
+    """Drop a ``run: STAGE:`` or ``NAME:`` a stage put in front of its own error (the run adds its own)."""
+    return re.sub(rf"^(?:run: [a-z-]+|{re.escape(name)}): ", "", text)
+
+
 def run_pipeline(ctx: RunContext, resume_hint: str = "") -> dict[str, dict]:
     """Run every stage for *ctx* (skipping those finished earlier when ``ctx.resume``).
 
@@ -47,22 +106,28 @@ def run_pipeline(ctx: RunContext, resume_hint: str = "") -> dict[str, dict]:
     check_worlds(ctx.evolution_task)  # a world that cannot be run is refused before the folder is made
     ctx.out.mkdir(parents=True, exist_ok=True)
     total = len(STAGES)
+    keep = ctx.resume
     for k, (name, folder, fn) in enumerate(STAGES, start=1):
         marker = ctx.out / folder / "stage.json"
-        if ctx.resume:
+        if keep:
             earlier = stages.load_summary(marker)
-            if earlier is not None:
+            problem = damaged_file(ctx.out, earlier) if earlier is not None else "not finished"
+            if problem is None:
                 ctx.summaries[name] = earlier
                 ctx.log(f"[{k}/{total}] {name}: finished earlier, kept")
                 continue
+            keep = False  # this stage runs again, and so does every stage after it
+            if earlier is not None:
+                ctx.log(f"[{k}/{total}] {name}: finished earlier, but {problem}: running it again")
         ctx.log(f"[{k}/{total}] {name} ...")
         try:
             summary = fn(ctx)
         except CircuitcError as err:
             hint = f"; earlier stages are kept in {ctx.out}" + (f"; resume with: {resume_hint}" if resume_hint else "")
-            raise CircuitcError(f"run: {name}", err.one_line() + hint) from None
-        ctx.summaries[name] = summary
+            raise CircuitcError(f"run: {name}", _without_stage_prefix(err.one_line(), name) + hint) from None
         (ctx.out / folder).mkdir(parents=True, exist_ok=True)
+        summary = {**summary, FILES_KEY: stage_files(ctx.out, name, folder)}
+        ctx.summaries[name] = summary
         atomic.write_text(marker, json.dumps(summary, indent=2, default=str) + "\n")
         note = summary.get("line") if isinstance(summary, dict) else None
         ctx.log(f"[{k}/{total}] {name}: {note}" if note else f"[{k}/{total}] {name}: done")

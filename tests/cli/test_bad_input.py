@@ -57,7 +57,7 @@ CASES = [
     (["eval", "{brain}", "--raw", "1_0,0,0,0,0,0,0,0"], "'1_0' is not an integer"),
     (["export", "{brain}", "--format", "blif", "-o", "{dir}"], "is a folder, not a file"),
     (["export", "{brain}", "--format", "blif", "-o", ""], "the output file name is empty"),
-    (["export", "{brain}", "--format", "blif", "-o", "{dir}/no/x.blif"], "does not exist"),
+    (["export", "{brain}", "--format", "blif", "-o", "/dev/null"], "is a character device, not a regular file"),
     (["export", "{brain}", "--format", "blif", "-o", "{brain}/x.blif"], "is not a folder"),
     (["show", "{brain}", "-o", "/proc/x.svg"], "/proc/x.svg: cannot write here"),
     (["sim", BOX, "--plot", "{dir}/x.txt"], "must end in .png or .svg"),

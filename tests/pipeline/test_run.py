@@ -82,7 +82,7 @@ def test_a_failed_stage_stops_keeps_earlier_work_and_resume_finishes(tmp_path, m
     assert main(["run", "obstacle-avoidance", "--out", str(out), *TINY]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0
-    assert err.startswith("circuitc: error: run: firmware: firmware: disk on fire; earlier stages are kept in")
+    assert err.startswith("circuitc: error: run: firmware: disk on fire; earlier stages are kept in")
     assert "--resume" in err
     best = out / "evolve" / "best.json"
     before = best.stat().st_mtime_ns
@@ -121,3 +121,40 @@ def test_build_stage_adds_multiplexers_when_the_brain_needs_more_ports(tmp_path)
     ctx.kit = "rcx"
     with pytest.raises(CircuitcError, match="3 sensor ports"):
         stage_build(ctx)
+
+
+def test_resume_reruns_a_stage_whose_files_are_missing_changed_or_unreadable(run_dir, tmp_path, capsys):
+    import shutil
+
+    out = tmp_path / "run"
+    shutil.copytree(run_dir, out)
+    recorded = json.loads((out / "circuit" / "stage.json").read_text())[pipeline.FILES_KEY]
+    assert "circuit/circuit.v" in recorded and "circuit/stage.json" not in recorded
+    verilog = (out / "circuit" / "circuit.v").read_text()
+    (out / "circuit" / "circuit.v").unlink()
+    assert main(["run", "coevolve-obstacle-avoidance", "--out", str(out), *TINY[:-1], "--resume"]) == 0
+    log = capsys.readouterr().err
+    assert "[1/7] evolve: finished earlier, kept" in log
+    assert "[2/7] circuit: finished earlier, but circuit/circuit.v: missing: running it again" in log
+    assert "[4/7] verify ..." in log and "finished earlier, kept" not in log.split("[2/7]", 1)[1]
+    assert (out / "circuit" / "circuit.v").read_text() == verilog
+
+    (out / "verify" / "verify.json").write_text("{ not json")
+    (out / "trajectory" / "trajectory.png").write_bytes(b"")
+    assert main(["run", "coevolve-obstacle-avoidance", "--out", str(out), *TINY[:-1], "--resume"]) == 0
+    log = capsys.readouterr().err
+    assert "[2/7] circuit: finished earlier, kept" in log
+    assert "[3/7] trajectory: finished earlier, but trajectory/trajectory.png: changed since the stage wrote it" in log
+    assert json.loads((out / "verify" / "verify.json").read_text())["identical"]
+
+
+def test_a_damaged_stage_record_or_json_file_is_not_trusted(tmp_path):
+    (tmp_path / "evolve").mkdir()
+    (tmp_path / "evolve" / "best.json").write_text("{ half")
+    import hashlib
+
+    digest = hashlib.sha256(b"{ half").hexdigest()
+    assert pipeline.damaged_file(tmp_path, {pipeline.FILES_KEY: {"evolve/best.json": digest}}).startswith(
+        "evolve/best.json: unreadable")
+    assert pipeline.damaged_file(tmp_path, {"line": "no record"}) == "stage.json records no files"
+    assert pipeline.damaged_file(tmp_path, {pipeline.FILES_KEY: {}}) is None
