@@ -1,0 +1,200 @@
+"""Every command in README.md and docs/*.md runs as written, in order, on a fresh checkout.
+
+Commands are read from the Markdown itself, so the docs cannot drift from the code:
+
+- in a ```sh (or ```bash) block every line is a command (a ``$ `` prompt is dropped), unless
+  the block shows output: then only its ``$ `` lines are commands;
+- in a block without a language (or ```console) only ``$ `` lines are commands;
+- ```text blocks are synopses (``[--json]``, ``A|B``) and are not run.
+
+A command whose documented output is a ``circuitc: error:`` line must fail with exit status 2
+and print exactly that line; every other command must exit 0. They run in a folder holding a
+fresh copy of the checkout's examples and docs, with ``circuitc`` and ``.venv/bin/circuitc`` the
+circuitc under test. Long jobs get small sizes appended (:data:`SHRINK`: the option given last
+wins, so the documented command is otherwise run as written); a few commands cannot run here
+and are skipped for the reason in :data:`SKIP`, and no other.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shlex
+import shutil
+import stat
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from tests.toolchain import require_tool
+
+ROOT = Path(__file__).resolve().parents[1]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+
+#: options appended to a long job (only sizes; each command keeps everything it says)
+SHRINK = {
+    "evolve": ["--generations", "2", "--pop", "6", "--trials", "1", "--steps", "40"],
+    "experiment": ["--runs", "2", "--generations", "2", "--pop", "6", "--trials", "1", "--steps", "40"],
+    "run": ["--generations", "2", "--pop", "6", "--trials", "1", "--steps", "40", "--verify-trials", "2"],
+    "sim": ["--trials", "10"],
+    "verify": ["--trials", "2"],
+    "coupling": ["--trials", "5"],
+    "build-sheet": ["--trials", "5"],
+}
+
+#: (pattern in the command, why it is not run here)
+SKIP = [
+    (r"\bpip install\b", "installs circuitc: the test runs the checkout's own circuitc as .venv/bin/circuitc"),
+    (r"python3? -m venv\b", "makes the venv: the test provides .venv/bin/circuitc"),
+    (r"-m pytest\b", "the test suite itself"),
+    (r"^dask (scheduler|worker)\b", "starts a Dask cluster; the executor is tested on a LocalCluster in tests/evolve"),
+    (r"--scheduler tcp://HOST", "HOST stands for the user's scheduler"),
+]
+
+#: tools some documented commands need (skip the whole test locally when missing)
+TOOLS = ("gcc", "m68k-linux-gnu-gcc", "dot")
+
+
+@dataclass(frozen=True)
+class DocCommand:
+    """One documented command: where it is, the shell text, and the error line it documents (or None)."""
+
+    page: str
+    line: int
+    text: str
+    error: str | None
+
+    def __str__(self) -> str:
+        return f"{self.page}:{self.line}: {self.text}"
+
+
+def _blocks(text: str):
+    """Yield (language, first line number, lines) of every fenced block of a Markdown text."""
+    lines = text.splitlines()
+    i = 0
+    while i < len(lines):
+        m = re.match(r"^```\s*([\w-]*)", lines[i])
+        if m:
+            lang, start, body = m.group(1).lower(), i + 2, []
+            i += 1
+            while i < len(lines) and not lines[i].startswith("```"):
+                body.append(lines[i])
+                i += 1
+            yield lang, start, body
+        i += 1
+
+
+def extract(page: Path) -> list[DocCommand]:
+    """Return the commands of *page* in order (see the module docstring)."""
+    out: list[DocCommand] = []
+    name = page.relative_to(ROOT).as_posix()
+    for lang, start, body in _blocks(page.read_text(encoding="utf-8")):
+        if lang not in ("sh", "bash", "shell", "console", ""):
+            continue
+        prompted = any(line.startswith("$ ") for line in body)
+        if lang in ("console", "") and not prompted:
+            continue
+        k = 0
+        while k < len(body):
+            line = body[k].rstrip()
+            if prompted and not line.startswith("$ "):
+                k += 1
+                continue
+            command = line[2:] if line.startswith("$ ") else line
+            at = start + k
+            k += 1
+            shown = []
+            while prompted and k < len(body) and not body[k].startswith("$ "):
+                shown.append(body[k])
+                k += 1
+            if not command.strip() or command.lstrip().startswith("#"):
+                continue
+            error = shown[0].strip() if shown and shown[0].startswith("circuitc: error:") else None
+            out.append(DocCommand(name, at, command, error))
+    return out
+
+
+def _skip_reason(part: str) -> str | None:
+    for pattern, why in SKIP:
+        if re.search(pattern, part.strip()):
+            return why
+    return None
+
+
+def runnable(command: str) -> tuple[str | None, list[str]]:
+    """Return (the shell text to run, or None when nothing is left; the skipped parts with reasons)."""
+    kept, skipped = [], []
+    for part in re.split(r"\s*&&\s*", command):
+        why = _skip_reason(part)
+        if why is not None:
+            skipped.append(f"{part.strip()} ({why})")
+            continue
+        words = shlex.split(part, comments=True)
+        if len(words) >= 2 and Path(words[0]).name == "circuitc" and words[1] in SHRINK:
+            words += SHRINK[words[1]]
+        kept.append(shlex.join(words))
+    return (" && ".join(kept) if kept else None), skipped
+
+
+def all_commands() -> list[DocCommand]:
+    """Every documented command of README.md, then docs/*.md by name."""
+    return [c for page in PAGES for c in extract(page)]
+
+
+def _fresh_checkout(tmp: Path) -> Path:
+    work = tmp / "checkout"
+    work.mkdir()
+    for name in ("examples", "docs"):
+        shutil.copytree(ROOT / name, work / name)
+    shutil.copy(ROOT / "README.md", work / "README.md")
+    bin_dir = work / ".venv" / "bin"
+    bin_dir.mkdir(parents=True)
+    shim = bin_dir / "circuitc"
+    shim.write_text(f"#!/bin/sh\nPYTHONPATH={shlex.quote(str(ROOT))} exec {shlex.quote(sys.executable)} -m circuitc \"$@\"\n")
+    shim.chmod(shim.stat().st_mode | stat.S_IXUSR)
+    (bin_dir / "python").symlink_to(sys.executable)
+    return work
+
+
+def test_the_extractor_reads_prompts_blocks_and_documented_errors(tmp_path):
+    page = tmp_path / "p.md"
+    page.write_text("```sh\ncircuitc parse a.txt   # canonical\n# a comment\n```\n\n```text\ncircuitc x [--y]\n```\n\n"
+                    "```\n$ circuitc check bad.txt\ncircuitc: error: bad.txt:1:2: no\n$ circuitc parse b.txt\n(PROG)\n```\n")
+    global ROOT
+    saved, ROOT = ROOT, tmp_path
+    try:
+        found = extract(page)
+    finally:
+        ROOT = saved
+    assert [(c.line, c.text, c.error) for c in found] == [
+        (2, "circuitc parse a.txt   # canonical", None),
+        (11, "circuitc check bad.txt", "circuitc: error: bad.txt:1:2: no"),
+        (13, "circuitc parse b.txt", None)]
+    assert runnable("python3 -m venv .venv && .venv/bin/pip install . && .venv/bin/circuitc run T --out run")[0] == \
+        ".venv/bin/circuitc run T --out run " + " ".join(SHRINK["run"])
+    assert runnable("pip install '.[dask]'")[0] is None
+
+
+def test_every_documented_command_runs_as_written(tmp_path):
+    for tool in TOOLS:
+        require_tool(tool)
+    commands = all_commands()
+    assert len(commands) >= 25 and {c.page for c in commands} >= {"README.md", "docs/firmware.md"}
+    work = _fresh_checkout(tmp_path)
+    env = {**os.environ, "PATH": f"{work / '.venv' / 'bin'}{os.pathsep}{os.environ['PATH']}", "PYTHONPATH": str(ROOT)}
+    ran = 0
+    for c in commands:
+        shell, _ = runnable(c.text)
+        if shell is None:
+            continue
+        done = subprocess.run(["bash", "-c", shell], cwd=work, env=env, capture_output=True, text=True, timeout=300)
+        ran += 1
+        if c.error is not None:
+            assert done.returncode == 2, f"{c}: exit {done.returncode}, documented error {c.error!r}\n{done.stderr[-2000:]}"
+            assert done.stderr.strip() == c.error, f"{c}: the error is no longer the documented one:\n{done.stderr}"
+        else:
+            assert done.returncode == 0, f"{c}: exit {done.returncode}\n{done.stdout[-1000:]}\n{done.stderr[-2000:]}"
+    assert ran >= 20
