@@ -115,9 +115,14 @@ def run(quick: bool = False) -> list[dict]:
 
 def main() -> int:
     """Print the benchmark table (``python -m sim.bench [--quick]``); return 0."""
-    import sys
+    import argparse
 
-    quick = "--quick" in sys.argv[1:]
+    parser = argparse.ArgumentParser(prog="python -m sim.bench",
+                                     description="Robot-steps per second of the batched simulator against a plain "
+                                                 "per-robot Python loop, in the obstacle arena and in 4/16/64-wall "
+                                                 "arenas.")
+    parser.add_argument("--quick", action="store_true", help="small sizes (a smoke run)")
+    quick = parser.parse_args().quick
     for row in run(quick=quick):
         ratio = row["value"] / row["baseline"]
         print(f"{row['case']:28s} {row['value']:>12,.0f} {row['unit']}   loop {row['baseline']:>8,.0f}   {ratio:7.1f}x")

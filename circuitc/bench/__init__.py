@@ -22,6 +22,22 @@ BENCHMARKS: dict[str, str] = {
 }
 
 
+#: benchmark name -> (module its baseline needs, the extra that installs it)
+REQUIRES: dict[str, tuple[str, str]] = {
+    "evolve": ("deap", "bench"),
+}
+
+
+def missing_requirement(name: str) -> str | None:
+    """Return why benchmark *name* cannot run here (a one-line how-to-install), or None when it can."""
+    need = REQUIRES.get(name)
+    if need is None or importlib.util.find_spec(need[0]) is not None:
+        return None
+    module, extra = need
+    return (f"its baseline needs {module}, which is not installed: pip install 'circuitc[{extra}]' "
+            f"(in a checkout: .venv/bin/pip install '.[{extra}]')")
+
+
 @dataclass(frozen=True)
 class BenchRow:
     """One measured case: circuitc's figure, the baseline's figure, and their ratio.

@@ -43,12 +43,18 @@ def run(args) -> int:
             raise CircuitcError("bench", f"unknown benchmark {args.name!r}; choose from {', '.join(bench.BENCHMARKS)}")
         if args.name not in names:
             raise CircuitcError("bench", f"benchmark {args.name!r} is not available in this installation")
+        why = bench.missing_requirement(args.name)
+        if why is not None:
+            raise CircuitcError(f"bench {args.name}", why)
         names = [args.name]
+    skipped = {name: why for name in names if (why := bench.missing_requirement(name)) is not None}
     rows = []
     for name in names:
-        rows.extend(bench.run_benchmark(name, quick=args.quick))
+        if name not in skipped:
+            rows.extend(bench.run_benchmark(name, quick=args.quick))
     if args.json:
-        json.dump({"machine": machine_description(), "rows": [r.as_dict() for r in rows]}, sys.stdout, indent=2)
+        json.dump({"machine": machine_description(), "rows": [r.as_dict() for r in rows],
+                   "skipped": [{"benchmark": n, "reason": why} for n, why in skipped.items()]}, sys.stdout, indent=2)
         sys.stdout.write("\n")
         return 0
     print(f"machine: {machine_description()}")
@@ -61,4 +67,6 @@ def run(args) -> int:
     widths = [max(len(row[i]) for row in table) for i in range(len(header))]
     for row in table:
         print("  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip())
+    for name, why in skipped.items():
+        print(f"{name}: skipped: {why}")
     return 0

@@ -174,9 +174,26 @@ def report(bit_cases: int = 30, deep: int = 60) -> dict:
     return out
 
 
-if __name__ == "__main__":
+def main(argv=None) -> int:
+    """``python -m circuitc.logic.abc_compare [--bit-cases N] [--deep N]``: print :func:`report` as JSON; return 0."""
+    import argparse
     import json
     import sys
 
-    json.dump(report(), sys.stdout, indent=1)
+    parser = argparse.ArgumentParser(
+        prog="python -m circuitc.logic.abc_compare",
+        description="Compare the compiler with Berkeley ABC (and Yosys at the bit level) on the corpora of "
+                    "docs/compiler.md and print the summaries as JSON. Needs berkeley-abc and yosys; the full "
+                    "run takes minutes.")
+    parser.add_argument("--bit-cases", type=int, default=30, metavar="N",
+                        help="bit-level trees of each corpus (default 30)")
+    parser.add_argument("--deep", type=int, default=60, metavar="N",
+                        help="pairs of depth-13, 80-atom trees (default 60)")
+    args = parser.parse_args(argv)
+    json.dump(report(bit_cases=args.bit_cases, deep=args.deep), sys.stdout, indent=1)
     sys.stdout.write("\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -24,3 +24,32 @@ def test_bench_sim_quick_json(capsys):
 def test_unknown_benchmark_is_a_one_line_error(capsys):
     assert main(["bench", "nope"]) == 2
     assert "unknown benchmark 'nope'" in capsys.readouterr().err
+
+
+def _without_deap(monkeypatch):
+    import importlib.util
+
+    from circuitc import bench
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "deap" else real(name, *a))
+    monkeypatch.setattr(bench, "BENCHMARKS", {"sim": bench.BENCHMARKS["sim"], "evolve": bench.BENCHMARKS["evolve"]})
+
+
+def test_without_deap_every_other_benchmark_runs_and_one_line_says_how_to_add_it(capsys, monkeypatch):
+    _without_deap(monkeypatch)
+    assert main(["bench", "--quick"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert any(line.startswith("sim ") for line in lines) and not any(line.startswith("evolve ") for line in lines)
+    assert lines[-1] == ("evolve: skipped: its baseline needs deap, which is not installed: pip install "
+                         "'circuitc[bench]' (in a checkout: .venv/bin/pip install '.[bench]')")
+    assert main(["bench", "--quick", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["skipped"][0]["benchmark"] == "evolve" and {r["benchmark"] for r in out["rows"]} == {"sim"}
+
+
+def test_the_evolve_benchmark_without_deap_is_a_one_line_error(capsys, monkeypatch):
+    _without_deap(monkeypatch)
+    assert main(["bench", "evolve", "--quick"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "circuitc: error: bench evolve: its baseline needs deap" in err
