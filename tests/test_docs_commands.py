@@ -198,3 +198,15 @@ def test_every_documented_command_runs_as_written(tmp_path):
         else:
             assert done.returncode == 0, f"{c}: exit {done.returncode}\n{done.stdout[-1000:]}\n{done.stderr[-2000:]}"
     assert ran >= 20
+
+
+def test_docs_cite_only_files_that_ship():
+    """Every relative link resolves, and no page cites a file outside the project."""
+    for page in PAGES:
+        text = page.read_text(encoding="utf-8")
+        for target in re.findall(r"\]\(([^)\s]+)\)", text):
+            if re.match(r"[a-z]+:", target) or target.startswith("#"):
+                continue
+            path = (page.parent / target.split("#", 1)[0]).resolve()
+            assert path.exists(), f"{page.name}: link to {target} which is not in the project"
+        assert not re.search(r"\b(SPEC|DESIGN)(\.md)?\b", text), f"{page.name} cites SPEC/DESIGN, not in the project"

@@ -167,10 +167,12 @@ def run_experiment(args) -> int:
                                  progress=_progress(args), log=print)
     finally:
         executor.close()
-    print(f"{task.name}: {args.runs} runs, {summary['seconds']:.1f} s of run time; final best penalty "
-          f"{summary['final_best']:.6g} (mean over runs), population mean {summary['final_mean']:.6g}")
-    print(f"  best robot: run {summary['best_run']} ({summary['best_fitness']:.6g}); files in {args.out}: "
-          "curves.csv, curves.png, best.json, trajectory.png")
+    print(f"{task.name}: {args.runs} runs, {summary['seconds']:.1f} s of run time; last generation: best penalty "
+          f"{summary['final_best']:.6g}, population mean {summary['final_mean']:.6g} (means over runs, on that "
+          "generation's trials)")
+    trials = summary.get("compared_trials", task.trials)
+    print(f"  best robot: run {summary['best_run']}, penalty {summary['best_fitness']:.6g} on {trials} trials "
+          f"common to all runs; files in {args.out}: curves.csv, curves.png, best.json, trajectory.png")
     return 0
 
 

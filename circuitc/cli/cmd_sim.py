@@ -57,6 +57,13 @@ def parse_body(text: str, option: str = "--body"):
     return body_from_json(data, where=f"{text}: body")
 
 
+def _has_grid(task, world) -> bool:
+    """Return True when the world the trials ran in has an exploration grid."""
+    from sim.world import load_world
+
+    return load_world(task.world if world is None else world).base.grid is not None
+
+
 def run(args) -> int:
     """Simulate and print one line per trial (or JSON)."""
     from circuitc.cli.inputs import load_controller
@@ -106,18 +113,21 @@ def run(args) -> int:
         print(json.dumps({"summary": summary, "trials": trials}, indent=2))
         return 0
     box = bool(np.any(res.box_distance > 0) or task.fitness.function == "box-pushing")
-    head = f"{'trial':>5}  {'penalty':>10}  {'bumps':>5}  {'distance/m':>10}  {'coverage':>8}"
+    grid = _has_grid(task, world)  # coverage means something only where the world has a grid
+    head = f"{'trial':>5}  {'penalty':>10}  {'bumps':>5}  {'distance/m':>10}" + (f"  {'coverage':>8}" if grid else "")
     print(head + (f"  {'box/m':>6}  {'pushing':>7}" if box else ""))
     steps = args.steps or task.steps
     for t in trials:
-        line = f"{t['trial']:>5}  {t['penalty']:>10.4f}  {t['bumps']:>5}  {t['distance']:>10.3f}  {t['coverage']:>8.1%}"
+        line = f"{t['trial']:>5}  {t['penalty']:>10.4f}  {t['bumps']:>5}  {t['distance']:>10.3f}"
+        if grid:
+            line += f"  {t['coverage']:>8.1%}"
         if box:
             line += f"  {t['box_distance']:>6.3f}  {t['box_steps'] / steps:>7.1%}"
         print(line)
-    tail = f"; box moved {summary['mean_box_distance']:.3f} m on average" if box else ""
+    tail = f"; mean coverage {summary['mean_coverage']:.1%}" if grid else ""
+    tail += f"; box moved {summary['mean_box_distance']:.3f} m on average" if box else ""
     print(f"{task.name}: mean penalty {summary['mean_penalty']:.4f}; {summary['successes']}/{args.trials} trials "
-          f"without a bump; mean distance {summary['mean_distance']:.3f} m; mean coverage "
-          f"{summary['mean_coverage']:.1%}{tail}")
+          f"without a bump; mean distance {summary['mean_distance']:.3f} m{tail}")
     if args.plot:
         print(f"trajectory of trial {args.plot_trial}: {args.plot}")
     return 0

@@ -77,7 +77,8 @@ def run_experiment(task: Task, runs: int, out: str | Path, seed: int = 0, execut
         seconds.append(secs)
         if log is not None:
             took = f"{secs:.1f} s" if secs is not None else "kept"
-            log(f"run {r + 1}/{runs} (seed {seed + r}): best penalty {best.fitness:.6g} ({took})")
+            log(f"run {r + 1}/{runs} (seed {seed + r}): its best robot's penalty {best.fitness:.6g} over its "
+                f"{best.extra.get('fitness_trials', task.trials)} final trials ({took})")
     gens, best_curve, mean_curve = aggregate(logs)
     write_curves(out / "curves.csv", gens, best_curve, mean_curve)
     experiment_curve(gens, best_curve[:, 0], mean_curve[:, 0], out / "curves.png",
@@ -100,7 +101,7 @@ def run_experiment(task: Task, runs: int, out: str | Path, seed: int = 0, execut
         "seconds": sum(x for x in seconds if x is not None), "run_seconds": seconds,
         "wall_seconds": time.perf_counter() - started,
         "run_best": [float(b.fitness) for b in bests], "compared_fitness": [float(f) for f in fit],
-        "best_run": k, "best_fitness": float(fit[k]),
+        "best_run": k, "best_fitness": float(fit[k]), "compared_trials": trials,
         "final_best": float(best_curve[-1, 0]), "final_mean": float(mean_curve[-1, 0]),
         "executor": getattr(executor, "name", "serial"),
     }

@@ -79,7 +79,8 @@ def test_sim_prints_every_trial(tmp_path, capsys):
     argv = ["sim", str(tree), "--task", "obstacle-avoidance", "--trials", "3", "--steps", "40", "--seed", "2"]
     assert main(argv + ["--plot", str(plot)]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[0].split() == ["trial", "penalty", "bumps", "distance/m", "coverage"]
+    assert out[0].split() == ["trial", "penalty", "bumps", "distance/m"]  # no grid: no coverage column
+    assert "coverage" not in "\n".join(out)
     assert [line.split()[0] for line in out[1:4]] == ["0", "1", "2"]
     assert "trials without a bump" in out[4]
     assert plot.stat().st_size > 1000
@@ -114,6 +115,12 @@ def test_experiment_and_coupling(tmp_path, capsys):
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "2 runs" in text
+    # three different figures, each saying what it is
+    summary = json.loads((out / "summary.json").read_text())
+    assert text.count("its best robot's penalty") == 2 and "final trials" in text
+    assert f"last generation: best penalty {summary['final_best']:.6g}," in text
+    assert (f"best robot: run {summary['best_run']}, penalty {summary['best_fitness']:.6g} on "
+            f"{summary['compared_trials']} trials common to all runs") in text
     for name in ("curves.csv", "curves.png", "best.json", "trajectory.png", "summary.json", "run-00/best.json",
                  "run-01/log.csv"):
         assert (out / name).is_file(), name
@@ -148,3 +155,10 @@ def test_bench_evolve_quick(capsys):
     assert main(["bench", "evolve", "--quick", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)["rows"]
     assert rows[0]["benchmark"] == "evolve" and rows[0]["baseline"] > 0 and rows[0]["value"] > 0
+
+
+def test_sim_shows_coverage_only_where_the_world_has_a_grid(capsys):
+    argv = ["sim", str(EXAMPLES / "evolved-exploration.json"), "--trials", "2", "--steps", "30"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].split()[-1] == "coverage" and "mean coverage" in out[-1]
