@@ -76,18 +76,28 @@ def _environment() -> jinja2.Environment:
                               keep_trailing_newline=True)
 
 
+#: below this a value (relative to its scale) is floating-point noise of the snapping, shown as 0
+_NOISE = 1e-9
+
+
+def _denoise(value: float, scale: float = 1.0) -> float:
+    return 0.0 if abs(value) < _NOISE * max(1.0, abs(scale)) else value
+
+
 def _fmt(value: float, digits: int = 3) -> str:
+    value = _denoise(value)
     return f"{value:.{digits}g}" if abs(value) < 1e5 else f"{value:.3e}"
 
 
 def _context(sheet_ind: Individual, plan: BuildPlan, bom: list[BomRow], svg: str, source: str,
              catalog: Catalog, resim) -> dict:
     def dev_row(d):
-        rel = d.relative
+        rel = None if d.relative is None else _denoise(d.relative)
+        diff = _denoise(d.difference, max(abs(d.evolved), abs(d.built)))
         if d.unit == "rev":
-            deviation = f"{d.difference * 360:+.1f}\u00b0"
+            deviation = f"{diff * 360:+.1f}\u00b0"
         else:
-            deviation = f"{d.difference:+.3g} {d.unit}" + (f" ({rel * 100:+.1f} %)" if rel is not None else "")
+            deviation = f"{diff:+.3g} {d.unit}" + (f" ({rel * 100:+.1f} %)" if rel is not None else "")
         return {"name": d.name, "unit": d.unit, "evolved": _fmt(d.evolved, 4), "built": _fmt(d.built, 4),
                 "deviation": deviation, "note": d.note, "flagged": d.flagged}
 

@@ -137,12 +137,17 @@ def stage_trajectory(ctx: RunContext) -> dict[str, Any]:
     res = evaluate_controllers(task, [best.brain], [best.body], trials=trials, seed=ctx.seed + 1,
                                world=task.test_world, rollout=True)
     plot_trajectory(res.rollout, folder / "trajectory.png", robot=0,
-                    title=f"{task.name}: test trial 0, penalty {res.penalty[0, 0]:.4g}, bumps {int(res.bumps[0, 0])}")
+                    title=f"{task.name}\ntest trial 0: penalty {res.penalty[0, 0]:.4g}, bumps {int(res.bumps[0, 0])}")
     return {
         "picture": "trajectory/trajectory.png", "trials": trials, "seed": ctx.seed + 1,
         "mean_penalty": float(res.penalty[0].mean()), "successes": int(res.successes[0]),
         "mean_distance": float(res.distance[0].mean()), "mean_coverage": float(res.coverage[0].mean()),
     }
+
+
+def _clean(value: float, scale: float = 1.0) -> float:
+    """Return *value*, or 0.0 where it is floating-point noise (below 1e-9 of *scale*, at least 1)."""
+    return 0.0 if abs(value) < 1e-9 * max(1.0, abs(scale)) else float(value)
 
 
 def stage_build(ctx: RunContext) -> dict[str, Any]:
@@ -170,8 +175,10 @@ def stage_build(ctx: RunContext) -> dict[str, Any]:
         "built": True, "kit": plan.kit.name, "multiplexers": plan.multiplexers,
         "wheel": plan.wheel.lego_size or plan.wheel.id, "wheel_base_studs": plan.wheel_base_studs,
         "sensors": len(plan.sensors),
-        "deviations": [{"parameter": d.name, "unit": d.unit, "evolved": d.evolved, "built": d.built,
-                        "relative": d.relative, "flagged": d.flagged} for d in plan.deviations],
+        "deviations": [{"parameter": d.name, "unit": d.unit, "evolved": _clean(d.evolved), "built": _clean(d.built),
+                        "difference": _clean(d.difference, max(abs(d.evolved), abs(d.built))),
+                        "relative": None if d.relative is None else _clean(d.relative), "flagged": d.flagged}
+                       for d in plan.deviations],
         "warnings": list(plan.warnings),
         "resim": {"trials": resim.trials, "evolved_successes": resim.evolved_successes,
                   "built_successes": resim.built_successes, "evolved_penalty": resim.evolved_penalty,

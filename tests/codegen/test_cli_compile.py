@@ -27,7 +27,7 @@ def test_compile_host_writes_the_contract_files(tmp_path, capsys):
     src = write(tmp_path, "(PROG (> IR2 0.3) (DELAY (> 0.6 IR5)))")
     out = tmp_path / "fw"
     assert main(["compile", str(src), "--target", "host", "-o", str(out)]) == 0
-    names = sorted(p.name for p in out.iterdir())
+    names = sorted(p.name for p in out.iterdir() if not p.name.startswith(".circuitc."))  # not the folder marker and lock
     assert names == ["Makefile", "README.md", "circuit.c", "circuit.h", "circuit_host.c", "main.c"]
     header = (out / "circuit.h").read_text()
     assert "#define CIRCUIT_NUM_SENSORS 8" in header and "#define CIRCUIT_NUM_OUTPUTS 2" in header

@@ -101,13 +101,13 @@ def test_cli_writes_every_file(tmp_path, capsys):
     src.write_text(json.dumps(individual()))
     out = tmp_path / "sheet"
     assert main(["build-sheet", str(src), "--kit", "ev3", "-o", str(out), "--multiplexer"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == sorted(OUTPUT_FILES)
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".circuitc.")) == sorted(OUTPUT_FILES)
     assert "8 sensors (2 multiplexers)" in capsys.readouterr().out
     kept = load_individual(out / "built-body.json")
     assert kept.extra["note"] == "kept" and kept.task == "coevolve-obstacle-avoidance"
     # again into the same folder: files replaced, nothing else left behind
     assert main(["build-sheet", str(src), "--kit", "nxt", "-o", str(out), "--multiplexer"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == sorted(OUTPUT_FILES)
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".circuitc.")) == sorted(OUTPUT_FILES)
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".sheet.")]
 
 

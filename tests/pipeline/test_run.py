@@ -158,3 +158,16 @@ def test_a_damaged_stage_record_or_json_file_is_not_trusted(tmp_path):
         "evolve/best.json: unreadable")
     assert pipeline.damaged_file(tmp_path, {"line": "no record"}) == "stage.json records no files"
     assert pipeline.damaged_file(tmp_path, {pipeline.FILES_KEY: {}}) is None
+
+
+def test_report_gives_bearings_in_degrees_like_the_sheet_and_no_float_noise(run_dir):
+    html = (run_dir / "report.html").read_text()
+    table = re.search(r'<table id="deviations">(.*?)</table>', html, re.S).group(1)
+    sheet = (run_dir / "build" / "sheet.md").read_text()
+    bearings = [row for row in table.split("<tr>") if "bearing" in row]
+    assert bearings and all("&deg;" in row and " %" not in row for row in bearings)
+    for row in bearings:  # the same deviation as the sheet's
+        name = re.search(r"<td>(sensor [^<]+ bearing)</td>", row).group(1)
+        degrees = re.search(r"([+-]\d+\.\d)&deg;", row).group(1)
+        assert re.search(rf"\| {re.escape(name)} \|[^\n]*\| {re.escape(degrees)}\u00b0 \|", sheet), (name, degrees)
+    assert not re.search(r"\de-1\d", table + sheet)
