@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import sys
 
-from circuitc import outputs
+from circuitc import bounds, notices, outputs
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
 
@@ -37,6 +37,7 @@ def _add_task_options(p, generations_help: str = "generations (default: the task
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--force", action="store_true",
                    help="write into --out even when it holds files this command did not make")
+    bounds.add_options(p)
 
 
 def register(subparsers) -> None:
@@ -79,6 +80,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", metavar="DIR", type=options.output_folder, help="write coupling.md and coupling.json there")
     p.add_argument("--force", action="store_true", help="write into --out even when it holds files this command did not make")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
+    bounds.add_options(p)
     p.set_defaults(func=run_coupling)
 
 
@@ -107,6 +109,16 @@ def _with_overrides(task, args):
         raise CircuitcError(option, err.what) from None
 
 
+def check_run_size(task, args, command: str, runs: int = 1) -> None:
+    """Refuse an evolution over the memory or time limits (see :mod:`circuitc.bounds`); announce a long one."""
+    ev = task.evolution
+    robots = ev.islands * ev.population * task.trials
+    sizes = (f"{runs} runs x " if runs > 1 else "") + (f"{ev.generations} generations x {ev.islands} islands x "
+                                                        f"{ev.population} x {task.trials} trials x {task.steps} steps")
+    est = bounds.estimate(robots, task.steps, batches=runs * (ev.generations + 1), compiled=True, sizes=sizes)
+    bounds.check(est, command, args.max_memory, args.max_hours)
+
+
 def _executor(args):
     from circuitc.evolve.executors import make_executor
 
@@ -130,6 +142,8 @@ def run_evolve(args) -> int:
     folder = outputs.OutputFolder(args.out, "evolve", force=args.force, known=("checkpoint.json",))
     folder.check()
     check_worlds(task)
+    notices.task_light_without_lights(task)
+    check_run_size(task, args, "evolve")
     executor = _executor(args)
     try:
         with folder:
@@ -159,6 +173,7 @@ def run_experiment(args) -> int:
     task = load_task_from_args(args)
     folder = outputs.OutputFolder(args.out, "experiment", force=args.force, known=("curves.csv", "run-00"))
     folder.check()
+    check_run_size(task, args, "experiment", runs=args.runs)
     executor = _executor(args)
     try:
         with folder:
@@ -223,13 +238,18 @@ def run_coupling(args) -> int:
     trials = task.test_trials if args.trials is None else args.trials
     if trials < 1:
         raise CircuitcError("--trials", f"must be a whole number >= 1, got {trials}")
+    levels = [_levels(getattr(args, k), f"--{k}") for k in ("sizes", "bases", "radii")]
+    bodies = 1
+    for given, default in zip(levels, (3, 3, 4)):
+        bodies *= len(given) if given is not None else default
+    bounds.check(bounds.estimate(bodies * trials, task.steps, sizes=f"{bodies} bodies x {trials} trials x {task.steps} steps"),
+                 "coupling", args.max_memory, args.max_hours)
     table = coupling_table(task, ind, trials=trials, seed=args.seed, sizes=_levels(args.sizes, "--sizes"),
                            bases=_levels(args.bases, "--bases"), radii=_levels(args.radii, "--radii"))
+    # printed before the folder is written: a failure to print leaves no folder
+    sys.stdout.write(json.dumps(table, indent=2) + "\n" if args.json else table_markdown(table))
+    sys.stdout.flush()
     if folder is not None:
         with folder:
             write_outputs(table, args.out)
-    if args.json:
-        print(json.dumps(table, indent=2))
-    else:
-        sys.stdout.write(table_markdown(table))
     return 0

@@ -6,7 +6,7 @@ import json
 import sys
 from pathlib import Path
 
-from circuitc import outputs
+from circuitc import bounds, notices, outputs
 from circuitc.cli.inputs import load_controller
 from circuitc.codegen import netlist
 from circuitc.codegen.buildrecord import build_settings
@@ -65,6 +65,7 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=options.seed, default=0, metavar="S", help="seed of the trials (default 0)")
     p.add_argument("--steps", type=int, metavar="T", help="steps per trial (default: the task's)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
+    bounds.add_options(p)
     p.set_defaults(func=run_verify)
 
 
@@ -130,14 +131,14 @@ def run_compile(args) -> int:
     report = None
     if args.check or args.json:
         report = check_target(target, fw.files, Path(args.sdk) if args.sdk else None)
-    with folder:
-        written = write_firmware(fw, args.output)
-    if args.json:
+    if args.json:  # printed before the folder is written: a failure to print leaves no folder
         out = {"output": str(Path(args.output)), **fw.summary(), "check": report.as_dict() if report else None,
                "sizes": {o.source.replace(".c", ".o"): o.sections for o in (report.objects if report else ()) if o.ok}}
-        json.dump(out, sys.stdout, indent=2)
-        sys.stdout.write("\n")
-    else:
+        sys.stdout.write(json.dumps(out, indent=2) + "\n")
+        sys.stdout.flush()
+    with folder:
+        written = write_firmware(fw, args.output)
+    if not args.json:
         print(f"wrote {len(written)} files to {args.output} for {target.name} ({target.title})")
         print(f"  circuit: {ir.n_outputs} outputs, {len(ir.sensors_read)} of {ir.n_sensors} inputs read, "
               f"{len(ir.gates)} gates, {ir.n_state} state bits")
@@ -191,6 +192,13 @@ def run_verify(args) -> int:
         raise CircuitcError("--steps", f"must be at least 1, got {args.steps}")
     controller = load_controller(args.file)
     task, body = _task_and_body(args, controller)
+    if args.task:
+        notices.other_task(controller.individual, task.name)
+    notices.light_without_lights(controller.tree, task.world, controller.source)
+    steps = args.steps or task.steps
+    bounds.check(bounds.estimate(args.trials, steps, batches=3, record=True,
+                                 sizes=f"3 controllers x {args.trials} trials x {steps} steps"),
+                 "verify", args.max_memory, args.max_hours)
     report = verify(controller.tree, task, body, trials=args.trials, seed=args.seed, steps=args.steps)
     if args.json:
         json.dump(report.as_dict(), sys.stdout, indent=2)

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from circuitc import bounds, notices
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
 
@@ -33,6 +34,7 @@ def register(subparsers) -> None:
     p.add_argument("--plot", metavar="OUT.png", type=options.picture_file, help="draw the trajectory of one trial (PNG or SVG)")
     p.add_argument("--plot-trial", type=int, default=0, metavar="J", help="the trial --plot draws (default: 0)")
     p.add_argument("--json", action="store_true", help="print the trials as JSON")
+    bounds.add_options(p)
     p.set_defaults(func=run)
 
 
@@ -90,8 +92,14 @@ def run(args) -> int:
     validate(ctl.tree, body.sensor_rules, where=ctl.source)
     if not 0 <= args.plot_trial < args.trials:
         raise CircuitcError("--plot-trial", f"must be a trial 0..{args.trials - 1}, got {args.plot_trial}")
+    steps = args.steps or task.steps
+    bounds.check(bounds.estimate(args.trials, steps, record=bool(args.plot),
+                                 sizes=f"{args.trials} trials x {steps} steps"), "sim", args.max_memory, args.max_hours)
     controller = BatchInterpreter(ctl.tree)
     world = task.test_world if args.test else None
+    if args.task:
+        notices.other_task(ctl.individual, task.name)
+    notices.light_without_lights(ctl.tree, task.world if world is None else world, ctl.source)
     res = evaluate_controllers(task, [controller], [body], trials=args.trials, seed=args.seed, steps=args.steps,
                                world=world, rollout=bool(args.plot))
     trials = res.trial_dicts(0)

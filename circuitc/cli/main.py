@@ -16,7 +16,7 @@ import sys
 from typing import Sequence
 
 from circuitc import __version__
-from circuitc import outputs
+from circuitc import notices, outputs
 from circuitc.errors import CircuitcError
 
 #: command modules, in the order ``--help`` lists them
@@ -34,6 +34,32 @@ COMMAND_MODULES = [
 EXIT_USAGE = 2
 
 
+class _StandardOutput:
+    """sys.stdout, with a failed write (a full disk, a closed pipe) raised as an error naming it."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+    def _guard(self, call, *args):
+        try:
+            return call(*args)
+        except BrokenPipeError:
+            raise
+        except OSError as err:
+            raise CircuitcError("standard output", f"cannot write: {err.strerror or err}") from None
+
+    def write(self, text):
+        """Write *text*; return the count written."""
+        return self._guard(self._stream.write, text)
+
+    def flush(self):
+        """Flush the stream."""
+        return self._guard(self._stream.flush)
+
+
 class OneLineParser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors follow the one-line error convention."""
 
@@ -49,6 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Evolve robot controllers and bodies; compile, verify and export them.",
     )
     parser.add_argument("--version", action="version", version=f"circuitc {__version__}")
+    parser.add_argument("--warnings-as-errors", action="store_true",
+                        help="make every warning an error (exit 2); may also follow the command")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     subparsers.required = True
     for name in COMMAND_MODULES:
@@ -60,10 +88,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``circuitc`` command with *argv* (default: ``sys.argv[1:]``); return the exit status."""
     outputs.resume_hint = ""
     outputs.command_line = list(sys.argv[1:] if argv is None else argv)
+    argv = [a for a in outputs.command_line if a != "--warnings-as-errors"]
+    notices.strict = len(argv) != len(outputs.command_line)
+    real_stdout = sys.stdout
+    sys.stdout = _StandardOutput(real_stdout)
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
-        return int(args.func(args) or 0)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()  # a full disk shows here, while the error can still be reported
+        return status
     except CircuitcError as err:
         print(f"circuitc: error: {err.one_line()}", file=sys.stderr)
         return EXIT_USAGE
@@ -78,6 +112,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         hint = f"; resume with: {outputs.resume_hint}" if outputs.resume_hint else ""
         print(f"circuitc: error: interrupted{hint}", file=sys.stderr)
         return 130
+    finally:
+        sys.stdout = real_stdout
 
 
 if __name__ == "__main__":

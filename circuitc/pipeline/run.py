@@ -29,6 +29,7 @@ from circuitc import atomic
 from circuitc.errors import CircuitcError
 from circuitc.pipeline import stages
 from circuitc.pipeline.stages import RunContext
+from circuitc.pipeline.tools import check_tools
 from circuitc.tasks.worlds import check_worlds
 
 #: (stage name, folder, function)
@@ -97,6 +98,26 @@ def _without_stage_prefix(text: str, name: str) -> str:
     return re.sub(rf"^(?:run: [a-z-]+|{re.escape(name)}): ", "", text)
 
 
+def _kept_stages(ctx: RunContext) -> tuple[dict[str, dict], dict[str, str]]:
+    """Return (the summaries of the stages a resumed run keeps, why the first unsound one reruns).
+
+    Stages are kept from the first on while their recorded files are sound; from the first one
+    that is not, every stage runs again.
+    """
+    kept: dict[str, dict] = {}
+    if not ctx.resume:
+        return kept, {}
+    for name, folder, _ in STAGES:
+        earlier = stages.load_summary(ctx.out / folder / "stage.json")
+        if earlier is None:
+            return kept, {}
+        problem = damaged_file(ctx.out, earlier)
+        if problem is not None:
+            return kept, {name: problem}
+        kept[name] = earlier
+    return kept, {}
+
+
 def run_pipeline(ctx: RunContext, resume_hint: str = "") -> dict[str, dict]:
     """Run every stage for *ctx* (skipping those finished earlier when ``ctx.resume``).
 
@@ -104,21 +125,22 @@ def run_pipeline(ctx: RunContext, resume_hint: str = "") -> dict[str, dict]:
     as ``run: STAGE: ...`` with *resume_hint* (the command that resumes) appended.
     """
     check_worlds(ctx.evolution_task)  # a world that cannot be run is refused before the folder is made
+    kept, rerun = _kept_stages(ctx)
+    tools = check_tools({name for name, _, _ in STAGES if name not in kept})
+    if tools.fatal:
+        raise CircuitcError("run", "; ".join(tools.fatal) + "; nothing was run")
+    for note in tools.notes:
+        ctx.warn(f"run: {note}")
     ctx.out.mkdir(parents=True, exist_ok=True)
     total = len(STAGES)
-    keep = ctx.resume
     for k, (name, folder, fn) in enumerate(STAGES, start=1):
         marker = ctx.out / folder / "stage.json"
-        if keep:
-            earlier = stages.load_summary(marker)
-            problem = damaged_file(ctx.out, earlier) if earlier is not None else "not finished"
-            if problem is None:
-                ctx.summaries[name] = earlier
-                ctx.log(f"[{k}/{total}] {name}: finished earlier, kept")
-                continue
-            keep = False  # this stage runs again, and so does every stage after it
-            if earlier is not None:
-                ctx.log(f"[{k}/{total}] {name}: finished earlier, but {problem}: running it again")
+        if name in kept:
+            ctx.summaries[name] = kept[name]
+            ctx.log(f"[{k}/{total}] {name}: finished earlier, kept")
+            continue
+        if name in rerun:
+            ctx.log(f"[{k}/{total}] {name}: finished earlier, but {rerun[name]}: running it again")
         ctx.log(f"[{k}/{total}] {name} ...")
         try:
             summary = fn(ctx)

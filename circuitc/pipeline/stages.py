@@ -33,6 +33,8 @@ class RunContext:
     resume: bool = False
     progress: bool = False
     log: Callable[[str], None] = print
+    #: a valid run that is probably not what was meant, or will do less than asked (one line on stderr)
+    warn: Callable[[str], None] = lambda line: None
     summaries: dict[str, dict] = field(default_factory=dict)
 
     def stage_dir(self, stage: str) -> Path:
