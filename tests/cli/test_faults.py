@@ -1,0 +1,239 @@
+"""Fault injection: interrupts and kills at random points, damaged run files, unwritable outputs
+and oversized requests.
+
+Every case ends in one line on stderr with exit status 2 (130 for Ctrl-C), nothing half written;
+an interrupted or killed run, resumed, ends with the very files of an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from circuitc.cli.main import main
+from tests.toolchain import require_tool
+
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLES = ROOT / "examples"
+EVOLVE = ["--generations", "12", "--pop", "6", "--islands", "2", "--trials", "1", "--steps", "20", "--seed", "5",
+          "--quiet"]
+RUN = ["--generations", "3", "--pop", "6", "--trials", "1", "--steps", "40", "--verify-trials", "2", "--seed", "2",
+       "--quiet"]
+#: the random points of the kills (fixed, so a failure can be replayed)
+POINTS = random.Random(2026)
+
+
+def _env() -> dict:
+    return {**os.environ, "PYTHONPATH": str(ROOT)}
+
+
+def _generation(folder: Path) -> int:
+    try:
+        return json.loads((folder / "checkpoint.json").read_text())["generation"]
+    except (OSError, ValueError, KeyError):
+        return 0
+
+
+def _interrupt(argv: list[str], cwd: Path, ready, sig: int) -> subprocess.CompletedProcess:
+    """Start ``circuitc ARGV``, send *sig* once ``ready()`` holds (plus a random instant), and wait."""
+    proc = subprocess.Popen([sys.executable, "-m", "circuitc", *argv], cwd=cwd, env=_env(), text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 240
+    while not ready() and proc.poll() is None:
+        assert time.monotonic() < deadline, "the run never reached the point to interrupt"
+        time.sleep(0.01)
+    time.sleep(POINTS.uniform(0.0, 0.3))
+    if proc.poll() is None:
+        proc.send_signal(sig)
+    out, err = proc.communicate(timeout=240)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+def _circuitc(argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "circuitc", *argv], cwd=cwd, env=_env(), text=True,
+                          capture_output=True, timeout=600)
+
+
+def _no_temporaries(folder: Path) -> None:
+    assert [p for p in folder.rglob("*.tmp")] == []
+
+
+@pytest.fixture(scope="module")
+def whole_evolution(tmp_path_factory) -> Path:
+    """The uninterrupted run the interrupted ones must end equal to."""
+    cwd = tmp_path_factory.mktemp("whole")
+    done = _circuitc(["evolve", "obstacle-avoidance", "--out", "oa", *EVOLVE], cwd)
+    assert done.returncode == 0, done.stderr
+    return cwd / "oa"
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["SIGINT", "SIGKILL"])
+def test_evolve_interrupted_at_a_random_point_resumes_to_the_same_run(whole_evolution, tmp_path, sig):
+    out = tmp_path / "oa"
+    stop_after = POINTS.randint(1, 10)
+    done = _interrupt(["evolve", "obstacle-avoidance", "--out", "oa", *EVOLVE], tmp_path,
+                      lambda: _generation(out) >= stop_after, sig)
+    if sig == signal.SIGINT and done.returncode != 0:  # it may have finished first
+        assert done.returncode == 130, done.stderr
+        lines = done.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("circuitc: error: interrupted; resume with: circuitc evolve")
+        resume = lines[0].split("resume with: circuitc ", 1)[1].split()
+    else:
+        resume = ["evolve", "obstacle-avoidance", "--out", "oa", *EVOLVE, "--resume"]
+    again = _circuitc(resume, tmp_path)
+    assert again.returncode == 0, again.stderr
+    for name in ("best.json", "log.csv", "config.toml"):
+        assert (out / name).read_text() == (whole_evolution / name).read_text(), name
+    _no_temporaries(out)
+
+
+@pytest.mark.slow
+def test_run_killed_in_a_random_stage_resumes_to_the_same_files(tmp_path):
+    require_tool("gcc")
+    whole = tmp_path / "whole"
+    whole.mkdir()
+    done = _circuitc(["run", "coevolve-obstacle-avoidance", "--out", "run", *RUN], whole)
+    assert done.returncode == 0, done.stderr
+    stage = POINTS.choice(["evolve", "circuit", "trajectory", "verify", "firmware"])
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    folder = cut / "run"
+    if stage == "evolve":
+        ready = lambda: _generation(folder / "evolve") >= 1  # noqa: E731
+    else:
+        ready = lambda: (folder / stage).is_dir()  # noqa: E731
+    _interrupt(["run", "coevolve-obstacle-avoidance", "--out", "run", *RUN], cut, ready, signal.SIGKILL)
+    again = _circuitc(["run", "coevolve-obstacle-avoidance", "--out", "run", *RUN, "--resume"], cut)
+    assert again.returncode == 0, (stage, again.stderr)
+    for name in ("evolve/best.json", "evolve/log.csv", "circuit/circuit.v", "circuit/circuit.blif",
+                 "firmware/host/circuit.c", "build/bom.csv", "build/model.ldr"):
+        assert (folder / name).read_bytes() == (whole / "run" / name).read_bytes(), (stage, name)
+    verify = json.loads((folder / "verify" / "verify.json").read_text())
+    assert verify == json.loads((whole / "run" / "verify" / "verify.json").read_text())
+    _no_temporaries(folder)
+
+
+# ---------------------------------------------------------------- damaged run files
+
+def _one_line(capsys, status: int, *parts: str) -> str:
+    err = capsys.readouterr().err
+    assert status == 2, err
+    assert err.count("\n") == 1 and err.startswith("circuitc: error: "), err
+    for part in parts:
+        assert part in err, err
+    return err
+
+
+def test_a_run_whose_checkpoint_is_damaged_names_it_once(tmp_path, capsys):
+    require_tool("gcc")
+    out = tmp_path / "run"
+    tiny = ["--generations", "1", "--pop", "4", "--islands", "1", "--trials", "1", "--steps", "10", "--quiet"]
+    assert main(["run", "obstacle-avoidance", "--out", str(out), *tiny]) == 0
+    (out / "evolve" / "stage.json").unlink()
+    (out / "evolve" / "checkpoint.json").write_bytes(os.urandom(64))
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file() and p.name != ".circuitc.lock"}
+    err = _one_line(capsys, main(["run", "obstacle-avoidance", "--out", str(out), *tiny, "--resume"]),
+                    "run: evolve: ", "checkpoint.json: damaged checkpoint", "resume with:")
+    assert err.count("evolve:") == 1
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file() and p.name != ".circuitc.lock"} == before
+
+
+@pytest.mark.parametrize("content", [b"", b"{", b"\xff\xfe\x00", b'{"format": "circuitc.individual/1"}', b"[1, 2]"])
+def test_a_damaged_best_json_is_one_line(tmp_path, capsys, content):
+    best = tmp_path / "best.json"
+    best.write_bytes(content)
+    for argv in (["sim", str(best), "--trials", "1", "--steps", "5"], ["verify", str(best), "--trials", "1"],
+                 ["compile", str(best), "-t", "host", "-o", str(tmp_path / "fw")],
+                 ["build-sheet", str(best), "--kit", "nxt", "-o", str(tmp_path / "sheet")]):
+        _one_line(capsys, main(argv), "best.json")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["best.json"]
+
+
+# ---------------------------------------------------------------- unwritable outputs, oversized requests
+
+@pytest.mark.parametrize("argv", [
+    ["evolve", "obstacle-avoidance", "--out", "/proc/circuitc-run", "--generations", "1", "--pop", "4"],
+    ["compile", str(EXAMPLES / "paper-robot.json"), "-t", "host", "-o", "/proc/circuitc-fw"],
+    ["export", str(EXAMPLES / "paper-robot.json"), "--format", "blif", "-o", "/proc/x.blif"],
+    ["export", str(EXAMPLES / "paper-robot.json"), "--format", "blif", "-o", "/dev/full"],
+    ["build-sheet", str(EXAMPLES / "paper-robot.json"), "--kit", "nxt", "--multiplexer", "--no-resim", "-o",
+     "/proc/circuitc-sheet"],
+], ids=["evolve", "compile", "export", "export-full", "build-sheet"])
+def test_unwritable_outputs_are_one_line(capsys, argv):
+    _one_line(capsys, main(argv), "/")
+
+
+def test_a_full_standard_output_leaves_no_folder(tmp_path):
+    with open("/dev/full", "w") as full:
+        done = subprocess.run([sys.executable, "-m", "circuitc", "compile", str(EXAMPLES / "paper-robot.json"),
+                               "-t", "host", "-o", "fw", "--json"], cwd=tmp_path, env=_env(), stdout=full,
+                              stderr=subprocess.PIPE, text=True, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr == "circuitc: error: standard output: cannot write: No space left on device\n"
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("argv,what", [
+    (["sim", str(EXAMPLES / "evolved-obstacle-avoidance.json"), "--trials", "100000000"], "memory limit"),
+    (["sim", str(EXAMPLES / "evolved-obstacle-avoidance.json"), "--steps", "1000000000"], "time limit"),
+    (["verify", str(EXAMPLES / "evolved-obstacle-avoidance.json"), "--trials", "10000000"], "memory limit"),
+    (["coupling", str(EXAMPLES / "evolved-coevolve-obstacle-avoidance.json"), "--trials", "10000000"], "memory limit"),
+    (["evolve", "obstacle-avoidance", "--out", "{tmp}/run", "--pop", "100000", "--trials", "1000"], "memory limit"),
+    (["experiment", "obstacle-avoidance", "--runs", "100000", "--out", "{tmp}/exp"], "time limit"),
+    (["run", "obstacle-avoidance", "--out", "{tmp}/run", "--generations", "100000", "--steps", "100000"], "time limit"),
+    (["sim", str(EXAMPLES / "evolved-obstacle-avoidance.json"), "--trials", "1000", "--max-memory", "0.1"],
+     "memory limit of 102 MiB"),
+], ids=["sim-trials", "sim-steps", "verify", "coupling", "evolve", "experiment", "run", "max-memory"])
+def test_oversized_requests_are_refused_with_the_estimate(tmp_path, capsys, argv, what):
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    err = _one_line(capsys, main(argv), "this run needs about ", what, "ask for fewer")
+    assert "GiB" in err or "MiB" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_warnings_and_warnings_as_errors(tmp_path, capsys):
+    light = tmp_path / "light.txt"
+    light.write_text("(PROG (> LIGHT0 0.5) (> IR2 0.3))\n")
+    argv = ["sim", str(light), "--task", "obstacle-avoidance", "--trials", "1", "--steps", "5"]
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert err == (f"circuitc: warning: {light}: the brain reads 1 LIGHT sensor, but the world "
+                   "'obstacle-avoidance' has no light: it will read darkness throughout\n")
+    _one_line(capsys, main(["--warnings-as-errors", *argv]), "LIGHT sensor", "--warnings-as-errors")
+    box = str(EXAMPLES / "evolved-box-pushing.json")
+    assert main(["verify", box, "--task", "obstacle-avoidance", "--trials", "1", "--steps", "5"]) == 0
+    assert "circuitc: warning: --task: the robot was evolved for box-pushing, not obstacle-avoidance\n" in \
+        capsys.readouterr().err
+    _one_line(capsys, main(["verify", box, "--task", "obstacle-avoidance", "--trials", "1", "--warnings-as-errors"]),
+              "evolved for box-pushing")
+
+
+def test_run_refuses_at_once_without_a_c_compiler(tmp_path, capsys, monkeypatch):
+    real = shutil.which
+    monkeypatch.setattr(shutil, "which", lambda name, *a, **k: None if name in ("gcc", "dot") else real(name, *a, **k))
+    monkeypatch.delenv("CC", raising=False)
+    err = _one_line(capsys, main(["run", "obstacle-avoidance", "--out", str(tmp_path / "run"), "--generations", "1"]),
+                    "run: verify: needs a C compiler", "gcc is not installed (apt-get install gcc)", "nothing was run")
+    assert "run: verify: run:" not in err
+    assert not (tmp_path / "run").exists()
+
+
+def test_run_warns_of_stages_that_will_do_less(tmp_path, capsys, monkeypatch):
+    from circuitc.pipeline.tools import check_tools
+
+    real = shutil.which
+    monkeypatch.setattr(shutil, "which", lambda name, *a, **k: None if name in ("dot", "h8300-hms-gcc") else
+                        real(name, *a, **k))
+    notes = check_tools({"circuit", "verify", "firmware"}).notes
+    assert notes[0] == "circuit: the pictures will not be drawn: Graphviz (dot) is not installed (apt-get install graphviz)"
+    assert notes[1].startswith("firmware: rcx will be emitted but not compiled: h8300-hms-gcc not installed "
+                               "(apt-get install gcc-h8300-hms)")
