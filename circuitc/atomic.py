@@ -28,8 +28,13 @@ def atomic_open(path: str | os.PathLike, mode: str = "w", encoding: str | None =
     will not let us write raises :class:`~circuitc.errors.CircuitcError` naming *path*.
     """
     if is_stdout(path):
-        yield _Unclosed(sys.stdout.buffer if "b" in mode else sys.stdout)
-        sys.stdout.flush()
+        try:
+            yield _Unclosed(sys.stdout.buffer if "b" in mode else sys.stdout)
+            sys.stdout.flush()
+        except BrokenPipeError:
+            raise
+        except OSError as err:
+            raise CircuitcError("standard output", f"cannot write: {err.strerror or err}") from None
         return
     target = Path(path)
     check_replaceable(target)
