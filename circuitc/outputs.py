@@ -147,6 +147,7 @@ class OutputFolder:
         self.known = known
         self._fd: int | None = None
         self._created = False
+        self._made: list[Path] = []
 
     def check(self) -> None:
         """Refuse a path that is not a folder, or a foreign non-empty folder; write nothing."""
@@ -167,6 +168,8 @@ class OutputFolder:
     def __enter__(self) -> "OutputFolder":
         self.check()
         self._created = not self.path.exists()
+        # the folders this entry makes, the output folder first, to remove again on an early failure
+        self._made = [self.path] + [p for p in self.path.parents if not p.exists()] if self._created else []
         try:
             self.path.mkdir(parents=True, exist_ok=True)
             fd = os.open(self.path / LOCK, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
@@ -197,10 +200,11 @@ class OutputFolder:
                 (self.path / name).unlink(missing_ok=True)
             os.close(self._fd)
             self._fd = None
-            try:
-                self.path.rmdir()
-            except OSError:
-                pass
+            for folder in self._made:
+                try:
+                    folder.rmdir()
+                except OSError:
+                    break
             return
         # the lock file stays (unlinking it would let a waiting writer lock a file no one else sees)
         os.ftruncate(self._fd, 0)

@@ -169,10 +169,12 @@ def test_a_second_writer_is_refused(tmp_path, capsys):
 
 
 def test_a_failed_command_leaves_no_folder_behind(tmp_path, capsys):
-    out = tmp_path / "new" / "run"
+    out = tmp_path / "new" / "deeper" / "run"
     assert main(["evolve", "obstacle-avoidance", "--out", str(out), *TINY, "--islands", "3"]) == 2
     _one_line_error(capsys, "--islands")
-    assert not out.exists()
+    assert main(["evolve", "obstacle-avoidance", "--out", str(out), *TINY, "--resume"]) == 2
+    _one_line_error(capsys, "no checkpoint to resume from")
+    assert list(tmp_path.iterdir()) == []  # not even the parent folders
 
 
 # ---------------------------------------------------------------- kills and interrupts
