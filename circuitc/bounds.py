@@ -65,6 +65,11 @@ def _size(n: float) -> str:
     return f"{n / 1024:.3g} KiB"
 
 
+def describe_seconds(s: float) -> str:
+    """Return *s* seconds in the largest fitting unit (``2.5 h``)."""
+    return _duration(s)
+
+
 def _duration(s: float) -> str:
     if s >= 86400 * 365:
         return f"{s / (86400 * 365):.3g} years"

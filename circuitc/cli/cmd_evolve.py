@@ -109,14 +109,52 @@ def _with_overrides(task, args):
         raise CircuitcError(option, err.what) from None
 
 
-def check_run_size(task, args, command: str, runs: int = 1) -> None:
-    """Refuse an evolution over the memory or time limits (see :mod:`circuitc.bounds`); announce a long one."""
+def check_run_size(task, args, command: str, runs: int = 1) -> bounds.Estimate:
+    """Refuse an evolution over the memory or time limits (see :mod:`circuitc.bounds`); announce a long one.
+
+    Returns the estimate."""
     ev = task.evolution
     robots = ev.islands * ev.population * task.trials
     sizes = (f"{runs} runs x " if runs > 1 else "") + (f"{ev.generations} generations x {ev.islands} islands x "
                                                         f"{ev.population} x {task.trials} trials x {task.steps} steps")
     est = bounds.estimate(robots, task.steps, batches=runs * (ev.generations + 1), compiled=True, sizes=sizes)
     bounds.check(est, command, args.max_memory, args.max_hours)
+    return est
+
+
+class ProgressLines:
+    """Progress of a long evolution as a line on stderr every tenth of it, with the time left.
+
+    For runs whose progress bar is not shown (stderr is not a terminal): called with the state
+    after each generation (``evolve(on_generation=...)``).
+    """
+
+    def __init__(self, command: str, generations: int):
+        import time
+
+        self.command, self.generations, self.clock = command, generations, time.monotonic
+        self.started, self.first = self.clock(), None
+        self.every = max(1, generations // 10)
+
+    def __call__(self, state) -> None:
+        """Print a line when *state* ends a tenth of the run."""
+        g = state.generation
+        if self.first is None:
+            self.first = g - 1
+        if g % self.every and g != self.generations:
+            return
+        done = g - self.first
+        left = (self.clock() - self.started) / max(done, 1) * (self.generations - g)
+        best = min(r["best"] for r in state.log if r["generation"] == g - 1)
+        print(f"circuitc: {self.command}: generation {g}/{self.generations}, best penalty {best:.4g}, about "
+              f"{bounds.describe_seconds(left)} left", file=sys.stderr, flush=True)
+
+
+def progress_lines(args, est: bounds.Estimate, command: str, generations: int):
+    """Return a :class:`ProgressLines` for a long run without a progress bar, else None."""
+    if args.quiet or _progress(args) or est.seconds <= bounds.ANNOUNCE_SECONDS:
+        return None
+    return ProgressLines(command, generations)
 
 
 def _executor(args):
@@ -143,13 +181,13 @@ def run_evolve(args) -> int:
     folder.check()
     check_worlds(task)
     notices.task_light_without_lights(task)
-    check_run_size(task, args, "evolve")
+    lines = progress_lines(args, check_run_size(task, args, "evolve"), "evolve", task.evolution.generations)
     executor = _executor(args)
     try:
         with folder:
             outputs.resume_hint = outputs.resume_command("--resume")
             result = evolve(task, seed=args.seed, out=args.out, executor=executor, resume=args.resume,
-                            progress=_progress(args))
+                            progress=_progress(args), on_generation=lines)
     finally:
         executor.close()
     best = result.best

@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 
 from circuitc import notices, outputs
-from circuitc.cli.cmd_evolve import _add_task_options, _executor, _progress, check_run_size, load_task_from_args
+from circuitc.cli.cmd_evolve import (_add_task_options, _executor, _progress, check_run_size, load_task_from_args,
+                                     progress_lines)
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
 
@@ -41,11 +42,11 @@ def run(args) -> int:
     folder = outputs.OutputFolder(out, "run", force=args.force, known=("evolve/stage.json", "evolve/checkpoint.json"))
     folder.check()
     notices.task_light_without_lights(task)
-    check_run_size(task, args, "run")
+    lines = progress_lines(args, check_run_size(task, args, "run"), "run: evolve", task.evolution.generations)
     ctx = RunContext(evolution_task=task, out=out, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
                      kit=args.kit, verify_trials=args.verify_trials, resume=args.resume, progress=_progress(args),
                      log=lambda line: print(line, file=sys.stderr, flush=True) if not args.quiet else None,
-                     warn=notices.warn_line)
+                     warn=notices.warn_line, on_generation=lines)
     argv = ["circuitc"] + [a for a in sys.argv[1:] if a != "--resume"] + ["--resume"]
     hint = shlex.join(argv) if sys.argv[1:2] == ["run"] else f"circuitc run {shlex.quote(args.task)} --out {shlex.quote(str(out))} --resume"
     with folder:

@@ -35,6 +35,8 @@ class RunContext:
     log: Callable[[str], None] = print
     #: a valid run that is probably not what was meant, or will do less than asked (one line on stderr)
     warn: Callable[[str], None] = lambda line: None
+    #: called with the evolution's state after each generation (progress lines), or None
+    on_generation: Callable[[Any], None] | None = None
     summaries: dict[str, dict] = field(default_factory=dict)
 
     def stage_dir(self, stage: str) -> Path:
@@ -67,7 +69,8 @@ def stage_evolve(ctx: RunContext) -> dict[str, Any]:
     executor = make_executor(ctx.workers, ctx.scheduler)
     try:
         resume = ctx.resume and (folder / "checkpoint.json").exists()
-        result = evolve(task, seed=ctx.seed, out=folder, executor=executor, resume=resume, progress=ctx.progress)
+        result = evolve(task, seed=ctx.seed, out=folder, executor=executor, resume=resume, progress=ctx.progress,
+                        on_generation=ctx.on_generation)
     finally:
         executor.close()
     best = result.best

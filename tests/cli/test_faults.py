@@ -237,3 +237,18 @@ def test_run_warns_of_stages_that_will_do_less(tmp_path, capsys, monkeypatch):
     assert notes[0] == "circuit: the pictures will not be drawn: Graphviz (dot) is not installed (apt-get install graphviz)"
     assert notes[1].startswith("firmware: rcx will be emitted but not compiled: h8300-hms-gcc not installed "
                                "(apt-get install gcc-h8300-hms)")
+
+
+def test_a_long_run_is_announced_and_shows_progress_with_the_time_left(tmp_path, capsys, monkeypatch):
+    from circuitc import bounds
+
+    monkeypatch.setattr(bounds, "ANNOUNCE_SECONDS", 0.0)  # every run counts as long here
+    argv = ["evolve", "obstacle-avoidance", "--out", str(tmp_path / "run"), "--generations", "3", "--pop", "4",
+            "--islands", "1", "--trials", "1", "--steps", "10"]
+    assert main(argv) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].startswith("circuitc: evolve: estimated about ") and "3 generations x 1 islands x 4" in err[0]
+    assert [line.split(",")[0] for line in err[1:]] == [f"circuitc: evolve: generation {g}/3" for g in (1, 2, 3)]
+    assert all(line.endswith(" left") and "best penalty" in line for line in err[1:])
+    assert main([*argv[:3], str(tmp_path / "quiet"), *argv[4:], "--quiet"]) == 0
+    assert "generation 1/3" not in capsys.readouterr().err  # --quiet: no progress lines
