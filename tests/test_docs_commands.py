@@ -10,7 +10,8 @@ Commands are read from the Markdown itself, so the docs cannot drift from the co
 A command whose documented output is a ``circuitc: error:`` line must fail with exit status 2
 and print exactly that line; every other command must exit 0. They run in a folder holding a
 fresh copy of the checkout's examples and docs, with ``circuitc`` and ``.venv/bin/circuitc`` the
-circuitc under test. Long jobs get small sizes appended (:data:`SHRINK`: the option given last
+circuitc under test (run through its ``main()`` in the test's process, sparing each command an
+interpreter start-up; the venv's command is also run once as a program). Long jobs get small sizes appended (:data:`SHRINK`: the option given last
 wins, so the documented command is otherwise run as written); a few commands cannot run here
 and are skipped for the reason in :data:`SKIP`, and no other.
 """
@@ -124,8 +125,8 @@ def _skip_reason(part: str) -> str | None:
     return None
 
 
-def runnable(command: str) -> tuple[str | None, list[str]]:
-    """Return (the shell text to run, or None when nothing is left; the skipped parts with reasons)."""
+def runnable_parts(command: str) -> tuple[list[list[str]], list[str]]:
+    """Return (the commands to run, each as its words, sizes appended; the skipped parts with reasons)."""
     kept, skipped = [], []
     for part in re.split(r"\s*&&\s*", command):
         why = _skip_reason(part)
@@ -135,8 +136,17 @@ def runnable(command: str) -> tuple[str | None, list[str]]:
         words = shlex.split(part, comments=True)
         if len(words) >= 2 and Path(words[0]).name == "circuitc" and words[1] in SHRINK:
             words += SHRINK[words[1]]
-        kept.append(shlex.join(words))
-    return (" && ".join(kept) if kept else None), skipped
+        kept.append(words)
+    return kept, skipped
+
+
+def runnable(command: str) -> tuple[str | None, list[str]]:
+    """Return (the shell text to run, or None when nothing is left; the skipped parts with reasons)."""
+    kept, skipped = runnable_parts(command)
+    return (" && ".join(shlex.join(w) for w in kept) if kept else None), skipped
+
+
+_SHELL = re.compile(r"[|<>;`$*?]")
 
 
 def all_commands() -> list[DocCommand]:
@@ -178,26 +188,51 @@ def test_the_extractor_reads_prompts_blocks_and_documented_errors(tmp_path):
     assert runnable("pip install '.[dask]'")[0] is None
 
 
-def test_every_documented_command_runs_as_written(tmp_path):
+def _run(words: list[str], work: Path, env: dict, capsys) -> tuple[int, str, str]:
+    """Run one command in *work*: a plain ``circuitc`` one through its main() in this process (the
+    same code, without a second interpreter's start-up), anything else with bash."""
+    from circuitc.cli.main import main
+
+    if Path(words[0]).name == "circuitc" and words[0] in ("circuitc", ".venv/bin/circuitc") \
+            and not any(_SHELL.search(w) for w in words):
+        capsys.readouterr()
+        status = main(words[1:])
+        out, err = capsys.readouterr()
+        return status, out, err
+    done = subprocess.run(["bash", "-c", shlex.join(words)], cwd=work, env=env, capture_output=True, text=True,
+                          timeout=300)
+    return done.returncode, done.stdout, done.stderr
+
+
+def test_every_documented_command_runs_as_written(tmp_path, capsys, monkeypatch):
     for tool in TOOLS:
         require_tool(tool)
     commands = all_commands()
     assert len(commands) >= 25 and {c.page for c in commands} >= {"README.md", "docs/firmware.md"}
     work = _fresh_checkout(tmp_path)
+    monkeypatch.chdir(work)
     env = {**os.environ, "PATH": f"{work / '.venv' / 'bin'}{os.pathsep}{os.environ['PATH']}", "PYTHONPATH": str(ROOT)}
     ran = 0
     for c in commands:
-        shell, _ = runnable(c.text)
-        if shell is None:
-            continue
-        done = subprocess.run(["bash", "-c", shell], cwd=work, env=env, capture_output=True, text=True, timeout=300)
-        ran += 1
-        if c.error is not None:
-            assert done.returncode == 2, f"{c}: exit {done.returncode}, documented error {c.error!r}\n{done.stderr[-2000:]}"
-            assert done.stderr.strip() == c.error, f"{c}: the error is no longer the documented one:\n{done.stderr}"
-        else:
-            assert done.returncode == 0, f"{c}: exit {done.returncode}\n{done.stdout[-1000:]}\n{done.stderr[-2000:]}"
+        for words in runnable_parts(c.text)[0]:
+            status, out, err = _run(words, work, env, capsys)
+            ran += 1
+            if c.error is not None:
+                assert status == 2, f"{c}: exit {status}, documented error {c.error!r}\n{err[-2000:]}"
+                assert err.strip() == c.error, f"{c}: the error is no longer the documented one:\n{err}"
+            else:
+                assert status == 0, f"{c}: exit {status}\n{out[-1000:]}\n{err[-2000:]}"
     assert ran >= 20
+
+
+def test_the_venv_command_runs_as_a_program(tmp_path):
+    """The README's .venv/bin/circuitc, as a separate program: its --help and a documented error."""
+    work = _fresh_checkout(tmp_path)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    done = subprocess.run([".venv/bin/circuitc", "check", "examples/bad.txt"], cwd=work, env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr == "circuitc: error: examples/bad.txt:1:22: IR9 does not exist: a Khepera has IR0..IR7\n"
 
 
 def test_docs_cite_only_files_that_ship():

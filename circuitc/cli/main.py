@@ -4,7 +4,9 @@ Each command lives in its own module under :mod:`circuitc.cli` and exposes
 ``register(subparsers)``, which adds its parser and sets ``func`` to the function that runs it.
 ``func(args)`` returns the exit status. A :class:`~circuitc.errors.CircuitcError` anywhere below
 is printed as one line, ``circuitc: error: WHERE: WHAT``, and the command exits with status 2;
-so is an ``OSError`` (a file the system refuses to read or write), naming the file.
+so is an ``OSError`` (a file the system refuses to read or write), naming the file, and a failed
+write to standard output. Ctrl-C exits with status 130, printing the command that resumes the
+job when the command set one (:data:`circuitc.outputs.resume_hint`).
 """
 
 from __future__ import annotations
@@ -86,6 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``circuitc`` command with *argv* (default: ``sys.argv[1:]``); return the exit status."""
+    as_program = argv is None
     outputs.resume_hint = ""
     outputs.command_line = list(sys.argv[1:] if argv is None else argv)
     argv = [a for a in outputs.command_line if a != "--warnings-as-errors"]
@@ -108,7 +111,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"circuitc: error: {CircuitcError(where, err.strerror or str(err)).one_line()}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C must not cut the clean-up short
+        if as_program:  # the program itself: a second Ctrl-C must not cut the shutdown short
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
         hint = f"; resume with: {outputs.resume_hint}" if outputs.resume_hint else ""
         print(f"circuitc: error: interrupted{hint}", file=sys.stderr)
         return 130
