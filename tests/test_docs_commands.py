@@ -11,9 +11,10 @@ A command whose documented output is a ``circuitc: error:`` line must fail with 
 and print exactly that line; every other command must exit 0. They run in a folder holding a
 fresh copy of the checkout's examples and docs, with ``circuitc`` and ``.venv/bin/circuitc`` the
 circuitc under test (run through its ``main()`` in the test's process, sparing each command an
-interpreter start-up; the venv's command is also run once as a program). Long jobs get small sizes appended (:data:`SHRINK`: the option given last
-wins, so the documented command is otherwise run as written); a few commands cannot run here
-and are skipped for the reason in :data:`SKIP`, and no other.
+interpreter start-up; the venv's command is also run once as a program). Long jobs get small
+sizes appended (:data:`SHRINK`: the option given last wins, so the documented command is
+otherwise run as written); a few commands cannot run here and are skipped for the reason in
+:data:`SKIP`, and no other.
 """
 
 from __future__ import annotations

@@ -263,7 +263,9 @@ def run_coupling(args) -> int:
     from circuitc.individual import load_individual
     from circuitc.tasks.config import load_task
 
-    folder = outputs.OutputFolder(args.out, "coupling", force=args.force) if args.out else None
+    folder = None
+    if args.out:
+        folder = outputs.OutputFolder(args.out, "coupling", force=args.force, known=("coupling.json",))
     if folder is not None:
         folder.check()
     ind = load_individual(args.file)

@@ -252,3 +252,14 @@ def test_a_long_run_is_announced_and_shows_progress_with_the_time_left(tmp_path,
     assert all(line.endswith(" left") and "best penalty" in line for line in err[1:])
     assert main([*argv[:3], str(tmp_path / "quiet"), *argv[4:], "--quiet"]) == 0
     assert "generation 1/3" not in capsys.readouterr().err  # --quiet: no progress lines
+
+
+def test_run_interrupted_says_how_to_resume(tmp_path):
+    folder = tmp_path / "run"
+    argv = ["run", "obstacle-avoidance", "--out", "run", "--generations", "30", "--pop", "6", "--islands", "1",
+            "--trials", "1", "--steps", "20", "--quiet"]
+    done = _interrupt(argv, tmp_path, lambda: _generation(folder / "evolve") >= 1, signal.SIGINT)
+    assert done.returncode == 130, done.stderr[-2000:]
+    assert done.stderr.splitlines() == ["circuitc: error: interrupted; resume with: " + " ".join(["circuitc", *argv])
+                                        + " --resume"]
+    _no_temporaries(folder)
