@@ -263,3 +263,28 @@ def test_run_interrupted_says_how_to_resume(tmp_path):
     assert done.stderr.splitlines() == ["circuitc: error: interrupted; resume with: " + " ".join(["circuitc", *argv])
                                         + " --resume"]
     _no_temporaries(folder)
+
+
+def _limited_to(size: int):
+    """A child-process set-up: files may grow to *size* bytes, as on a nearly full disk (EFBIG, not a signal)."""
+    def limit():
+        import resource
+
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
+    return limit
+
+
+@pytest.mark.parametrize("argv,name", [
+    (["export", str(EXAMPLES / "paper-robot.json"), "--format", "json", "-o", "out/circuit.json"], "out/circuit.json"),
+    (["evolve", "obstacle-avoidance", "--out", "out", "--generations", "2", "--pop", "4", "--islands", "1",
+      "--trials", "1", "--steps", "10", "--quiet"], "out/checkpoint.json"),
+], ids=["export", "evolve"])
+def test_a_full_disk_is_one_line_and_leaves_no_partial_file(tmp_path, argv, name):
+    done = subprocess.run([sys.executable, "-m", "circuitc", *argv], cwd=tmp_path, env=_env(), capture_output=True,
+                          text=True, timeout=300, preexec_fn=_limited_to(1500))
+    assert done.returncode == 2, done.stderr[-2000:]
+    assert done.stderr.count("\n") == 1 and done.stderr.startswith("circuitc: error: "), done.stderr
+    assert "File too large" in done.stderr and name.split("/")[-1] in done.stderr
+    assert not (tmp_path / name).exists() or json.loads((tmp_path / name).read_text())  # absent, or whole
+    _no_temporaries(tmp_path)
