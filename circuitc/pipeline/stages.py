@@ -16,7 +16,7 @@ from typing import Any, Callable
 
 from circuitc import atomic
 from circuitc.errors import CircuitcError
-from circuitc.individual import Individual, load_individual, save_individual
+from circuitc.individual import Individual, load_individual
 
 
 @dataclass
