@@ -7,6 +7,7 @@ import json
 import shlex
 import sys
 
+from circuitc import bounds, notices, outputs
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
 
@@ -38,6 +39,9 @@ def _add_task_options(p, generations_help: str = "generations (default: the task
                    help="with --scheduler: stop (resumable) after S seconds with no live Dask worker (default: 60)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object (progress goes to stderr)")
+    p.add_argument("--force", action="store_true",
+                   help="write into --out even when it holds files this command did not make")
+    bounds.add_options(p)
 
 
 def register(subparsers) -> None:
@@ -78,7 +82,9 @@ def register(subparsers) -> None:
     p.add_argument("--bases", metavar="LIST", help="wheel bases, cm (default: 8, the smallest buildable; evolved; = body size)")
     p.add_argument("--radii", metavar="LIST", help="wheel radii, cm (default: 1, 2, 3, evolved)")
     p.add_argument("--out", metavar="DIR", type=options.output_folder, help="write coupling.md and coupling.json there")
+    p.add_argument("--force", action="store_true", help="write into --out even when it holds files this command did not make")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
+    bounds.add_options(p)
     p.set_defaults(func=run_coupling)
 
 
@@ -105,6 +111,54 @@ def _with_overrides(task, args):
         if option is None:
             raise
         raise CircuitcError(option, err.what) from None
+
+
+def check_run_size(task, args, command: str, runs: int = 1) -> bounds.Estimate:
+    """Refuse an evolution over the memory or time limits (see :mod:`circuitc.bounds`); announce a long one.
+
+    Returns the estimate."""
+    ev = task.evolution
+    robots = ev.islands * ev.population * task.trials
+    sizes = (f"{runs} runs x " if runs > 1 else "") + (f"{ev.generations} generations x {ev.islands} islands x "
+                                                        f"{ev.population} x {task.trials} trials x {task.steps} steps")
+    est = bounds.estimate(robots, task.steps, batches=runs * (ev.generations + 1), compiled=True, sizes=sizes)
+    bounds.check(est, command, args.max_memory, args.max_hours)
+    return est
+
+
+class ProgressLines:
+    """Progress of a long evolution as a line on stderr every tenth of it, with the time left.
+
+    For runs whose progress bar is not shown (stderr is not a terminal): called with the state
+    after each generation (``evolve(on_generation=...)``).
+    """
+
+    def __init__(self, command: str, generations: int):
+        import time
+
+        self.command, self.generations, self.clock = command, generations, time.monotonic
+        self.started, self.first = self.clock(), None
+        self.every = max(1, generations // 10)
+
+    def __call__(self, state) -> None:
+        """Print a line when *state* ends a tenth of the run."""
+        g = state.generation
+        if self.first is None:
+            self.first = g - 1
+        if g % self.every and g != self.generations:
+            return
+        done = g - self.first
+        left = (self.clock() - self.started) / max(done, 1) * (self.generations - g)
+        best = min(r["best"] for r in state.log if r["generation"] == g - 1)
+        print(f"circuitc: {self.command}: generation {g}/{self.generations}, best penalty {best:.4g}, about "
+              f"{bounds.describe_seconds(left)} left", file=sys.stderr, flush=True)
+
+
+def progress_lines(args, est: bounds.Estimate, command: str, generations: int):
+    """Return a :class:`ProgressLines` for a long run without a progress bar, else None."""
+    if args.quiet or _progress(args) or est.seconds <= bounds.ANNOUNCE_SECONDS:
+        return None
+    return ProgressLines(command, generations)
 
 
 def _executor(args):
@@ -147,10 +201,19 @@ def run_evolve(args) -> int:
     from circuitc.tree.printer import to_text
 
     task = load_task_from_args(args)
+    from circuitc.tasks.worlds import check_worlds
+
+    folder = outputs.OutputFolder(args.out, "evolve", force=args.force, known=("checkpoint.json",))
+    folder.check()
+    check_worlds(task)
+    notices.task_light_without_lights(task)
+    lines = progress_lines(args, check_run_size(task, args, "evolve"), "evolve", task.evolution.generations)
     executor = _executor(args)
     try:
-        result = evolve(task, seed=args.seed, out=args.out, executor=executor, resume=args.resume,
-                        progress=_progress(args))
+        with folder:
+            outputs.resume_hint = outputs.resume_command("--resume")
+            result = evolve(task, seed=args.seed, out=args.out, executor=executor, resume=args.resume,
+                            progress=_progress(args), on_generation=lines)
     except ClusterLost as err:
         raise _cluster_lost(err, "evolve", args) from None
     finally:
@@ -183,23 +246,30 @@ def run_experiment(args) -> int:
     from circuitc.evolve.executors import ClusterLost
 
     task = load_task_from_args(args)
+    folder = outputs.OutputFolder(args.out, "experiment", force=args.force, known=("curves.csv", "run-00"))
+    folder.check()
+    check_run_size(task, args, "experiment", runs=args.runs)
     executor = _executor(args)
     log = (lambda line: print(line, file=sys.stderr, flush=True)) if args.json else print
     try:
-        summary = experiment(task, runs=args.runs, out=args.out, seed=args.seed, executor=executor,
-                             progress=_progress(args), log=log)
+        with folder:
+            outputs.resume_hint = outputs.resume_command(None)  # finished runs are kept: the same command resumes
+            summary = experiment(task, runs=args.runs, out=args.out, seed=args.seed, executor=executor,
+                                 progress=_progress(args), log=log)
     except ClusterLost as err:
         raise _cluster_lost(err, "experiment", args) from None
     finally:
         executor.close()
+    trials = summary.get("compared_trials", task.trials)
     if args.json:
         print_json({"task": task.name, "out": str(args.out), "runs": args.runs, **summary,
                     "files": ["curves.csv", "curves.png", "best.json", "trajectory.png", "summary.json"]})
         return 0
-    print(f"{task.name}: {args.runs} runs, {summary['seconds']:.1f} s of run time; final best penalty "
-          f"{summary['final_best']:.6g} (mean over runs), population mean {summary['final_mean']:.6g}")
-    print(f"  best robot: run {summary['best_run']} ({summary['best_fitness']:.6g}); files in {args.out}: "
-          "curves.csv, curves.png, best.json, trajectory.png")
+    print(f"{task.name}: {args.runs} runs, {summary['seconds']:.1f} s of run time; last generation: best penalty "
+          f"{summary['final_best']:.6g}, population mean {summary['final_mean']:.6g} (means over runs, on that "
+          "generation's trials)")
+    print(f"  best robot: run {summary['best_run']}, penalty {summary['best_fitness']:.6g} on {trials} trials "
+          f"common to all runs; files in {args.out}: curves.csv, curves.png, best.json, trajectory.png")
     return 0
 
 
@@ -237,6 +307,11 @@ def run_coupling(args) -> int:
     from circuitc.individual import load_individual
     from circuitc.tasks.config import load_task
 
+    folder = None
+    if args.out:
+        folder = outputs.OutputFolder(args.out, "coupling", force=args.force, known=("coupling.json",))
+    if folder is not None:
+        folder.check()
     ind = load_individual(args.file)
     name = args.task or ind.task
     if name is None:
@@ -247,12 +322,18 @@ def run_coupling(args) -> int:
     trials = task.test_trials if args.trials is None else args.trials
     if trials < 1:
         raise CircuitcError("--trials", f"must be a whole number >= 1, got {trials}")
+    levels = [_levels(getattr(args, k), f"--{k}") for k in ("sizes", "bases", "radii")]
+    bodies = 1
+    for given, default in zip(levels, (3, 3, 4)):
+        bodies *= len(given) if given is not None else default
+    bounds.check(bounds.estimate(bodies * trials, task.steps, sizes=f"{bodies} bodies x {trials} trials x {task.steps} steps"),
+                 "coupling", args.max_memory, args.max_hours)
     table = coupling_table(task, ind, trials=trials, seed=args.seed, sizes=_levels(args.sizes, "--sizes"),
                            bases=_levels(args.bases, "--bases"), radii=_levels(args.radii, "--radii"))
-    if args.out:
-        write_outputs(table, args.out)
-    if args.json:
-        print(json.dumps(table, indent=2))
-    else:
-        sys.stdout.write(table_markdown(table))
+    # printed before the folder is written: a failure to print leaves no folder
+    sys.stdout.write(json.dumps(table, indent=2) + "\n" if args.json else table_markdown(table))
+    sys.stdout.flush()
+    if folder is not None:
+        with folder:
+            write_outputs(table, args.out)
     return 0

@@ -6,6 +6,7 @@ import json
 import sys
 from pathlib import Path
 
+from circuitc import bounds, notices, outputs
 from circuitc.cli.inputs import load_controller
 from circuitc.codegen import netlist
 from circuitc.codegen.buildrecord import build_settings
@@ -30,6 +31,7 @@ def register(subparsers) -> None:
     p.add_argument("--target", "-t", required=True, choices=list(TARGETS), metavar="TARGET",
                    help=f"one of: {', '.join(TARGETS)}")
     p.add_argument("-o", "--output", required=True, metavar="DIR", type=options.output_folder, help="folder to write the files into")
+    p.add_argument("--force", action="store_true", help="write into DIR even when it holds files this command did not make")
     p.add_argument("--check", action="store_true",
                    help="compile the output with the target's cross compiler when it is installed")
     p.add_argument("--sdk", metavar="DIR", type=options.input_folder, help="the target SDK's root folder as unpacked (brickOS tree, nxtOSEK root, ev3dev-c root, built "
@@ -64,6 +66,7 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=options.seed, default=0, metavar="S", help="seed of the trials (default 0)")
     p.add_argument("--steps", type=int, metavar="T", help="steps per trial (default: the task's)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
+    bounds.add_options(p)
     p.set_defaults(func=run_verify)
 
 
@@ -95,6 +98,9 @@ def _table_for(args, controller, n_outputs: int):
 def run_compile(args) -> int:
     """Compile ``args.file`` for ``args.target`` into ``args.output``; return the exit status."""
     target = get_target(args.target)
+    folder = outputs.OutputFolder(args.output, "compile", force=args.force, option="--output",
+                                  known=("circuit.h", "circuit.c"))
+    folder.check()
     controller = load_controller(args.file)
     requests = [parse_port_option(p) for p in args.port]
     build = None
@@ -128,13 +134,14 @@ def run_compile(args) -> int:
         if args.sdk and not target.is_sdk_root(Path(args.sdk)):
             raise CircuitcError("--sdk", f"{args.sdk} is not a {target.name} SDK root: it has no {target.sdk_marker}")
         report = check_target(target, fw.files, Path(args.sdk) if args.sdk else None)
-    written = write_firmware(fw, args.output)
-    if args.json:
+    if args.json:  # printed before the folder is written: a failure to print leaves no folder
         out = {"output": str(Path(args.output)), **fw.summary(), "check": report.as_dict() if report else None,
                "sizes": {o.source.replace(".c", ".o"): o.sections for o in (report.objects if report else ()) if o.ok}}
-        json.dump(out, sys.stdout, indent=2)
-        sys.stdout.write("\n")
-    else:
+        sys.stdout.write(json.dumps(out, indent=2) + "\n")
+        sys.stdout.flush()
+    with folder:
+        written = write_firmware(fw, args.output)
+    if not args.json:
         print(f"wrote {len(written)} files to {args.output} for {target.name} ({target.title})")
         print(f"  circuit: {ir.n_outputs} outputs, {len(ir.sensors_read)} of {ir.n_sensors} inputs read, "
               f"{len(ir.gates)} gates, {ir.n_state} state bits")
@@ -188,6 +195,13 @@ def run_verify(args) -> int:
         raise CircuitcError("--steps", f"must be at least 1, got {args.steps}")
     controller = load_controller(args.file)
     task, body = _task_and_body(args, controller)
+    if args.task:
+        notices.other_task(controller.individual, task.name)
+    notices.light_without_lights(controller.tree, task.world, controller.source)
+    steps = args.steps or task.steps
+    bounds.check(bounds.estimate(args.trials, steps, batches=3, record=True,
+                                 sizes=f"3 controllers x {args.trials} trials x {steps} steps"),
+                 "verify", args.max_memory, args.max_hours)
     report = verify(controller.tree, task, body, trials=args.trials, seed=args.seed, steps=args.steps)
     if args.json:
         json.dump(report.as_dict(), sys.stdout, indent=2)

@@ -6,7 +6,9 @@ import shlex
 import sys
 from pathlib import Path
 
-from circuitc.cli.cmd_evolve import _add_task_options, _executor, _progress, load_task_from_args, print_json
+from circuitc import notices, outputs
+from circuitc.cli.cmd_evolve import (_add_task_options, _executor, _progress, check_run_size, load_task_from_args,
+                                     print_json, progress_lines)
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
 
@@ -37,15 +39,20 @@ def run(args) -> int:
     task = load_task_from_args(args)
     _executor(args).close()  # check --workers / --scheduler before hours of work
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise CircuitcError(str(out), "exists and is not a folder")
+    folder = outputs.OutputFolder(out, "run", force=args.force, known=("evolve/stage.json", "evolve/checkpoint.json"))
+    folder.check()
+    notices.task_light_without_lights(task)
+    lines = progress_lines(args, check_run_size(task, args, "run"), "run: evolve", task.evolution.generations)
     ctx = RunContext(evolution_task=task, out=out, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
                      kit=args.kit, verify_trials=args.verify_trials, resume=args.resume, progress=_progress(args),
                      worker_timeout=args.worker_timeout,
-                     log=lambda line: print(line, file=sys.stderr, flush=True) if not args.quiet else None)
+                     log=lambda line: print(line, file=sys.stderr, flush=True) if not args.quiet else None,
+                     warn=notices.warn_line, on_generation=lines)
     argv = ["circuitc"] + [a for a in sys.argv[1:] if a != "--resume"] + ["--resume"]
     hint = shlex.join(argv) if sys.argv[1:2] == ["run"] else f"circuitc run {shlex.quote(args.task)} --out {shlex.quote(str(out))} --resume"
-    summaries = run_pipeline(ctx, resume_hint=hint)
+    with folder:
+        outputs.resume_hint = hint
+        summaries = run_pipeline(ctx, resume_hint=hint)
     if args.json:
         print_json({"task": task.name, "out": str(out), "report": str(out / "report.html"), "stages": summaries})
         return 0

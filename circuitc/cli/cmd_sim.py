@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from circuitc import bounds, notices
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
 
@@ -37,6 +38,7 @@ def register(subparsers) -> None:
     p.add_argument("--plot-trial", type=int, default=0, metavar="J",
                    help="the trial --plot and --animate draw (default: 0)")
     p.add_argument("--json", action="store_true", help="print the trials as JSON")
+    bounds.add_options(p)
     p.set_defaults(func=run)
 
 
@@ -59,6 +61,13 @@ def parse_body(text: str, option: str = "--body"):
     if isinstance(data, dict) and "body" in data:
         data = data["body"]
     return body_from_json(data, where=f"{text}: body")
+
+
+def _has_grid(task, world) -> bool:
+    """Return True when the world the trials ran in has an exploration grid."""
+    from sim.world import load_world
+
+    return load_world(task.world if world is None else world).base.grid is not None
 
 
 def run(args) -> int:
@@ -87,8 +96,14 @@ def run(args) -> int:
     validate(ctl.tree, body.sensor_rules, where=ctl.source)
     if not 0 <= args.plot_trial < args.trials:
         raise CircuitcError("--plot-trial", f"must be a trial 0..{args.trials - 1}, got {args.plot_trial}")
+    steps = args.steps or task.steps
+    bounds.check(bounds.estimate(args.trials, steps, record=bool(args.plot),
+                                 sizes=f"{args.trials} trials x {steps} steps"), "sim", args.max_memory, args.max_hours)
     controller = BatchInterpreter(ctl.tree)
     world = task.test_world if args.test else None
+    if args.task:
+        notices.other_task(ctl.individual, task.name)
+    notices.light_without_lights(ctl.tree, task.world if world is None else world, ctl.source)
     res = evaluate_controllers(task, [controller], [body], trials=args.trials, seed=args.seed, steps=args.steps,
                                world=world, rollout=bool(args.plot or args.animate))
     trials = res.trial_dicts(0)
@@ -118,18 +133,21 @@ def run(args) -> int:
         print(json.dumps({"summary": summary, "trials": trials}, indent=2))
         return 0
     box = bool(np.any(res.box_distance > 0) or task.fitness.function == "box-pushing")
-    head = f"{'trial':>5}  {'penalty':>10}  {'bumps':>5}  {'distance/m':>10}  {'coverage':>8}"
+    grid = _has_grid(task, world)  # coverage means something only where the world has a grid
+    head = f"{'trial':>5}  {'penalty':>10}  {'bumps':>5}  {'distance/m':>10}" + (f"  {'coverage':>8}" if grid else "")
     print(head + (f"  {'box/m':>6}  {'pushing':>7}" if box else ""))
     steps = args.steps or task.steps
     for t in trials:
-        line = f"{t['trial']:>5}  {t['penalty']:>10.4f}  {t['bumps']:>5}  {t['distance']:>10.3f}  {t['coverage']:>8.1%}"
+        line = f"{t['trial']:>5}  {t['penalty']:>10.4f}  {t['bumps']:>5}  {t['distance']:>10.3f}"
+        if grid:
+            line += f"  {t['coverage']:>8.1%}"
         if box:
             line += f"  {t['box_distance']:>6.3f}  {t['box_steps'] / steps:>7.1%}"
         print(line)
-    tail = f"; box moved {summary['mean_box_distance']:.3f} m on average" if box else ""
+    tail = f"; mean coverage {summary['mean_coverage']:.1%}" if grid else ""
+    tail += f"; box moved {summary['mean_box_distance']:.3f} m on average" if box else ""
     print(f"{task.name}: mean penalty {summary['mean_penalty']:.4f}; {summary['successes']}/{args.trials} trials "
-          f"without a bump; mean distance {summary['mean_distance']:.3f} m; mean coverage "
-          f"{summary['mean_coverage']:.1%}{tail}")
+          f"without a bump; mean distance {summary['mean_distance']:.3f} m{tail}")
     if args.plot:
         print(f"trajectory of trial {args.plot_trial}: {args.plot}")
     if args.animate:

@@ -4,9 +4,11 @@ Each command lives in its own module under :mod:`circuitc.cli` and exposes
 ``register(subparsers)``, which adds its parser and sets ``func`` to the function that runs it.
 ``func(args)`` returns the exit status. A :class:`~circuitc.errors.CircuitcError` anywhere below
 is printed as one line, ``circuitc: error: WHERE: WHAT``, and the command exits with status 2;
-so is an ``OSError`` (a file the system refuses to read or write), naming the file. Under
-``--json`` the error is also printed on stdout, as ``{"error": {"where", "what", "message",
-"status"}}``.
+so is an ``OSError`` (a file the system refuses to read or write), naming the file, and a failed
+write to standard output. Under ``--json`` the error is also printed on stdout, as
+``{"error": {"where", "what", "message", "status"}}`` (unless stdout is what failed). Ctrl-C exits
+with status 130, printing the command that resumes the job when the command set one
+(:data:`circuitc.outputs.resume_hint`).
 """
 
 from __future__ import annotations
@@ -14,10 +16,12 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import signal
 import sys
 from typing import Sequence
 
 from circuitc import __version__
+from circuitc import notices, outputs
 from circuitc.errors import CircuitcError
 
 #: command modules, in the order ``--help`` lists them
@@ -33,6 +37,32 @@ COMMAND_MODULES = [
 ]
 
 EXIT_USAGE = 2
+
+
+class _StandardOutput:
+    """sys.stdout, with a failed write (a full disk, a closed pipe) raised as an error naming it."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+    def _guard(self, call, *args):
+        try:
+            return call(*args)
+        except BrokenPipeError:
+            raise
+        except OSError as err:
+            raise CircuitcError("standard output", f"cannot write: {err.strerror or err}") from None
+
+    def write(self, text):
+        """Write *text*; return the count written."""
+        return self._guard(self._stream.write, text)
+
+    def flush(self):
+        """Flush the stream."""
+        return self._guard(self._stream.flush)
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -51,6 +81,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Evolve robot controllers and bodies; compile, verify and export them.",
     )
     parser.add_argument("--version", action="version", version=f"circuitc {__version__}")
+    parser.add_argument("--warnings-as-errors", action="store_true",
+                        help="make every warning an error (exit 2); may also follow the command")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     subparsers.required = True
     for name in COMMAND_MODULES:
@@ -68,19 +100,31 @@ def report_error(err: CircuitcError, as_json: bool) -> int:
     """Print *err* as the one line on stderr (and, under --json, as a JSON object on stdout);
     return the exit status."""
     print(f"circuitc: error: {err.one_line()}", file=sys.stderr)
-    if as_json:
-        print(json.dumps({"error": {"where": err.where, "what": " ".join(err.what.split()),
-                                    "message": err.one_line(), "status": EXIT_USAGE}}))
+    if as_json and err.where != "standard output":
+        try:
+            print(json.dumps({"error": {"where": err.where, "what": " ".join(err.what.split()),
+                                        "message": err.one_line(), "status": EXIT_USAGE}}), flush=True)
+        except (CircuitcError, OSError):  # stdout itself is failing: the line on stderr stands
+            pass
     return EXIT_USAGE
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``circuitc`` command with *argv* (default: ``sys.argv[1:]``); return the exit status."""
-    as_json = wants_json(sys.argv[1:] if argv is None else argv)
+    as_program = argv is None
+    outputs.resume_hint = ""
+    outputs.command_line = list(sys.argv[1:] if argv is None else argv)
+    argv = [a for a in outputs.command_line if a != "--warnings-as-errors"]
+    notices.strict = len(argv) != len(outputs.command_line)
+    as_json = wants_json(argv)
+    real_stdout = sys.stdout
+    sys.stdout = _StandardOutput(real_stdout)
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
-        return int(args.func(args) or 0)
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()  # a full disk shows here, while the error can still be reported
+        return status
     except CircuitcError as err:
         return report_error(err, as_json)
     except OSError as err:  # a file the system would not let us read or write
@@ -89,8 +133,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = err.filename if err.filename is not None else "circuitc"
         return report_error(CircuitcError(where, err.strerror or str(err)), as_json)
     except KeyboardInterrupt:
-        print("circuitc: error: interrupted", file=sys.stderr)
+        if as_program:  # the program itself: a second Ctrl-C must not cut the shutdown short
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+        hint = f"; resume with: {outputs.resume_hint}" if outputs.resume_hint else ""
+        print(f"circuitc: error: interrupted{hint}", file=sys.stderr)
         return 130
+    finally:
+        sys.stdout = real_stdout
 
 
 if __name__ == "__main__":

@@ -34,6 +34,10 @@ class RunContext:
     resume: bool = False
     progress: bool = False
     log: Callable[[str], None] = print
+    #: a valid run that is probably not what was meant, or will do less than asked (one line on stderr)
+    warn: Callable[[str], None] = lambda line: None
+    #: called with the evolution's state after each generation (progress lines), or None
+    on_generation: Callable[[Any], None] | None = None
     summaries: dict[str, dict] = field(default_factory=dict)
 
     def stage_dir(self, stage: str) -> Path:
@@ -66,7 +70,8 @@ def stage_evolve(ctx: RunContext) -> dict[str, Any]:
     executor = make_executor(ctx.workers, ctx.scheduler, ctx.worker_timeout)
     try:
         resume = ctx.resume and (folder / "checkpoint.json").exists()
-        result = evolve(task, seed=ctx.seed, out=folder, executor=executor, resume=resume, progress=ctx.progress)
+        result = evolve(task, seed=ctx.seed, out=folder, executor=executor, resume=resume, progress=ctx.progress,
+                        on_generation=ctx.on_generation)
     finally:
         executor.close()
     best = result.best
@@ -138,9 +143,9 @@ def stage_trajectory(ctx: RunContext) -> dict[str, Any]:
     trials = max(1, ctx.verify_trials)
     res = evaluate_controllers(task, [best.brain], [best.body], trials=trials, seed=ctx.seed + 1,
                                world=task.test_world, rollout=True)
-    title = f"{task.name}: test trial 0, penalty {res.penalty[0, 0]:.4g}, bumps {int(res.bumps[0, 0])}"
+    title = f"{task.name}\ntest trial 0: penalty {res.penalty[0, 0]:.4g}, bumps {int(res.bumps[0, 0])}"
     plot_trajectory(res.rollout, folder / "trajectory.png", robot=0, title=title)
-    replay = replay_from_rollout(res.rollout, 0, title=title)
+    replay = replay_from_rollout(res.rollout, 0, title=title.replace("\n", ", "))
     write_replay(replay, folder / "replay.html")
     atomic.write_text(folder / "replay.part.html", replay_fragment(replay, element_id="replay") + "\n")
     return {
@@ -149,6 +154,11 @@ def stage_trajectory(ctx: RunContext) -> dict[str, Any]:
         "mean_penalty": float(res.penalty[0].mean()), "successes": int(res.successes[0]),
         "mean_distance": float(res.distance[0].mean()), "mean_coverage": float(res.coverage[0].mean()),
     }
+
+
+def _clean(value: float, scale: float = 1.0) -> float:
+    """Return *value*, or 0.0 where it is floating-point noise (below 1e-9 of *scale*, at least 1)."""
+    return 0.0 if abs(value) < 1e-9 * max(1.0, abs(scale)) else float(value)
 
 
 def stage_build(ctx: RunContext) -> dict[str, Any]:
@@ -176,8 +186,10 @@ def stage_build(ctx: RunContext) -> dict[str, Any]:
         "built": True, "kit": plan.kit.name, "multiplexers": plan.multiplexers,
         "wheel": plan.wheel.lego_size or plan.wheel.id, "wheel_base_studs": plan.wheel_base_studs,
         "sensors": len(plan.sensors),
-        "deviations": [{"parameter": d.name, "unit": d.unit, "evolved": d.evolved, "built": d.built,
-                        "relative": d.relative, "flagged": d.flagged} for d in plan.deviations],
+        "deviations": [{"parameter": d.name, "unit": d.unit, "evolved": _clean(d.evolved), "built": _clean(d.built),
+                        "difference": _clean(d.difference, max(abs(d.evolved), abs(d.built))),
+                        "relative": None if d.relative is None else _clean(d.relative), "flagged": d.flagged}
+                       for d in plan.deviations],
         "warnings": list(plan.warnings),
         "resim": {"trials": resim.trials, "evolved_successes": resim.evolved_successes,
                   "built_successes": resim.built_successes, "evolved_penalty": resim.evolved_penalty,
