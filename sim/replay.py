@@ -13,6 +13,7 @@ from __future__ import annotations
 import html
 import json
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -138,7 +139,18 @@ def write_replay(replay: Replay, path, *, fps: float | None = None, size: tuple[
                            trail=replay.poses[:t + 1, :2])
 
     anim = animation.FuncAnimation(drawer.fig, frame, frames=range(replay.steps + 1), blit=False, repeat=False)
-    return write_atomically(target, lambda tmp: anim.save(str(tmp), writer=writer, dpi=drawer.fig.dpi))
+
+    def save(tmp: Path) -> None:
+        # the writers pick the format from the name, so the frames go to a name that keeps the
+        # real extension, which then replaces the temporary file
+        staged = tmp.with_name(tmp.name.removesuffix(".tmp"))
+        try:
+            anim.save(str(staged), writer=writer, dpi=drawer.fig.dpi)
+            os.replace(staged, tmp)
+        finally:
+            staged.unlink(missing_ok=True)
+
+    return write_atomically(target, save)
 
 
 # ----------------------------------------------------------------------------- the HTML player
