@@ -38,10 +38,14 @@ from circuitc.tasks.fitness import Penalty
 from circuitc.tasks.worlds import world_error
 from circuitc.tree.ast import Prog, SensorKind
 from circuitc.tree.interpret import BatchInterpreter, SensorLayout
+from circuitc.tree.validate import distinct_sensors
 
 #: compiled brains kept per process, by tree (reused across generations and calls)
 _BRAIN_CACHE: dict = {}
 _BRAIN_CACHE_SIZE = 4096
+
+
+_NO_SENSORS = SensorLayout(())
 
 
 def clear_caches() -> None:
@@ -231,6 +235,9 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
     # a tree's compiled brain (cached across calls) carries its layout
     brains = {i: _compiled(c) for i, c in enumerate(controllers) if isinstance(c, Prog)}
     layouts = [brains[i].layout if i in brains else c.layout for i, c in enumerate(controllers)]
+    # a tree that reads no sensor has the Khepera's layout; on an evolved body it reads nothing
+    layouts = [_NO_SENSORS if i in brains and not isinstance(b, FixedBody) and not distinct_sensors(controllers[i])
+               else lay for i, (lay, b) in enumerate(zip(layouts, bodies))]
     robots_of, cols_of = [], []
     spec_cache: dict = {}
     for ctrl_layout, body in zip(layouts, bodies):
@@ -264,7 +271,8 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
         world_layouts, starts = _layouts_and_starts(world_spec, robots, tseeds, [r % trials for r in order])
     except ValueError as err:  # SimConfigError: no room for the robot
         raise world_error(task, "world", err) from None
-    batch = Batch(robots, world_layouts, robot_seeds, motor_table=table, dt=task.dt, start_poses=starts)
+    batch = Batch(robots, world_layouts, robot_seeds, motor_table=table, dt=task.dt, start_poses=starts,
+                  robust=task.robust)
 
     pop = None
     if tree_ids:

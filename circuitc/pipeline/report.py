@@ -59,6 +59,8 @@ def render_report(out: Path, summaries: dict[str, dict]) -> str:
         "tree": inline_svg(out / pictures["tree"]) if pictures.get("tree") else None,
         "netlist": inline_svg(out / pictures["netlist"]) if pictures.get("netlist") else None,
         "drawing": inline_svg(out / build["drawing"]) if build.get("built") else None,
+        "transfer": png_data_uri(out / summaries["transfer"]["picture"])
+        if summaries.get("transfer", {}).get("picture") else None,
         "replay": inline_fragment(out / summaries["trajectory"]["replay_part"])
         if summaries.get("trajectory", {}).get("replay_part") else None,
     }

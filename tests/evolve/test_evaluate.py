@@ -74,7 +74,8 @@ def test_obstacle_avoidance_penalty_matches_the_formula():
     robot, _ = robot_for(KHEPERA, BatchInterpreter(tree).layout)
     seeds = trial_seeds(np.random.SeedSequence(4), 1)
     layouts, starts = _layouts_and_starts(load_world(task.world), [robot], seeds, [0])
-    batch = Batch([robot], layouts, seeds, motor_table=np.asarray(task.motor_table), dt=task.dt, start_poses=starts)
+    batch = Batch([robot], layouts, seeds, motor_table=np.asarray(task.motor_table), dt=task.dt, start_poses=starts,
+                  robust=task.robust)
     interp = BatchInterpreter(tree)
     state = None
 
@@ -97,7 +98,8 @@ def test_every_task_evaluates():
         res = evaluate_controllers(task, _trees(task.rules, 3), trials=2, seed=0)
         assert res.penalty.shape == (3, 2) and np.all(np.isfinite(res.penalty))
         if name == "exploration":
-            assert np.all(res.coverage > 0) and np.all(res.penalty <= task.fitness.alpha + 2 * task.fitness.beta)
+            assert np.all(res.coverage > 0) and np.all(res.penalty <= task.fitness.alpha + 2 * task.fitness.beta
+                                                                   + task.fitness.bump)
         if name == "box-pushing":
             assert np.all(res.coverage == 0)
     co = tiny("coevolve-obstacle-avoidance", evaluation__steps=40)
@@ -164,3 +166,15 @@ def test_compiled_rollout_equals_stepping(name, monkeypatch):
     slow = evaluate_controllers(task, trees, bodies, trials=2, seed=4, steps=120, stats=True)
     assert len(rollouts) == 1 and rollouts[0] >= 2  # one rollout, the wide tree's output in gate blocks
     assert np.array_equal(fast.penalty, slow.penalty)
+
+
+def test_a_brain_reading_no_sensor_runs_on_an_evolved_body():
+    """Evolution can breed a tree of constants only; it drives an evolved body like any other."""
+    from circuitc.tree import parse
+
+    task = load_task("coevolve-obstacle-avoidance")
+    blind = parse("(PROG (> 0.3 0.2) (> 0.1 0.2) (NOT (> 0.1 0.2)))")
+    seeing = parse("(PROG (> IR 0.01 0.32) (> IR 0.01 IR 0.5) (NOT (> IR 0.01 IR 0.5)))")
+    alone = evaluate_controllers(task, [blind], PAPER_BODY, trials=2, seed=1, steps=30)
+    both = evaluate_controllers(task, [blind, seeing], PAPER_BODY, trials=2, seed=1, steps=30)
+    assert (alone.penalty[0] == both.penalty[0]).all()
