@@ -35,7 +35,7 @@ from typing import Sequence
 
 import numpy as np
 
-from circuitc.tree.ast import Compare, Const, Node, Op, Prog, Sensor
+from circuitc.tree.ast import Compare, Const, Node, Op, Operand, Prog, Sensor
 from circuitc.tree.interpret import RAW_MAX, SensorLayout, flatten, layout_of_sensors
 from circuitc.tree.validate import distinct_sensors, sensor_order_key
 from sim.kernels import table_indices
@@ -118,7 +118,7 @@ class CompiledBrain:
         return all(o.table is not None for o in self.outputs)
 
 
-def _operand(node: Node, layout: SensorLayout, left: bool) -> tuple[int, int, int]:
+def _operand(node: Operand, layout: SensorLayout, left: bool) -> tuple[int, int, int]:
     """(column, constant, is_sensor) of a comparator operand on the raw 0..1023 scale."""
     if isinstance(node, Sensor):
         return layout.index(node), 0, 1
@@ -133,11 +133,19 @@ def _operand(node: Node, layout: SensorLayout, left: bool) -> tuple[int, int, in
     return hit
 
 
-def _atom_key(node: Compare, layout: SensorLayout):
+def _atom_key(node: Compare, layout: SensorLayout) -> tuple[int, ...] | None:
+    """The comparator's atom (both operands on the raw scale), None when it compares constants."""
     a, b = node.left, node.right
     if isinstance(a, Const) and isinstance(b, Const):
         return None
     return _operand(a, layout, True) + _operand(b, layout, False)
+
+
+def _folded(node: Compare) -> bool:
+    """The value of a comparator of two constants (one :func:`_atom_key` gives None)."""
+    a, b = node.left, node.right
+    assert isinstance(a, Const) and isinstance(b, Const)
+    return a.value > b.value
 
 
 def _compile_output(root: Node, layout: SensorLayout, max_inputs: int) -> CompiledOutput:
@@ -176,7 +184,7 @@ def _table(order, children, layout, atom_index, A: int, n_delays: int) -> np.nda
         if isinstance(node, Compare):
             key = _atom_key(node, layout)
             if key is None:
-                vals[i] = full if node.left.value > node.right.value else 0
+                vals[i] = full if _folded(node) else 0
             else:
                 vals[i] = var[atom_index[key]]
         elif node.op is Op.AND:
@@ -222,10 +230,18 @@ def _input_columns(width: int) -> tuple[int, ...]:
 
 
 def _netlist(order, children, layout, atom_index) -> Netlist:
-    kind, arg, arg2, orf, inv = [], [], [], [], []
+    kind: list[int] = []
+    arg: list[int] = []
+    arg2: list[int] = []
+    orf: list[int] = []
+    inv: list[int] = []
 
-    def add(k, a=0, b=0, o=0, v=0) -> int:
-        kind.append(k), arg.append(a), arg2.append(b), orf.append(o), inv.append(v)
+    def add(k: int, a: int = 0, b: int = 0, o: int = 0, v: int = 0) -> int:
+        kind.append(k)
+        arg.append(a)
+        arg2.append(b)
+        orf.append(o)
+        inv.append(v)
         return len(kind) - 1
 
     node_id: list[int] = [-1] * len(order)
@@ -238,7 +254,7 @@ def _netlist(order, children, layout, atom_index) -> Netlist:
         if isinstance(node, Compare):
             key = _atom_key(node, layout)
             if key is None:
-                node_id[i] = add(_CONST, int(node.left.value > node.right.value))
+                node_id[i] = add(_CONST, int(_folded(node)))
             else:
                 node_id[i] = add(_ATOM, atom_index[key])
         elif node.op is Op.DELAY:
@@ -312,25 +328,27 @@ class PopulationController:
     def __init__(self, brains: Sequence[CompiledBrain], brain_of: Sequence[int],
                  columns: Sequence[Sequence[int]] | None = None):
         self.brains = list(brains)
-        brain_of = np.asarray(brain_of, dtype=np.int64)
-        self.n = n = len(brain_of)
+        robot_brain = np.asarray(brain_of, dtype=np.int64)
+        self.n = n = len(robot_brain)
         if columns is None:
             columns = [list(range(len(b.layout))) for b in self.brains]
         cols = [np.asarray(c, dtype=np.int64) for c in columns]
         # (robot, output) pairs: robot r runs every output of brain brain_of[r]
         n_out = np.asarray([b.n_outputs for b in self.brains], np.int64)
         first = np.concatenate([[0], np.cumsum(n_out)])
-        counts = n_out[brain_of] if n else np.zeros(0, np.int64)
+        counts = n_out[robot_brain] if n else np.zeros(0, np.int64)
         pair_robot = np.repeat(np.arange(n, dtype=np.int64), counts)
         pair_bit = np.arange(len(pair_robot), dtype=np.int64) - np.repeat(np.cumsum(counts) - counts, counts)
-        pair_brain = brain_of[pair_robot]
+        pair_brain = robot_brain[pair_robot]
         tabled = np.asarray([o.table is not None for b in self.brains for o in b.outputs], bool)
         on_table = tabled[first[pair_brain] + pair_bit] if len(pair_robot) else np.zeros(0, bool)
         tables = self._build_tables(pair_robot[on_table], pair_bit[on_table], pair_brain[on_table], cols)
         nl_units = list(zip(pair_brain[~on_table].tolist(), pair_bit[~on_table].tolist(),
                             pair_robot[~on_table].tolist()))
         self._policy = TablePolicy(**tables, **self._build_netlists(nl_units, cols))
-        self._value = np.zeros(len(self._policy.node_kind), np.int64)  # gate values, scratch
+        node_kind = self._policy.node_kind
+        assert node_kind is not None   # TablePolicy fills in the arrays a caller leaves out
+        self._value = np.zeros(len(node_kind), np.int64)  # gate values, scratch
 
     # ------------------------------------------------------------------ table path
     def _build_tables(self, robots: np.ndarray, bits: np.ndarray, brains: np.ndarray, cols) -> dict:
@@ -354,7 +372,8 @@ class PopulationController:
         rval = np.zeros((U, width), np.int64)
         n_atoms = np.zeros(U, np.int64)
         offset = np.zeros(U, np.int64)
-        pieces, at, placed = [], 0, {}
+        pieces: list[np.ndarray] = []
+        at, placed = 0, {}
         for u, ((b, _), out) in enumerate(zip(units, outs)):
             c = cols[b]
             for k, (lcl, lconst, ls, rcl, rconst, rs) in enumerate(out.atoms):
@@ -369,6 +388,7 @@ class PopulationController:
             n_atoms[u] = len(out.atoms)
             # outputs shared by several brains share one copy of their table
             if id(out) not in placed:
+                assert out.table is not None   # the pairs given are those with a table
                 placed[id(out)] = at
                 pieces.append(out.table)
                 at += len(out.table)
@@ -387,20 +407,34 @@ class PopulationController:
         if not units:
             return {}
         # one block per (brain, output, robot): node i of the block is base + i
-        kinds, args, args2, orfs, invs = [], [], [], [], []
-        lcols, lvals, rcols, rvals = [], [], [], []
-        roots, root_robot, root_bit, d_out, d_in, blocks = [], [], [], [], [], []
+        kinds: list[np.ndarray] = []
+        args: list[np.ndarray] = []
+        args2: list[np.ndarray] = []
+        orfs: list[np.ndarray] = []
+        invs: list[np.ndarray] = []
+        lcols: list[np.ndarray] = []
+        lvals: list[np.ndarray] = []
+        rcols: list[np.ndarray] = []
+        rvals: list[np.ndarray] = []
+        roots: list[int] = []
+        root_robot: list[int] = []
+        root_bit: list[int] = []
+        d_out: list[int] = []
+        d_in: list[int] = []
+        blocks: list[tuple[int, int, int, int]] = []
         base = 0
         for b, o, r in units:
             out = self.brains[b].outputs[o]
             nl = out.netlist
+            assert nl is not None   # the units given are those without a table
             c = cols[b]
             m = len(nl.kind)
             gate = nl.kind == _GATE
             kinds.append(nl.kind)
             args.append(np.where(gate, nl.arg + base, nl.arg))
             args2.append(np.where(gate, nl.arg2 + base, 0))
-            orfs.append(nl.orf), invs.append(nl.inv)
+            orfs.append(nl.orf)
+            invs.append(nl.inv)
             # an atom leaf's operands: a reading column, or -1 and the constant
             atom = nl.kind == _ATOM
             ops = np.asarray([(c[lcl] if ls else -1, 0 if ls else lconst, c[rcl] if rs else -1, 0 if rs else rconst)
@@ -410,34 +444,40 @@ class PopulationController:
             node_ops[atom] = ops[nl.arg[atom]]
             for dest, k in zip((lcols, lvals, rcols, rvals), range(4)):
                 dest.append(node_ops[:, k])
-            roots.append(base + nl.root), root_robot.append(r), root_bit.append(o)
+            roots.append(base + nl.root)
+            root_robot.append(r)
+            root_bit.append(o)
             blocks.append((base, base + m, len(d_out), len(d_out) + len(nl.delay_inputs)))
             for s, src in enumerate(nl.delay_inputs):
                 d_out.append(base + int(np.flatnonzero((nl.kind == _DELAY) & (nl.arg == s))[0]))
                 d_in.append(base + src)
             base += m
         cat = lambda xs: np.ascontiguousarray(np.concatenate(xs), np.int64)  # noqa: E731
-        d_out = np.asarray(d_out, np.int64)
+        delay_nodes = np.asarray(d_out, np.int64)
         node_slot = np.zeros(base, np.int64)
-        node_slot[d_out] = np.arange(len(d_out))
-        blocks = np.asarray(blocks, np.int64)
+        node_slot[delay_nodes] = np.arange(len(delay_nodes))
+        block_rows = np.asarray(blocks, np.int64)
         return dict(
             block_start=np.searchsorted(np.asarray(root_robot, np.int64), np.arange(self.n + 1)).astype(np.int64),
-            block_nodes=np.ascontiguousarray(blocks[:, :2]), block_delays=np.ascontiguousarray(blocks[:, 2:]),
+            block_nodes=np.ascontiguousarray(block_rows[:, :2]), block_delays=np.ascontiguousarray(block_rows[:, 2:]),
             block_root=np.asarray(roots, np.int64), block_bit=np.asarray(root_bit, np.int64),
             node_kind=cat(kinds), node_a=cat(args), node_b=cat(args2), node_orf=cat(orfs), node_inv=cat(invs),
             node_lcol=cat(lcols), node_lval=cat(lvals), node_rcol=cat(rcols), node_rval=cat(rvals),
-            node_slot=node_slot, delay_src=np.asarray(d_in, np.int64), gate_state=np.zeros(len(d_out), np.int64))
+            node_slot=node_slot, delay_src=np.asarray(d_in, np.int64), gate_state=np.zeros(len(delay_nodes), np.int64))
 
     @property
     def netlist_outputs(self) -> int:
         """How many (robot, output) pairs are gate blocks (outputs without a table)."""
-        return len(self._policy.block_root)
+        roots = self._policy.block_root
+        assert roots is not None   # TablePolicy fills in the arrays a caller leaves out
+        return len(roots)
 
     def reset(self) -> None:
         """Set every robot's delay state to 0 (the start of a trial)."""
+        gate_state = self._policy.gate_state
+        assert gate_state is not None   # TablePolicy fills in the arrays a caller leaves out
         self._policy.state[:] = 0
-        self._policy.gate_state[:] = 0
+        gate_state[:] = 0
 
     def table_policy(self) -> TablePolicy:
         """The controllers as a :class:`sim.policy.TablePolicy` (table pairs and gate blocks) for

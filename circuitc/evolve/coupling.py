@@ -33,6 +33,8 @@ def _resolve(level, evolved: float, size: float | None = None) -> float:
     if level == "evolved":
         return evolved
     if level == "body":
+        if size is None:
+            raise ValueError("the level 'body' needs the body size")
         return size
     return float(level)
 

@@ -30,13 +30,14 @@ from typing import Callable
 import numpy as np
 
 from circuitc import atomic
-from circuitc.body import KHEPERA
+from circuitc.body import KHEPERA, BodyPlan
+from circuitc.errors import CircuitcError
 from circuitc.evolve import checkpoint as ckpt
 from circuitc.evolve import seeds
 from circuitc.evolve.executors import SerialExecutor
 from circuitc.evolve.plots import experiment_curve, per_generation
 from circuitc.evolve.run import evaluate_genomes, evolve, read_log
-from circuitc.individual import load_individual, save_individual
+from circuitc.individual import Individual, load_individual, save_individual
 from circuitc.tasks.config import Task
 from circuitc.tasks.worlds import check_worlds
 
@@ -48,7 +49,22 @@ def _run_folder(out: Path, r: int) -> Path:
     return out / f"run-{r:02d}"
 
 
-def _one_run(task: Task, folder: Path, seed: int, executor, progress: bool) -> tuple[list[dict], object, float | None]:
+def _evolved_body(ind: Individual) -> BodyPlan:
+    """The body plan of a co-evolved run's best robot."""
+    if not isinstance(ind.body, BodyPlan):
+        raise CircuitcError("experiment", "a co-evolved run's best robot has no evolved body plan")
+    return ind.body
+
+
+def _fitness(ind: Individual) -> float:
+    """The penalty of a run's best robot."""
+    if ind.fitness is None:
+        raise CircuitcError("experiment", "a run's best robot has no recorded penalty")
+    return ind.fitness
+
+
+def _one_run(task: Task, folder: Path, seed: int, executor, progress: bool
+             ) -> tuple[list[dict], Individual, float | None]:
     """Run (or resume, or just read) one run; return its log, best individual and seconds."""
     done = (folder / "best.json").exists() and (folder / ckpt.NAME).exists() and ckpt.load(folder).done
     if done:
@@ -77,7 +93,7 @@ def run_experiment(task: Task, runs: int, out: str | Path, seed: int = 0, execut
         seconds.append(secs)
         if log is not None:
             took = f"{secs:.1f} s" if secs is not None else "kept"
-            log(f"run {r + 1}/{runs} (seed {seed + r}): best penalty {best.fitness:.6g} ({took})")
+            log(f"run {r + 1}/{runs} (seed {seed + r}): best penalty {_fitness(best):.6g} ({took})")
     gens, best_curve, mean_curve = aggregate(logs)
     write_curves(out / "curves.csv", gens, best_curve, mean_curve)
     experiment_curve(gens, best_curve[:, 0], mean_curve[:, 0], out / "curves.png",
@@ -85,7 +101,7 @@ def run_experiment(task: Task, runs: int, out: str | Path, seed: int = 0, execut
     # compare the runs' bests on one common set of trials
     from circuitc.evolve.checkpoint import Genome
 
-    genomes = [Genome(b.brain, b.body if task.coevolve else None) for b in bests]
+    genomes = [Genome(b.brain, _evolved_body(b) if task.coevolve else None) for b in bests]
     trials = max(task.final_trials, task.trials)
     fit, _ = evaluate_genomes(task, executor, genomes, seeds.sequence(seed, COMPARE), trials)
     k = int(np.argmin(fit))
@@ -99,7 +115,7 @@ def run_experiment(task: Task, runs: int, out: str | Path, seed: int = 0, execut
         "population": task.evolution.population, "trials": task.trials, "steps": task.steps,
         "seconds": sum(x for x in seconds if x is not None), "run_seconds": seconds,
         "wall_seconds": time.perf_counter() - started,
-        "run_best": [float(b.fitness) for b in bests], "compared_fitness": [float(f) for f in fit],
+        "run_best": [float(_fitness(b)) for b in bests], "compared_fitness": [float(f) for f in fit],
         "best_run": k, "best_fitness": float(fit[k]),
         "final_best": float(best_curve[-1, 0]), "final_mean": float(mean_curve[-1, 0]),
         "executor": getattr(executor, "name", "serial"),

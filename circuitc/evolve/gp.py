@@ -29,7 +29,7 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Prog, Sensor, children_of, walk
+from circuitc.tree.ast import Boolean, Compare, Const, Gate, Node, Op, Prog, Sensor, children_of, walk
 from circuitc.tree.rules import Terminals, TreeRules
 from circuitc.tree.validate import depth
 
@@ -81,7 +81,7 @@ def random_compare(rng: np.random.Generator, terms: Terminals) -> Compare:
 
 # ----------------------------------------------------------------------------- growing trees
 
-def random_boolean(rng: np.random.Generator, rules: TreeRules, max_depth: int, full: bool) -> Node:
+def random_boolean(rng: np.random.Generator, rules: TreeRules, max_depth: int, full: bool) -> Boolean:
     """Return a random Boolean subtree at most *max_depth* deep (a comparator is 1 deep).
 
     ``full``: every branch reaches *max_depth*; otherwise (grow) a node is a gate with
@@ -244,7 +244,15 @@ def _rebuild(node: Node, kids: tuple) -> Node:
         return Prog(kids)
     if isinstance(node, Compare):
         return Compare(kids[0], kids[1])
-    return Gate(node.op, kids)
+    if isinstance(node, Gate):
+        return Gate(node.op, kids)
+    raise ValueError(f"{node!r} is a terminal: it has no children to replace")
+
+
+def _as_prog(node: Node) -> Prog:
+    """*node*, the result of an edit below the root of a whole tree (which keeps it a Prog)."""
+    assert isinstance(node, Prog), f"an edit of a tree returned {type(node).__name__}"
+    return node
 
 
 def replace_at(tree: Node, path: tuple[int, ...], new: Node) -> Node:
@@ -286,7 +294,7 @@ def crossover(rng: np.random.Generator, a: Prog, b: Prog, max_depth: int = 13) -
             continue
         if x.depth + y.height > max_depth:
             continue
-        return replace_at(a, x.path, y.node)
+        return _as_prog(replace_at(a, x.path, y.node))
     return a
 
 
@@ -334,19 +342,23 @@ def averaging(rng: np.random.Generator, a: Prog, b: Prog, terms: Terminals) -> P
     cls = common[int(rng.integers(len(common)))]
     x = pa.point(ca[cls][int(rng.integers(len(ca[cls])))])
     y = pb.point(cb[cls][int(rng.integers(len(cb[cls])))])
-    if cls == "threshold":
-        mean = _grid_round((x.node.value + y.node.value) / 2, terms.threshold_digits)
+    xn, yn = x.node, y.node
+    new: Node
+    if isinstance(xn, Const) and isinstance(yn, Const):   # the class "threshold"
+        mean = _grid_round((xn.value + yn.value) / 2, terms.threshold_digits)
         lo, hi = terms.threshold_range
         mean = min(max(mean, lo), hi)
-        new: Node = Const.of(mean)
-        if mean == x.node.value:
+        new = Const.of(mean)
+        if mean == xn.value:
             return a
-    else:
-        mean = average_positions(x.node.position, y.node.position, terms.position_digits)
-        if mean == x.node.position:
+    else:   # a class "position:<kind>": positioned sensors of one kind
+        assert isinstance(xn, Sensor) and isinstance(yn, Sensor)
+        assert xn.position is not None and yn.position is not None
+        mean = average_positions(xn.position, yn.position, terms.position_digits)
+        if mean == xn.position:
             return a
-        new = Sensor.at(x.node.kind, mean)
-    return replace_at(a, x.path, new)
+        new = Sensor.at(xn.kind, mean)
+    return _as_prog(replace_at(a, x.path, new))
 
 
 def mutate(rng: np.random.Generator, tree: Prog, rules: TreeRules) -> Prog:
@@ -358,6 +370,8 @@ def mutate(rng: np.random.Generator, tree: Prog, rules: TreeRules) -> Prog:
     """
     boolean = rng.random() < BOOLEAN_POINT_RATE
     x = _pick(rng, tree, boolean) or _pick(rng, tree, not boolean)
+    if x is None:   # a tree with no point below its root (a PROG always has one)
+        return tree
     if x.boolean:
         room = min(MUTATION_DEPTH, rules.max_depth - x.depth)
         if room < 1:
@@ -365,7 +379,7 @@ def mutate(rng: np.random.Generator, tree: Prog, rules: TreeRules) -> Prog:
         new: Node = random_boolean(rng, rules, room, full=False)
     else:
         new = random_operand(rng, rules.terminals)
-    return replace_at(tree, x.path, new)
+    return _as_prog(replace_at(tree, x.path, new))
 
 
 # ----------------------------------------------------------------------------- sensor budget
@@ -422,6 +436,8 @@ def limit_sensors(tree: Prog, max_sensors: int | None) -> Prog:
             for b in sensors[i + 1:]:
                 if a.kind is not b.kind:
                     continue
+                # a sensor budget applies to positioned sensors only
+                assert a.position is not None and b.position is not None
                 d = _circular_distance(a.position, b.position)
                 # drop the less used one; on a tie the later position
                 keep, drop = (a, b) if counts[a.key] >= counts[b.key] else (b, a)
@@ -430,4 +446,4 @@ def limit_sensors(tree: Prog, max_sensors: int | None) -> Prog:
                     best = cand
         if best is None:
             raise ValueError(f"cannot merge {len(counts)} sensors of different kinds down to {max_sensors}")
-        tree = replace_sensor(tree, best[4].key, best[3])
+        tree = _as_prog(replace_sensor(tree, best[4].key, best[3]))

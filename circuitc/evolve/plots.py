@@ -9,6 +9,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
+import numpy as np
+
 from circuitc import atomic
 
 
@@ -83,7 +85,8 @@ def fitness_curve(log: Sequence[dict], path: str | Path, title: str = "") -> Pat
     return _save(fig, path)
 
 
-def experiment_curve(generations: Sequence[int], best: Sequence[float], mean: Sequence[float], path: str | Path,
+def experiment_curve(generations: Sequence[int], best: Sequence[float] | np.ndarray,
+                     mean: Sequence[float] | np.ndarray, path: str | Path,
                      title: str = "", runs: int | None = None) -> Path:
     """Plot the best and mean penalty per generation averaged over runs (the paper's Fig. 6a)."""
     fig, ax = _figure()

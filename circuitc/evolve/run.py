@@ -109,11 +109,13 @@ def _breed_one(task: Task, rng: np.random.Generator, pop: list[Genome], fitness:
     if crossover:
         other = pick()
         if on_body:
+            assert parent.body is not None and other.body is not None   # co-evolved genomes have bodies
             return Genome(parent.brain, ga.crossover(rng, parent.body, other.body))
         if rng.random() < ev.averaging:
             return Genome(gp.averaging(rng, parent.brain, other.brain, task.rules.terminals), parent.body)
         return Genome(gp.crossover(rng, parent.brain, other.brain, task.rules.max_depth), parent.body)
     if on_body:
+        assert parent.body is not None   # co-evolved genomes have bodies
         return Genome(parent.brain, ga.mutate(rng, parent.body))
     return Genome(gp.mutate(rng, parent.brain, task.rules), parent.body)
 
@@ -133,9 +135,9 @@ def breed(task: Task, seed: int, generation: int, island: int, pop: list[Genome]
 # ----------------------------------------------------------------------------- evaluation
 
 def evaluate_genomes(task: Task, executor, genomes: list[Genome], base: np.random.SeedSequence, trials: int
-                     ) -> np.ndarray:
-    """Return the mean penalty of each genome over *trials* trials under *base*; equal genomes
-    are evaluated once."""
+                     ) -> tuple[np.ndarray, int]:
+    """Return the mean penalty of each genome over *trials* trials under *base* and how many
+    distinct genomes were evaluated (equal genomes are evaluated once)."""
     unique = list(dict.fromkeys(genomes))
     where = {g: i for i, g in enumerate(unique)}
     penalties = executor.evaluate(task, unique, base.entropy, tuple(base.spawn_key), trials)
@@ -268,6 +270,7 @@ def _one_generation(task: Task, executor, state: RunState) -> None:
             "unique": len(set(pop)), "migrated": 0})
         if best_overall is None or fit[b] < best_overall[2]:
             best_overall = (i, pop[b], float(fit[b]))
+    assert best_overall is not None   # a run has at least one island
     state.hall.append(HallEntry(g, best_overall[0], best_overall[1], best_overall[2]))
     pops = state.populations
     if ev.islands > 1 and (g + 1) % ev.migration_interval == 0 and g + 1 < ev.generations:

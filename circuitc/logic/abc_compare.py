@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass
+from typing import Any, Sequence
 
 from circuitc.logic.atoms import lower
 from circuitc.logic.compile import compile_tree
@@ -28,6 +29,9 @@ from circuitc.logic.export.blif import aig_blif
 from circuitc.logic.export.verilog import netlist_verilog
 from circuitc.logic.external import ABC_SCRIPT, abc_stats, yosys_blif
 from circuitc.logic.passes import Options, optimize, theory_of
+
+#: the verdicts of a row against its baseline
+VERDICTS = ("win", "tie", "loss")
 
 
 @dataclass(frozen=True)
@@ -105,26 +109,36 @@ def bit_level(name: str, tree) -> BitRow:
                   _bit_ands(compiled.original, "operators"))
 
 
-def summary(rows) -> dict:
-    """Counts of wins, ties and losses (and, for atom rows, split by whether the theory applies)."""
-    out = {"cases": len(rows)}
-    for v in ("win", "tie", "loss"):
-        out[v] = sum(1 for r in rows if r.verdict == v)
-    if rows and isinstance(rows[0], AtomRow):
-        applies = [r for r in rows if r.theory_applies]
-        out["theory_applies"] = {v: sum(1 for r in applies if r.verdict == v) for v in ("win", "tie", "loss")}
-        out["theory_applies"]["cases"] = len(applies)
-        out["theory_helped"] = sum(1 for r in rows if r.mine < r.mine_no_theory)
-        helped = [r for r in rows if r.mine < r.mine_no_theory]
-        out["theory_helped_wins"] = sum(1 for r in helped if r.verdict == "win")
+def _verdicts(rows: Sequence[AtomRow | BitRow]) -> dict[str, int]:
+    """How many rows are wins, ties and losses."""
+    return {v: sum(1 for r in rows if r.verdict == v) for v in VERDICTS}
+
+
+def _atom_figures(rows: Sequence[AtomRow]) -> dict[str, object]:
+    """The atom-level figures of :func:`summary`: split by whether the theory applies, what
+    it helped, our optimizer without it against ABC, and the AND totals."""
+    applies = [r for r in rows if r.theory_applies]
+    helped = [r for r in rows if r.mine < r.mine_no_theory]
+    return {
+        "theory_applies": {**_verdicts(applies), "cases": len(applies)},
+        "theory_helped": len(helped),
+        "theory_helped_wins": sum(1 for r in helped if r.verdict == "win"),
         # our optimizer without the theory, against ABC (both purely Boolean)
-        out["boolean_only"] = {
+        "boolean_only": {
             "win": sum(1 for r in rows if r.mine_no_theory < r.abc),
             "tie": sum(1 for r in rows if r.mine_no_theory == r.abc),
             "loss": sum(1 for r in rows if r.mine_no_theory > r.abc),
-        }
-        out["ands"] = {"before": sum(r.before for r in rows), "abc": sum(r.abc for r in rows),
-                       "mine": sum(r.mine for r in rows), "mine_no_theory": sum(r.mine_no_theory for r in rows)}
+        },
+        "ands": {"before": sum(r.before for r in rows), "abc": sum(r.abc for r in rows),
+                 "mine": sum(r.mine for r in rows), "mine_no_theory": sum(r.mine_no_theory for r in rows)},
+    }
+
+
+def summary(rows: Sequence[AtomRow] | Sequence[BitRow]) -> dict:
+    """Counts of wins, ties and losses (and, for atom rows, split by whether the theory applies)."""
+    out: dict[str, object] = {"cases": len(rows), **_verdicts(rows)}
+    if rows and isinstance(rows[0], AtomRow):
+        out.update(_atom_figures([r for r in rows if isinstance(r, AtomRow)]))
     return out
 
 
@@ -134,7 +148,7 @@ def as_dicts(rows) -> list[dict]:
 
 
 #: the corpora quoted in docs/compiler.md: name -> corpus keyword arguments
-CORPORA = {
+CORPORA: dict[str, dict[str, Any]] = {
     "clustered": dict(count=60, clustered=True),
     "spread": dict(count=60, clustered=False),
     "independent": dict(count=60, independent=True),

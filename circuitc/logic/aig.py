@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from typing import Hashable, Iterable, Sequence
 
-import numpy as np
 
 FALSE = 0
 TRUE = 1
@@ -250,35 +249,6 @@ class Aig:
         return new
 
     # -- simulation -----------------------------------------------------------------------
-    def simulate(self, patterns: Sequence[np.ndarray]) -> list[np.ndarray | None]:
-        """Bit-parallel simulation; return one uint64 word array per node (None if unused).
-
-        Takes one uint64 array per input (all the same length: 64 patterns per word).
-        """
-        words = len(patterns[0]) if len(patterns) else 1
-        zero = np.zeros(words, dtype=np.uint64)
-        vals: list[np.ndarray | None] = [None] * len(self.f0)
-        vals[0] = zero
-        for n, p in zip(self.inputs, patterns):
-            vals[n] = p
-        mark = self.reachable()
-        for n in range(len(self.f0)):
-            if mark[n] and self.f0[n] >= 0:
-                a, b = self.f0[n], self.f1[n]
-                va, vb = vals[a >> 1], vals[b >> 1]
-                if a & 1:
-                    va = ~va
-                if b & 1:
-                    vb = ~vb
-                vals[n] = va & vb
-        return vals
-
-    @staticmethod
-    def lit_value(vals: list[np.ndarray | None], lit: int) -> np.ndarray:
-        """Value words of a literal from :meth:`simulate` output."""
-        v = vals[lit >> 1]
-        return ~v if lit & 1 else v
-
     def evaluate(self, inputs: Sequence[bool]) -> list[bool]:
         """Evaluate the outputs on one input vector (for tests and counterexamples)."""
         val = [False] * len(self.f0)

@@ -108,8 +108,9 @@ def atom_of_compare(node: Compare, layout: SensorLayout) -> tuple[Atom | bool, b
         if ca == cb:
             return False, False
         return SensorAboveSensor(ca, cb), False
-    if isinstance(a, Sensor):
+    if isinstance(a, Sensor) and isinstance(b, Const):
         return _above(layout.index(a), raw_threshold_above(b.value)), False
+    assert isinstance(a, Const) and isinstance(b, Sensor)
     # t > raw  <=>  raw < C  <=>  NOT (raw > C - 1)
     atom = _above(layout.index(b), raw_threshold_below(a.value) - 1)
     if isinstance(atom, bool):
@@ -177,7 +178,8 @@ def lower(tree: Node, layout: SensorLayout | None = None):
                 value[i] = aig.or_many(kids)
             elif node.op is Op.NOT:
                 value[i] = kids[0] ^ 1
-            else:  # DELAY
+            else:  # DELAY (flatten numbers every DELAY)
+                assert slot is not None
                 value[i] = state_lit[slot]
                 next_state[slot] = kids[0]
         elif isinstance(node, Prog):

@@ -16,7 +16,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from circuitc.tree.ast import Compare, Const, Gate, Op, Prog, Sensor, SensorKind
+from circuitc.tree.ast import Boolean, Compare, Const, Gate, Op, Prog, Sensor, SensorKind
 from circuitc.tree.interpret import RAW_MAX
 
 
@@ -86,92 +86,144 @@ def evolved_like(seed: int, depth: int, atoms: int, outputs: int | None = None,
         outputs = int(rng.integers(1, 5))
     if positioned is None:
         positioned = bool(rng.random() < 0.5)
+    sensors = _draw_sensors(rng, atoms, positioned, independent)
     if independent:
-        if atoms > 100:
-            raise ValueError("at most 100 independent atoms (one sensor each, positions 0.00..0.99)")
-        positions = sorted(rng.choice(100, size=atoms, replace=False).tolist())
-        sensors = [Sensor.at(SensorKind.IR, f"0.{p:02d}") for p in positions]
         sensor_vs_sensor = 0.0
-    elif positioned:
-        n_sensors = int(rng.integers(3, 9))
-        positions = sorted(set(int(p) for p in rng.integers(0, 100, size=n_sensors)))
-        sensors = [Sensor.at(SensorKind.IR, f"0.{p:02d}") for p in positions]
-    else:
-        n_sensors = int(rng.integers(3, 9))
-        idx = sorted(rng.choice(8, size=n_sensors, replace=False).tolist())
-        sensors = [Sensor.fixed(SensorKind.IR, k) for k in idx]
-    n_sensors = len(sensors)
-
-    # the atom pool: thresholds crowd around a few centres per sensor
-    pool: list[tuple] = []
-    seen: set = set()
-    centres = {s.key: rng.integers(60, 960, size=int(rng.integers(1, 4))) for s in sensors}
-    ss_pairs = [(a, b) for a in range(n_sensors) for b in range(n_sensors) if a != b]
-    max_ss = len(ss_pairs)
-    guard = 0
-    while len(pool) < atoms and guard < 100000:
-        guard += 1
-        if independent:
-            key = ("sc", len(pool), int(rng.integers(0, RAW_MAX)))
-        elif rng.random() < sensor_vs_sensor and sum(1 for p in pool if p[0] == "ss") < max_ss:
-            a, b = ss_pairs[int(rng.integers(len(ss_pairs)))]
-            key = ("ss", a, b)
-        else:
-            s = int(rng.integers(n_sensors))
-            c = centres[sensors[s].key]
-            if clustered:
-                centre = int(c[int(rng.integers(len(c)))])
-                t = int(np.clip(round(rng.normal(centre, 40)), 0, RAW_MAX - 1))
-            else:
-                t = int(rng.integers(0, RAW_MAX))
-            key = ("sc", s, t)
-        if key not in seen:
-            seen.add(key)
-            pool.append(key)
+    pool = _draw_pool(rng, sensors, atoms, sensor_vs_sensor, clustered, independent)
     order = rng.permutation(len(pool)).tolist()
-
-    def leaf(key) -> Compare:
-        if key[0] == "ss":
-            return Compare(sensors[key[1]], sensors[key[2]])
-        s, t = sensors[key[1]], key[2]
-        if rng.random() < 0.25:
-            below = _below_compare(s, t, rng)
-            if below is not None:
-                return Gate(Op.NOT, (below,))
-        return _above_compare(s, t, rng)
-
     n_leaves = max(len(pool), int(len(pool) * rng.uniform(1.3, 2.4)))
     leaf_keys = [pool[i] for i in order]
     while len(leaf_keys) < n_leaves:
         leaf_keys.append(pool[int(rng.integers(len(pool)))])
     rng.shuffle(leaf_keys)
+    builder = _TreeBuilder(rng, sensors, delays)
+    outs = []
+    for g, keys in enumerate(_output_groups(rng, leaf_keys, outputs)):
+        levels = depth - 1 if g == 0 else int(rng.integers(min(depth - 1, 2), depth))
+        sub, _ = builder.build(keys, levels, g == 0)
+        outs.append(sub)
+    return Prog(tuple(outs))
 
-    # split leaves among outputs; the first output carries the depth
+
+def _draw_sensors(rng: np.random.Generator, atoms: int, positioned: bool, independent: bool) -> list[Sensor]:
+    """The sensors a tree reads: one per atom when *independent*, else 3..8 (positioned or fixed)."""
+    if independent:
+        if atoms > 100:
+            raise ValueError("at most 100 independent atoms (one sensor each, positions 0.00..0.99)")
+        positions = sorted(rng.choice(100, size=atoms, replace=False).tolist())
+        return [Sensor.at(SensorKind.IR, f"0.{p:02d}") for p in positions]
+    n_sensors = int(rng.integers(3, 9))
+    if positioned:
+        positions = sorted(set(int(p) for p in rng.integers(0, 100, size=n_sensors)))
+        return [Sensor.at(SensorKind.IR, f"0.{p:02d}") for p in positions]
+    idx = sorted(rng.choice(8, size=n_sensors, replace=False).tolist())
+    return [Sensor.fixed(SensorKind.IR, k) for k in idx]
+
+
+#: an atom of the pool: ("sc", sensor, raw threshold) or ("ss", sensor, other sensor)
+AtomKey = tuple[str, int, int]
+
+
+def _draw_pool(rng: np.random.Generator, sensors: list[Sensor], atoms: int, sensor_vs_sensor: float,
+               clustered: bool, independent: bool) -> list[AtomKey]:
+    """*atoms* distinct atoms; thresholds crowd around a few centres per sensor when *clustered*."""
+    n_sensors = len(sensors)
+    pool: list[AtomKey] = []
+    seen: set[AtomKey] = set()
+    centres = {s.key: rng.integers(60, 960, size=int(rng.integers(1, 4))) for s in sensors}
+    ss_pairs = [(a, b) for a in range(n_sensors) for b in range(n_sensors) if a != b]
+    guard = 0
+    while len(pool) < atoms and guard < 100000:
+        guard += 1
+        key: AtomKey
+        if independent:
+            key = ("sc", len(pool), int(rng.integers(0, RAW_MAX)))
+        elif rng.random() < sensor_vs_sensor and sum(1 for p in pool if p[0] == "ss") < len(ss_pairs):
+            a, b = ss_pairs[int(rng.integers(len(ss_pairs)))]
+            key = ("ss", a, b)
+        else:
+            s = int(rng.integers(n_sensors))
+            key = ("sc", s, _draw_threshold(rng, centres[sensors[s].key], clustered))
+        if key not in seen:
+            seen.add(key)
+            pool.append(key)
+    return pool
+
+
+def _draw_threshold(rng: np.random.Generator, centres: np.ndarray, clustered: bool) -> int:
+    """A raw threshold 0..1022: near one of *centres* when *clustered*, else uniform."""
+    if clustered:
+        centre = int(centres[int(rng.integers(len(centres)))])
+        return int(np.clip(round(rng.normal(centre, 40)), 0, RAW_MAX - 1))
+    return int(rng.integers(0, RAW_MAX))
+
+
+def _output_groups(rng: np.random.Generator, leaf_keys: list[AtomKey], outputs: int) -> list[list[AtomKey]]:
+    """Split the leaves among the outputs at random cuts (the first output carries the depth)."""
+    n_leaves = len(leaf_keys)
     cuts = sorted(rng.choice(range(1, n_leaves), size=min(outputs - 1, n_leaves - 1), replace=False).tolist()) \
         if outputs > 1 and n_leaves > 1 else []
-    groups = [leaf_keys[i:j] for i, j in zip([0] + cuts, cuts + [n_leaves])]
-    built: list[tuple[object, int]] = []   # (subtree, its depth) for GP-style copies
+    return [leaf_keys[i:j] for i, j in zip([0] + cuts, cuts + [n_leaves])]
 
-    def build(keys: list, maxd: int, exact: bool):
-        """A Boolean subtree over *keys* of depth <= maxd (== maxd when *exact*).
+
+class _TreeBuilder:
+    """Builds Boolean subtrees over atom keys, drawing every choice from one generator."""
+
+    def __init__(self, rng: np.random.Generator, sensors: list[Sensor], delays: float):
+        self.rng = rng
+        self.sensors = sensors
+        self.delays = delays
+        self.built: list[tuple[Boolean, int]] = []   # (subtree, its depth) for GP-style copies
+
+    def leaf(self, key: AtomKey) -> Boolean:
+        """The comparator of *key*; a sensor-threshold atom is sometimes spelled NOT (> t s)."""
+        if key[0] == "ss":
+            return Compare(self.sensors[key[1]], self.sensors[key[2]])
+        s, t = self.sensors[key[1]], key[2]
+        if self.rng.random() < 0.25:
+            below = _below_compare(s, t, self.rng)
+            if below is not None:
+                return Gate(Op.NOT, (below,))
+        return _above_compare(s, t, self.rng)
+
+    def build(self, keys: list[AtomKey], maxd: int, exact: bool) -> tuple[Boolean, int]:
+        """A Boolean subtree over *keys* of depth <= maxd (== maxd when *exact*), and its depth.
 
         Recursion is bounded by the requested depth (at most 13 here).
         """
+        rng = self.rng
         if len(keys) == 1:
-            node = leaf(keys[0])
-            d = 2 if isinstance(node, Gate) else 1
-            if d > maxd:
-                node, d = _above_compare(*_sc(keys[0]), rng), 1
-            while exact and d < maxd:
-                node, d = Gate(Op.NOT, (node,)), d + 1
-            built.append((node, d))
-            return node, d
+            return self._leaf_of_depth(keys[0], maxd, exact)
         if maxd > 2 and rng.random() < 0.1 and len(keys) <= 2 ** (maxd - 2):
-            child, d = build(keys, maxd - 1, exact)
-            op = Op.DELAY if delays and rng.random() < delays else Op.NOT
-            node = Gate(op, (child,))
-            built.append((node, d + 1))
-            return node, d + 1
+            child, d = self.build(keys, maxd - 1, exact)
+            op = Op.DELAY if self.delays and rng.random() < self.delays else Op.NOT
+            return self._keep(Gate(op, (child,)), d + 1)
+        kids, depths = self._children(keys, maxd, exact)
+        order = rng.permutation(len(kids)).tolist()
+        node: Boolean = Gate(Op.AND if rng.random() < 0.5 else Op.OR, tuple(kids[i] for i in order))
+        d = 1 + max(depths)
+        if self.delays and rng.random() < self.delays and d < maxd:
+            node, d = Gate(Op.DELAY, (node,)), d + 1
+        return self._keep(node, d)
+
+    def _keep(self, node: Boolean, d: int) -> tuple[Boolean, int]:
+        self.built.append((node, d))
+        return node, d
+
+    def _leaf_of_depth(self, key: AtomKey, maxd: int, exact: bool) -> tuple[Boolean, int]:
+        """The leaf of *key*, padded with NOTs to depth *maxd* when *exact*."""
+        node = self.leaf(key)
+        d = 2 if isinstance(node, Gate) else 1
+        if d > maxd:
+            node, d = _above_compare(self.sensors[key[1]], key[2], self.rng), 1
+        while exact and d < maxd:
+            node, d = Gate(Op.NOT, (node,)), d + 1
+        return self._keep(node, d)
+
+    def _children(self, keys: list[AtomKey], maxd: int, exact: bool) -> tuple[list[Boolean], list[int]]:
+        """The children of a gate over *keys* (the first carries the depth when *exact*), and
+        sometimes a copy of an earlier subtree as GP crossover leaves them."""
+        rng = self.rng
         need = 2
         while need ** (maxd - 1) < len(keys):
             need += 1
@@ -185,40 +237,18 @@ def evolved_like(seed: int, depth: int, atoms: int, outputs: int | None = None,
         cap = need ** (maxd - 2) if maxd >= 2 else 1
         if any(len(p) > cap for p in parts):
             parts = _split(keys, arity, rng, balanced=True)
-            exact_child = 0
-        else:
-            exact_child = 0
         kids, depths = [], []
         for k, part in enumerate(parts):
-            node, d = build(part, maxd - 1, exact and k == exact_child)
+            node, d = self.build(part, maxd - 1, exact and k == 0)
             kids.append(node)
             depths.append(d)
-        if not exact and built and maxd >= 3 and rng.random() < 0.1:
-            fits = [(n, d) for n, d in built if d <= maxd - 1]
+        if not exact and self.built and maxd >= 3 and rng.random() < 0.1:
+            fits = [(n, d) for n, d in self.built if d <= maxd - 1]
             if fits:
                 n, d = fits[int(rng.integers(len(fits)))]
                 kids.append(n)
                 depths.append(d)
-        order = rng.permutation(len(kids)).tolist()
-        node = Gate(Op.AND if rng.random() < 0.5 else Op.OR, tuple(kids[i] for i in order))
-        d = 1 + max(depths)
-        if delays and rng.random() < delays and d < maxd:
-            node, d = Gate(Op.DELAY, (node,)), d + 1
-        built.append((node, d))
-        return node, d
-
-    def _sc(key):
-        return sensors[key[1]], key[2]
-
-    outs = []
-    for g, keys in enumerate(groups):
-        levels = depth - 1 if g == 0 else int(rng.integers(min(depth - 1, 2), depth))
-        need = 2
-        while need ** (levels - 1) < len(keys):
-            need += 1
-        sub, _ = build(keys, levels, g == 0)
-        outs.append(sub)
-    return Prog(tuple(outs))
+        return kids, depths
 
 
 def _split(keys: list, parts: int, rng: np.random.Generator, balanced: bool = False) -> list[list]:

@@ -88,12 +88,14 @@ def _cube_expr(cube: Cube) -> Expr:
 
 def _divide(F: frozenset, D: frozenset) -> tuple[frozenset, frozenset]:
     """Algebraic (weak) division F = D * Q + R; return (Q, R)."""
-    Q = None
+    Q: frozenset | None = None
     for d in D:
         q = frozenset(c - d for c in F if d <= c)
         Q = q if Q is None else Q & q
         if not Q:
             return frozenset(), F
+    if Q is None:   # no divisor cubes: nothing divides out
+        return frozenset(), F
     product = {q | d for q in Q for d in D}
     R = frozenset(c for c in F if c not in product)
     return Q, R

@@ -29,7 +29,7 @@ integer threshold.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Iterable
+from typing import Callable, Iterable
 
 import networkx as nx
 import numpy as np
@@ -42,6 +42,11 @@ from circuitc.errors import CircuitcError
 
 KINDS = ("const", "cmp", "delay", "and", "or", "not")
 LOGIC = ("and", "or", "not")
+#: per gate kind, whether a number of fanins is right for it
+_ARITY_OK: dict[str, Callable[[int], bool]] = {
+    "const": lambda k: k == 0, "cmp": lambda k: k == 0, "delay": lambda k: k == 1,
+    "not": lambda k: k == 1, "and": lambda k: k >= 2, "or": lambda k: k >= 2,
+}
 
 
 class NetlistInvalid(Exception):
@@ -58,6 +63,20 @@ class GateInfo:
     atom: Atom | None = None
     slot: int | None = None
     value: bool | None = None
+
+    @property
+    def cmp_atom(self) -> Atom:
+        """Comparator: its atom (:class:`NetlistInvalid` for any other gate)."""
+        if self.atom is None:
+            raise NetlistInvalid(f"gate {self.id} ({self.kind}) has no atom")
+        return self.atom
+
+    @property
+    def state_slot(self) -> int:
+        """Delay: its state slot (:class:`NetlistInvalid` for any other gate)."""
+        if self.slot is None:
+            raise NetlistInvalid(f"gate {self.id} ({self.kind}) has no state slot")
+        return self.slot
 
     @property
     def col(self) -> int | None:
@@ -179,7 +198,8 @@ class Netlist:
                     value[i] = net.or_(kids)
                 elif node.op is Op.NOT:
                     value[i] = net.not_(kids[0])
-                else:
+                else:  # DELAY (flatten numbers every DELAY)
+                    assert slot is not None
                     value[i] = net.delay(slot)
                     net.set_next_state(slot, kids[0])
         net.outputs = [value[j] for j in children[0]] if isinstance(tree, Prog) else [value[0]]
@@ -224,7 +244,11 @@ class Netlist:
                 natural = form[c] == "or"   # the built gate is the complement of node c
                 return gate[c] if neg == natural else net.not_(gate[c])
             key = keys[c]
-            base = net.delay(key.slot) if isinstance(key, StateInput) else net.cmp(key)
+            if isinstance(key, StateInput):
+                base = net.delay(key.slot)
+            else:
+                assert isinstance(key, (SensorAbove, SensorAboveSensor)), f"AIG input {c}: {key!r}"
+                base = net.cmp(key)
             return net.not_(base) if neg else base
 
         for r in roots:
@@ -249,9 +273,9 @@ class Netlist:
             if g.id not in live or g.kind == "delay":
                 continue
             if g.kind == "const":
-                remap[g.id] = new.const(g.value)
+                remap[g.id] = new.const(bool(g.value))
             elif g.kind == "cmp":
-                remap[g.id] = new.cmp(g.atom)
+                remap[g.id] = new.cmp(g.cmp_atom)
             elif g.kind == "not":
                 remap[g.id] = new.not_(remap[g.fanins[0]])
             else:
@@ -292,7 +316,7 @@ class Netlist:
     def comparators(self) -> list[GateInfo]:
         """The comparator gates, sorted by atom (column, then threshold)."""
         gs = [self.gate(n) for n, k in self.graph.nodes(data="kind") if k == "cmp"]
-        return sorted(gs, key=lambda g: g.atom.sort_key)
+        return sorted(gs, key=lambda g: g.cmp_atom.sort_key)
 
     def topological(self) -> list[GateInfo]:
         """Every gate, fanins before the gates they drive; delay gates first (state sources)."""
@@ -307,9 +331,9 @@ class Netlist:
 
     def sensors_read(self) -> list[int]:
         """Input columns some comparator reads, ascending."""
-        cols = set()
+        cols: set[int] = set()
         for g in self.comparators():
-            cols.update(g.atom.cols)
+            cols.update(g.cmp_atom.cols)
         return sorted(cols)
 
     def _live(self) -> set[int]:
@@ -329,7 +353,7 @@ class Netlist:
         """A short readable label of a gate (``IR2 > 531``, ``AND``, ``q0``)."""
         g = self.gate(node)
         if g.kind == "cmp":
-            return g.atom.label(self.layout)
+            return g.cmp_atom.label(self.layout)
         if g.kind == "const":
             return "1" if g.value else "0"
         if g.kind == "delay":
@@ -346,38 +370,7 @@ class Netlist:
         problems: list[str] = []
         seen_keys: dict[tuple, int] = {}
         for n, a in g.nodes(data=True):
-            kind = a.get("kind")
-            fanins = tuple(a.get("fanins", ()))
-            if kind not in KINDS:
-                problems.append(f"gate {n}: unknown kind {kind!r}")
-                continue
-            arity_ok = {"const": len(fanins) == 0, "cmp": len(fanins) == 0, "delay": len(fanins) == 1,
-                        "not": len(fanins) == 1, "and": len(fanins) >= 2, "or": len(fanins) >= 2}[kind]
-            if not arity_ok:
-                problems.append(f"gate {n} ({kind}): {len(fanins)} fanins")
-            if len(set(fanins)) != len(fanins):
-                problems.append(f"gate {n}: repeated fanin")
-            preds = {u: g.edges[u, n]["pin"] for u in g.predecessors(n)}
-            if set(preds) != set(fanins) or any(fanins[p] != u for u, p in preds.items() if p < len(fanins)):
-                problems.append(f"gate {n}: edges do not match fanins")
-            if kind == "cmp":
-                atom = a.get("atom")
-                cols = len(self.layout)
-                if isinstance(atom, SensorAbove):
-                    if not (0 <= atom.col < cols and 0 <= atom.threshold < RAW_MAX):
-                        problems.append(f"gate {n}: comparator {atom} out of range")
-                elif isinstance(atom, SensorAboveSensor):
-                    if not (0 <= atom.col < cols and 0 <= atom.col2 < cols and atom.col != atom.col2):
-                        problems.append(f"gate {n}: comparator {atom} out of range")
-                else:
-                    problems.append(f"gate {n}: comparator without an atom")
-            if kind == "const" and not isinstance(a.get("value"), bool):
-                problems.append(f"gate {n}: constant without a value")
-            if kind != "delay":
-                key = (kind, a.get("atom"), a.get("value"), tuple(sorted(fanins)) if kind in ("and", "or") else fanins)
-                if key in seen_keys:
-                    problems.append(f"gates {seen_keys[key]} and {n} are the same gate")
-                seen_keys[key] = n
+            problems += self._gate_problems(n, a, seen_keys)
         slots = [g.nodes[d].get("slot") for d in self._delays]
         if slots != list(range(len(self._delays))):
             problems.append(f"delay slots {slots} are not 0..{len(self._delays) - 1}")
@@ -386,7 +379,55 @@ class Netlist:
         comb.add_edges_from((u, v) for u, v in g.edges if g.nodes[v].get("kind") != "delay")
         if not nx.is_directed_acyclic_graph(comb):
             problems.append("a combinational cycle (not through a delay)")
-        undriven = [i for i, o in enumerate(self.outputs) if o not in g]
+        problems += self._output_problems()
+        if problems:
+            raise NetlistInvalid("; ".join(problems))
+        return self
+
+    def _gate_problems(self, n: int, a: dict, seen_keys: dict[tuple, int]) -> list[str]:
+        """The broken invariants of gate *n* (attributes *a*); *seen_keys* collects the
+        structural keys of the gates seen so far, to find duplicates."""
+        kind = a.get("kind")
+        fanins = tuple(a.get("fanins", ()))
+        if kind not in KINDS:
+            return [f"gate {n}: unknown kind {kind!r}"]
+        problems: list[str] = []
+        if not _ARITY_OK[kind](len(fanins)):
+            problems.append(f"gate {n} ({kind}): {len(fanins)} fanins")
+        if len(set(fanins)) != len(fanins):
+            problems.append(f"gate {n}: repeated fanin")
+        preds = {u: self.graph.edges[u, n]["pin"] for u in self.graph.predecessors(n)}
+        if set(preds) != set(fanins) or any(fanins[p] != u for u, p in preds.items() if p < len(fanins)):
+            problems.append(f"gate {n}: edges do not match fanins")
+        if kind == "cmp":
+            problems += self._atom_problems(n, a.get("atom"))
+        if kind == "const" and not isinstance(a.get("value"), bool):
+            problems.append(f"gate {n}: constant without a value")
+        if kind != "delay":
+            key = (kind, a.get("atom"), a.get("value"), tuple(sorted(fanins)) if kind in ("and", "or") else fanins)
+            if key in seen_keys:
+                problems.append(f"gates {seen_keys[key]} and {n} are the same gate")
+            seen_keys[key] = n
+        return problems
+
+    def _atom_problems(self, n: int, atom: object) -> list[str]:
+        """What is wrong with the atom of comparator gate *n* (nothing: an empty list)."""
+        cols = len(self.layout)
+        if isinstance(atom, SensorAbove):
+            if not (0 <= atom.col < cols and 0 <= atom.threshold < RAW_MAX):
+                return [f"gate {n}: comparator {atom} out of range"]
+        elif isinstance(atom, SensorAboveSensor):
+            if not (0 <= atom.col < cols and 0 <= atom.col2 < cols and atom.col != atom.col2):
+                return [f"gate {n}: comparator {atom} out of range"]
+        else:
+            return [f"gate {n}: comparator without an atom"]
+        return []
+
+    def _output_problems(self) -> list[str]:
+        """Outputs and next-state inputs driven by no gate, no outputs at all, dangling gates."""
+        g = self.graph
+        problems: list[str] = []
+        undriven: list[int | str] = [i for i, o in enumerate(self.outputs) if o not in g]
         undriven += [f"next state {k}" for k, d in enumerate(self.next_state()) if d not in g]
         if undriven:
             problems.append(f"outputs {undriven} are driven by no gate")
@@ -397,9 +438,7 @@ class Netlist:
             dangling = [n for n in g.nodes if n not in live]
             if dangling:
                 problems.append(f"dangling gates {dangling[:10]}")
-        if problems:
-            raise NetlistInvalid("; ".join(problems))
-        return self
+        return problems
 
     # -- meaning ----------------------------------------------------------------------------
     def evaluate_batch(self, raw: np.ndarray, state: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -421,11 +460,11 @@ class Netlist:
         for g in self.topological():
             k = g.kind
             if k == "delay":
-                val[g.id] = old[:, g.slot]
+                val[g.id] = old[:, g.state_slot]
             elif k == "const":
                 val[g.id] = np.full(n, g.value, dtype=bool)
             elif k == "cmp":
-                a = g.atom
+                a = g.cmp_atom
                 val[g.id] = x[:, a.col] > (a.threshold if isinstance(a, SensorAbove) else x[:, a.col2])
             elif k == "not":
                 val[g.id] = ~val[g.fanins[0]]
@@ -455,7 +494,7 @@ class Netlist:
         trees; NOT is free.
         """
         aig = Aig()
-        atoms = [g.atom for g in self.comparators()]
+        atoms = [g.cmp_atom for g in self.comparators()]
         lit: dict[int, int] = {}
         for a in atoms:
             lit[self._hash[("cmp", a)]] = aig.add_input(a)
@@ -499,14 +538,14 @@ class Netlist:
         """A JSON-ready description: inputs, gates in topological order, outputs, next state."""
         gates = []
         for g in self.topological():
-            item = {"id": g.id, "kind": g.kind, "fanins": list(g.fanins)}
+            item: dict[str, object] = {"id": g.id, "kind": g.kind, "fanins": list(g.fanins)}
             if g.kind == "cmp":
                 item["col"] = g.col
                 if g.threshold is not None:
                     item["threshold"] = g.threshold
                 else:
                     item["col2"] = g.col2
-                item["label"] = g.atom.label(self.layout)
+                item["label"] = g.cmp_atom.label(self.layout)
             elif g.kind == "delay":
                 item["slot"] = g.slot
             elif g.kind == "const":
@@ -542,7 +581,7 @@ def expression_strings(net, max_chars: int = 20000, latex: bool = False) -> list
         elif k == "const":
             text[g.id], prec[g.id] = ("1" if g.value else "0"), 3
         elif k == "cmp":
-            text[g.id], prec[g.id] = (_latex_atom(g.atom, net.layout) if latex else g.atom.label(net.layout)), 2.5
+            text[g.id], prec[g.id] = (_latex_atom(g.cmp_atom, net.layout) if latex else g.cmp_atom.label(net.layout)), 2.5
         elif k == "not":
             f = g.fanins[0]
             inner = text[f] if prec[f] >= 3 else f"({text[f]})"

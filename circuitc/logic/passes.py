@@ -49,10 +49,10 @@ combination some sensor reading produces, for every state.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Callable, Iterator, Sequence
+from typing import Callable, Generator, Sequence
 
 from circuitc.logic.aig import Aig
-from circuitc.logic.atoms import SensorAbove, StateInput
+from circuitc.logic.atoms import SensorAbove, SensorAboveSensor, StateInput
 from circuitc.logic.bdd import MAX_VARS, Bdd, BddOverflow
 from circuitc.logic.factor import Expr, build, factor, literals
 from circuitc.logic.minimize import espresso_cover
@@ -97,8 +97,8 @@ def theory_of(aig: Aig) -> Theory:
     atoms = []
     for n in aig.inputs:
         key = aig.keys[n]
-        if isinstance(key, (StateInput, CutInput)):
-            break
+        if not isinstance(key, (SensorAbove, SensorAboveSensor)):
+            break   # the state and cut inputs come after every atom
         atoms.append(key)
     return Theory(atoms)
 
@@ -203,6 +203,13 @@ def expr_cost(expr: Expr) -> int:
 
 
 # -- the resynthesis ------------------------------------------------------------------------
+#: a resynthesised form: (gate cost, factored form, its BDD or None when it had no room)
+Candidate = tuple[int, Expr, int | None]
+#: the generator of :meth:`_Resynth.run`: yields requests (literal, care), receives and
+#: returns candidates
+Resynthesis = Generator[tuple[int, int], Candidate, Candidate]
+
+
 class _Resynth:
     """Top-down don't-care resynthesis (see ``dc_resynthesis`` in the module docstring)."""
 
@@ -211,7 +218,7 @@ class _Resynth:
         self.bdd = bdd
         self.node_bdd = node_bdd
         self.options = options
-        self.memo: dict[tuple[int, int], tuple[int, Expr, int]] = {}
+        self.memo: dict[tuple[int, int], Candidate] = {}
         self.pos = aig.input_index()
         self._sizes: dict[int, int] = {}
 
@@ -254,6 +261,7 @@ class _Resynth:
         notcare = bdd.not_(care)
         for neg in (False, True):
             g = bdd.not_(f) if neg else f
+            gbdd: int | None
             try:
                 cubes, gbdd = bdd.isop(bdd.and_(g, care), bdd.or_(g, notcare), max_cubes=opts.flat_cubes)
             except BddOverflow:
@@ -342,15 +350,13 @@ class _Resynth:
                 out.append(negate_expr(e) if l & 1 else e)
         return out[0]
 
-    def run(self, lit: int, care: int) -> Iterator:
+    def run(self, lit: int, care: int) -> Resynthesis:
         """Generator form of the resynthesis of literal *lit* under *care* (see :func:`_drive`).
 
         Yields ``(literal, care)`` requests for children and receives their results; returns
         ``(cost, expr, bdd)``.
         """
-        bdd = self.bdd
         f = self.lit_bdd(lit)
-        node = lit >> 1
         if f is None:
             expr = self.original_expr(lit)
             return (expr_cost(expr), expr, None)
@@ -358,61 +364,82 @@ class _Resynth:
         hit = self.memo.get(key)
         if hit is not None:
             return hit
-        if bdd.and_(f, care) == 0:
-            result = (0, ("const", False), 0)
-        elif bdd.and_(bdd.not_(f), care) == 0:
-            result = (0, ("const", True), 1)
-        elif not self.aig.is_and(node):
-            result = (0, ("lit", 2 * self.pos[node] + (lit & 1)), f)
-        else:
-            kids = self.supergate(node)
-            kid_f = [self.lit_bdd(k) for k in kids]
-            structural: tuple[int, Expr, int] | None = None
-            if all(k is not None for k in kid_f):
-                # the smallest children first: the large ones then see the most context
-                order = sorted(range(len(kids)), key=lambda i: self.size(kid_f[i]))
-                current = list(kid_f)
-                parts: list[Expr] = []
-                for i in order:
-                    others = 1
-                    for j in range(len(kids)):
-                        if j != i:
-                            others = bdd.and_(others, current[j])
-                    narrowed = bdd.and_(care, others)
-                    if narrowed != care and self.size(narrowed) > self.options.context_bdd:
-                        narrowed = care   # a larger care set is always safe, just less free
-                    sub = yield (kids[i], narrowed)
-                    current[i] = sub[2]
-                    parts.append(sub[1])
-                g = bdd.and_many(current)
-                if any(p == ("const", False) for p in parts):
-                    expr, cost, g = ("const", False), 0, 0
-                else:
-                    parts = [p for p in parts if p != ("const", True)]
-                    cost = sum(expr_cost(p) for p in parts) + max(0, len(parts) - 1)
-                    expr = ("and", tuple(parts)) if len(parts) > 1 else (parts[0] if parts else ("const", True))
-                structural = (cost, expr, g)
-                if lit & 1:
-                    structural = (cost, negate_expr(expr), bdd.not_(g))
-            bound = structural[0] if structural is not None else None
-            best = self.flat(f, care, bound) if self.size(f) <= self.options.flat_bdd else None
-            if structural is not None and (best is None or structural[0] <= best[0]):
-                best = structural
-            if best is None:
-                expr = self.original_expr(lit)
-                best = (expr_cost(expr), expr, f)
-            result = best
+        result = yield from self._resynth(lit, f, care)
         self.memo[key] = result
         return result
 
+    def _resynth(self, lit: int, f: int, care: int) -> Generator[tuple[int, int], Candidate, Candidate]:
+        """The best form of *lit* (BDD *f*) under *care*: a constant or literal when the care set
+        allows, else the cheaper of the structural and the flat form (the cone as it is when
+        neither fits the limits)."""
+        bdd = self.bdd
+        node = lit >> 1
+        if bdd.and_(f, care) == 0:
+            return (0, ("const", False), 0)
+        if bdd.and_(bdd.not_(f), care) == 0:
+            return (0, ("const", True), 1)
+        if not self.aig.is_and(node):
+            return (0, ("lit", 2 * self.pos[node] + (lit & 1)), f)
+        structural = yield from self._structural(lit, care)
+        bound = structural[0] if structural is not None else None
+        best: Candidate | None = self.flat(f, care, bound) if self.size(f) <= self.options.flat_bdd else None
+        if structural is not None and (best is None or structural[0] <= best[0]):
+            best = structural
+        if best is None:
+            expr = self.original_expr(lit)
+            best = (expr_cost(expr), expr, f)
+        return best
 
-def _drive(gen_fn: Callable[[int, int], Iterator], lit: int, care: int):
+    def _structural(self, lit: int, care: int) -> Generator[tuple[int, int], Candidate, Candidate | None]:
+        """The AND supergate of *lit* with each child resynthesised under the care set narrowed
+        by its siblings, or None when a child's BDD had no room."""
+        bdd = self.bdd
+        kids = self.supergate(lit >> 1)
+        kid_f = [self.lit_bdd(k) for k in kids]
+        current: list[int] = [k for k in kid_f if k is not None]
+        if len(current) != len(kid_f):
+            return None
+        # the smallest children first: the large ones then see the most context
+        order = sorted(range(len(kids)), key=lambda i: self.size(current[i]))
+        parts: list[Expr] = []
+        for i in order:
+            others = 1
+            for j in range(len(kids)):
+                if j != i:
+                    others = bdd.and_(others, current[j])
+            narrowed = bdd.and_(care, others)
+            if narrowed != care and self.size(narrowed) > self.options.context_bdd:
+                narrowed = care   # a larger care set is always safe, just less free
+            sub = yield (kids[i], narrowed)
+            assert sub[2] is not None   # a child of a node with a BDD has one too
+            current[i] = sub[2]
+            parts.append(sub[1])
+        cost, expr, g = self._and_of_parts(parts, current)
+        if lit & 1:
+            return (cost, negate_expr(expr), bdd.not_(g))
+        return (cost, expr, g)
+
+    def _and_of_parts(self, parts: list[Expr], bdds: list[int]) -> tuple[int, Expr, int]:
+        """The AND of resynthesised children (forms *parts*, BDDs *bdds*): constant parts
+        folded; its cost, form and BDD."""
+        if any(p == ("const", False) for p in parts):
+            return 0, ("const", False), 0
+        g = self.bdd.and_many(bdds)
+        parts = [p for p in parts if p != ("const", True)]
+        cost = sum(expr_cost(p) for p in parts) + max(0, len(parts) - 1)
+        expr: Expr = ("and", tuple(parts)) if len(parts) > 1 else (parts[0] if parts else ("const", True))
+        return cost, expr, g
+
+
+
+def _drive(gen_fn: Callable[[int, int], Resynthesis], lit: int, care: int) -> Candidate:
     """Run the generator-based recursion with an explicit stack (no Python recursion)."""
     stack = [gen_fn(lit, care)]
-    send = None
+    send: Candidate | None = None
     while True:
+        gen = stack[-1]
         try:
-            request = stack[-1].send(send)
+            request = next(gen) if send is None else gen.send(send)
         except StopIteration as stop:
             stack.pop()
             send = stop.value
@@ -529,35 +556,33 @@ def absorb_implied(aig: Aig, theory: Theory) -> Aig:
         return m[lit >> 1] ^ (lit & 1)
 
     for r in roots:
-        kept = _conjuncts(aig, r) or list(leaves[r])
-        atom_leaves = [(i, lit) for i, lit in enumerate(kept) if (lit >> 1) in var_of]
-        if 1 < len(atom_leaves) <= ABSORB_MAX_LEAVES:
-            lits = {i: (var_of[lit >> 1], not (lit & 1)) for i, lit in atom_leaves}
-            drop: set[int] = set()
-            false = False
-            cols = {i: _columns(theory.atoms[lits[i][0]]) for i, _ in atom_leaves}
-            for i, _ in atom_leaves:
-                if i in drop:
-                    continue
-                for j, _ in atom_leaves:
-                    if j == i or j in drop or not cols[i] & cols[j]:
-                        continue  # atoms on disjoint sensors never decide one another
-                    a, b = lits[i], lits[j]
-                    together, implies = _pair(theory, a, b)
-                    if not together:
-                        false = True
-                        break
-                    if implies:  # a implies b: b adds nothing
-                        drop.add(j)
-                if false:
-                    break
-            if false:
-                m[r] = 0
-                continue
-            kept = [lit for i, lit in enumerate(kept) if i not in drop]
-        m[r] = new.and_many(lit_of(lit) for lit in kept)
+        kept = _implied_dropped(theory, var_of, _conjuncts(aig, r) or list(leaves[r]))
+        m[r] = 0 if kept is None else new.and_many(lit_of(lit) for lit in kept)
     new.outputs = [lit_of(lit) for lit in aig.outputs]
     return new.cleanup()
+
+
+def _implied_dropped(theory: Theory, var_of: dict[int, int], kept: list[int]) -> list[int] | None:
+    """The leaves of one supergate without those another atom leaf implies, or None when two
+    atom leaves are never true together (the supergate is false)."""
+    atom_leaves = [(i, lit) for i, lit in enumerate(kept) if (lit >> 1) in var_of]
+    if not 1 < len(atom_leaves) <= ABSORB_MAX_LEAVES:
+        return kept
+    lits = {i: (var_of[lit >> 1], not (lit & 1)) for i, lit in atom_leaves}
+    drop: set[int] = set()
+    cols = {i: _columns(theory.atoms[lits[i][0]]) for i, _ in atom_leaves}
+    for i, _ in atom_leaves:
+        if i in drop:
+            continue
+        for j, _ in atom_leaves:
+            if j == i or j in drop or not cols[i] & cols[j]:
+                continue  # atoms on disjoint sensors never decide one another
+            together, implies = _pair(theory, lits[i], lits[j])
+            if not together:
+                return None
+            if implies:  # a implies b: b adds nothing
+                drop.add(j)
+    return [lit for i, lit in enumerate(kept) if i not in drop]
 
 
 def share_ands(aig: Aig) -> Aig:
@@ -569,8 +594,26 @@ def share_ands(aig: Aig) -> Aig:
     shares), and folds supergates holding a literal and its complement to false.
     """
     roots, leaves = aig.supergates()
-    # symbols: ("l", old literal) or ("p", pair id)
-    groups: dict[int, set] = {}
+    groups = _supergate_symbols(roots, leaves)
+    pairs = _extract_pairs(groups)
+    new, m = aig.fresh_like()
+    level: dict[int, int] = {}
+    symbols = _PairLiterals(new, m, pairs)
+    for r in roots:
+        lits = [symbols.literal(x) for x in sorted(groups[r])]
+        m[r] = _combine_by_level(new, level, lits)
+    new.outputs = [symbols.old_literal(l) for l in aig.outputs]
+    return new.cleanup()
+
+
+#: a symbol of :func:`share_ands`: ("c", constant literal), ("l", old literal) or ("p", pair id)
+_Symbol = tuple[str, int]
+
+
+def _supergate_symbols(roots: Sequence[int], leaves: dict[int, list[int]]) -> dict[int, set[_Symbol]]:
+    """Each supergate's leaves as symbols; one holding a literal and its complement (or the
+    constant 0) becomes the constant 0, an empty one the constant 1."""
+    groups: dict[int, set[_Symbol]] = {}
     for r in roots:
         lits = set(leaves[r])
         if any(l ^ 1 in lits for l in lits) or 0 in lits:
@@ -578,17 +621,29 @@ def share_ands(aig: Aig) -> Aig:
             continue
         lits.discard(1)
         groups[r] = {("l", l) for l in lits} if lits else {("c", 1)}
-    pairs: list[tuple] = []
+    return groups
+
+
+def _pair_counts(groups: dict[int, set[_Symbol]]) -> dict[tuple[_Symbol, _Symbol], int]:
+    """How many groups hold each pair of symbols."""
+    count: dict[tuple[_Symbol, _Symbol], int] = {}
+    for g in groups.values():
+        items = sorted(g)
+        if len(items) < 2:
+            continue
+        for i in range(len(items)):
+            for j in range(i + 1, len(items)):
+                key = (items[i], items[j])
+                count[key] = count.get(key, 0) + 1
+    return count
+
+
+def _extract_pairs(groups: dict[int, set[_Symbol]]) -> list[tuple[_Symbol, _Symbol]]:
+    """Greedily replace the pair found in the most groups (two at least) by a new pair symbol,
+    in place; return the pairs, pair k standing for symbol ("p", k)."""
+    pairs: list[tuple[_Symbol, _Symbol]] = []
     while True:
-        count: dict[tuple, int] = {}
-        for g in groups.values():
-            items = sorted(g)
-            if len(items) < 2:
-                continue
-            for i in range(len(items)):
-                for j in range(i + 1, len(items)):
-                    key = (items[i], items[j])
-                    count[key] = count.get(key, 0) + 1
+        count = _pair_counts(groups)
         if not count:
             break
         key, best = max(count.items(), key=lambda kv: (kv[1], kv[0]))
@@ -602,52 +657,62 @@ def share_ands(aig: Aig) -> Aig:
                 g.discard(a)
                 g.discard(b)
                 g.add(sym)
-    new, m = aig.fresh_like()
-    level: dict[int, int] = {}
-    pair_lit: dict[int, int] = {}
+    return pairs
 
-    def lit_of_old(l: int) -> int:
-        n = l >> 1
-        return m[n] ^ (l & 1)
 
-    def sym_lit(sym) -> int:
+class _PairLiterals:
+    """Literals of :func:`share_ands` symbols in the new AIG, each pair's AND built once."""
+
+    def __init__(self, new: Aig, m: list[int], pairs: list[tuple[_Symbol, _Symbol]]):
+        self.new = new
+        self.m = m
+        self.pairs = pairs
+        self.pair_lit: dict[int, int] = {}
+
+    def old_literal(self, l: int) -> int:
+        """The new AIG's literal of an old literal."""
+        return self.m[l >> 1] ^ (l & 1)
+
+    def literal(self, sym: _Symbol) -> int:
+        """The literal of *sym*, building the ANDs of a pair (and of the pairs within it)."""
         kind = sym[0]
         if kind == "c":
             return sym[1]
         if kind == "l":
-            return lit_of_old(sym[1])
+            return self.old_literal(sym[1])
         k = sym[1]
-        hit = pair_lit.get(k)
-        if hit is None:
-            stack = [k]
-            while stack:
-                top = stack[-1]
-                if top in pair_lit:
-                    stack.pop()
-                    continue
-                a, b = pairs[top]
-                pending = [x[1] for x in (a, b) if x[0] == "p" and x[1] not in pair_lit]
-                if pending:
-                    stack.extend(pending)
-                    continue
-                la = lit_of_old(a[1]) if a[0] == "l" else pair_lit[a[1]]
-                lb = lit_of_old(b[1]) if b[0] == "l" else pair_lit[b[1]]
-                pair_lit[top] = new.and_(la, lb)
-                stack.pop()
-            hit = pair_lit[k]
-        return hit
+        if k not in self.pair_lit:
+            self._build_pair(k)
+        return self.pair_lit[k]
 
-    for r in roots:
-        lits = [sym_lit(x) for x in sorted(groups[r])]
-        lev = [(_lit_level(new, level, l), l) for l in lits]
-        while len(lev) > 1:
-            lev.sort()
-            (_, a), (_, b) = lev[0], lev[1]
-            c = new.and_(a, b)
-            lev = lev[2:] + [(_lit_level(new, level, c), c)]
-        m[r] = lev[0][1] if lev else 1
-    new.outputs = [lit_of_old(l) for l in aig.outputs]
-    return new.cleanup()
+    def _build_pair(self, k: int) -> None:
+        pair_lit = self.pair_lit
+        stack = [k]
+        while stack:
+            top = stack[-1]
+            if top in pair_lit:
+                stack.pop()
+                continue
+            a, b = self.pairs[top]
+            pending = [x[1] for x in (a, b) if x[0] == "p" and x[1] not in pair_lit]
+            if pending:
+                stack.extend(pending)
+                continue
+            la = self.old_literal(a[1]) if a[0] == "l" else pair_lit[a[1]]
+            lb = self.old_literal(b[1]) if b[0] == "l" else pair_lit[b[1]]
+            pair_lit[top] = self.new.and_(la, lb)
+            stack.pop()
+
+
+def _combine_by_level(new: Aig, level: dict[int, int], lits: list[int]) -> int:
+    """The AND of *lits*, always joining the two lowest-level literals first (1 when empty)."""
+    lev = [(_lit_level(new, level, l), l) for l in lits]
+    while len(lev) > 1:
+        lev.sort()
+        (_, a), (_, b) = lev[0], lev[1]
+        c = new.and_(a, b)
+        lev = lev[2:] + [(_lit_level(new, level, c), c)]
+    return lev[0][1] if lev else 1
 
 
 def _lit_level(aig: Aig, level: dict[int, int], lit: int) -> int:

@@ -69,15 +69,17 @@ class Proof:
 
     def as_dict(self, layout=None) -> dict:
         """A JSON-ready form (counterexample readings named when a layout is given)."""
-        out = {"equivalent": self.equivalent, "method": self.method, "seconds": round(self.seconds, 4)}
+        out: dict[str, object] = {"equivalent": self.equivalent, "method": self.method,
+                                  "seconds": round(self.seconds, 4)}
         if self.counterexample is not None:
             cx = self.counterexample
-            out["counterexample"] = {
+            found: dict[str, object] = {
                 "raw": list(cx.raw), "state": [int(b) for b in cx.state],
                 "expected_word": cx.expected[0], "got_word": cx.got[0],
             }
             if layout is not None:
-                out["counterexample"]["inputs"] = layout.names
+                found["inputs"] = layout.names
+            out["counterexample"] = found
         return out
 
 
@@ -279,11 +281,11 @@ def _encode_gates(cnf: "_Cnf", net: Netlist, state: Sequence[int], comparator: C
     for g in net.topological():
         k = g.kind
         if k == "delay":
-            lit[g.id] = state[g.slot]
+            lit[g.id] = state[g.state_slot]
         elif k == "const":
             lit[g.id] = cnf.TRUE if g.value else cnf.FALSE
         elif k == "cmp":
-            lit[g.id] = comparator(g.atom)
+            lit[g.id] = comparator(g.cmp_atom)
         elif k == "not":
             lit[g.id] = -lit[g.fanins[0]]
         elif k == "and":
@@ -293,7 +295,7 @@ def _encode_gates(cnf: "_Cnf", net: Netlist, state: Sequence[int], comparator: C
     return [lit[o] for o in net.outputs] + [lit[d] for d in net.next_state()]
 
 def _prove_atoms(a: Netlist, b: Netlist, start: float) -> Proof:
-    atoms = sorted({g.atom for net in (a, b) for g in net.comparators()}, key=lambda x: x.sort_key)
+    atoms = sorted({g.cmp_atom for net in (a, b) for g in net.comparators()}, key=lambda x: x.sort_key)
     theory = Theory(atoms)
     cnf = _Cnf()
     atom_var = {atom: cnf.var() for atom in atoms}

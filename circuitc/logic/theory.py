@@ -71,8 +71,9 @@ class Theory:
         return literal_edge(self.atoms[var], value)
 
     # -- exact decisions ------------------------------------------------------------------
-    def _graph(self, literals: Iterable[Literal]):
-        edges = []
+    def _graph(self, literals: Iterable[Literal]
+               ) -> tuple[list[int], list[tuple[int, int, int, Literal | None]]]:
+        edges: list[tuple[int, int, int, Literal | None]] = []
         cols: set[int] = set()
         for var, value in literals:
             s, t, w = self.edge(var, value)
@@ -193,70 +194,106 @@ class Theory:
         loosest entering threshold per leaving threshold is needed: with the chain cubes,
         tighter ones are covered. Returns False when *limit* cut the search short.
         """
-        adj: dict[int, list[tuple[int, int, Literal]]] = {}
+        return _CycleSearch(self, chains, ss, out, limit).run()
+
+
+#: a search state of :class:`_CycleSearch`: (node, path weight, path, literals on it)
+_PathState = tuple[int, int, list[int], list[Literal]]
+
+
+class _CycleSearch:
+    """The bounded enumeration of negative cycles behind :meth:`Theory._cycle_cubes`."""
+
+    def __init__(self, theory: Theory, chains: Mapping[int, list[tuple[int, int]]], ss: list[int],
+                 out: list[tuple[Literal, ...]], limit: int):
+        self.chains = chains
+        self.out = out
+        self.limit = limit
+        self.adj: dict[int, list[tuple[int, int, Literal]]] = {}
         for v in ss:
             for value in (True, False):
-                s, t, w = self.edge(v, value)
-                adj.setdefault(s, []).append((t, w, (v, value)))
-        cols = sorted(set(adj) | {t for es in adj.values() for t, _, _ in es})
+                s, t, w = theory.edge(v, value)
+                self.adj.setdefault(s, []).append((t, w, (v, value)))
+        self.cols = sorted(set(self.adj) | {t for es in self.adj.values() for t, _, _ in es})
+        self.budget = limit * 20
+        self.count = 0
 
-        def enter_options(c: int) -> list[tuple[int, Literal | None]]:
-            # edges z -> c: x_c <= T literals, or the upper bound 1023
-            opts = [(t, (v, False)) for t, v in chains.get(c, [])]
-            return opts + [(RAW_MAX, None)]
+    def enter_options(self, c: int) -> list[tuple[int, Literal | None]]:
+        """Edges z -> c: x_c <= T literals, or the upper bound 1023."""
+        opts: list[tuple[int, Literal | None]] = [(t, (v, False)) for t, v in self.chains.get(c, [])]
+        return opts + [(RAW_MAX, None)]
 
-        def leave_options(c: int) -> list[tuple[int, Literal | None]]:
-            # edges c -> z: x_c > T literals (weight -(T+1)), or the lower bound (0)
-            opts = [(-(t + 1), (v, True)) for t, v in chains.get(c, [])]
-            return opts + [(0, None)]
+    def leave_options(self, c: int) -> list[tuple[int, Literal | None]]:
+        """Edges c -> z: x_c > T literals (weight -(T+1)), or the lower bound (0)."""
+        opts: list[tuple[int, Literal | None]] = [(-(t + 1), (v, True)) for t, v in self.chains.get(c, [])]
+        return opts + [(0, None)]
 
-        budget = [limit * 20]
-        count = [0]
+    def emit(self, lits: list[Literal]) -> bool:
+        """Add one cube; False once *limit* cubes were added."""
+        self.out.append(tuple(lits))
+        self.count += 1
+        return self.count < self.limit
 
-        def emit(lits: list[Literal]) -> bool:
-            out.append(tuple(lits))
-            count[0] += 1
-            return count[0] < limit
-
-        for start in cols:
-            # DFS over simple paths start -> ... (sensor nodes only), tracking used atoms
-            stack = [(start, 0, [start], [])]
+    def run(self) -> bool:
+        """DFS over simple paths from each sensor node; False when the budget or limit ran out."""
+        for start in self.cols:
+            # simple paths start -> ... (sensor nodes only), tracking used atoms
+            stack: list[_PathState] = [(start, 0, [start], [])]
             while stack:
-                budget[0] -= 1
-                if budget[0] < 0:
+                self.budget -= 1
+                if self.budget < 0:
                     return False
                 node, weight, path, lits = stack.pop()
                 used = {v for v, _ in lits}
-                if lits:
-                    # close through the zero node: z -> start ... node -> z. Leaving options go
-                    # from the loosest (the lower bound) to the tightest; each allows a looser
-                    # entry, and only a change of the best entry gives a cube not covered by
-                    # an earlier one together with the chain cubes (the Pareto frontier)
-                    last_entry = "none"
-                    for lw, llit in sorted(leave_options(node), key=lambda o: -o[0]):
-                        if llit is not None and llit[0] in used:
-                            continue
-                        best = None
-                        for ew, elit in enter_options(start):
-                            if ew + weight + lw < 0 and (elit is None or elit[0] not in used):
-                                if best is None or ew > best[0]:
-                                    best = (ew, elit)
-                        if best is None or best[1] == last_entry:
-                            continue
-                        last_entry = best[1]
-                        extra = [x for x in (best[1], llit) if x is not None]
-                        if not emit(lits + extra):
-                            return False
-                for t, w, lit in adj.get(node, []):
-                    if lit[0] in used:
-                        continue
-                    if t == start:
-                        if weight + w < 0 and start == min(path) and not emit(lits + [lit]):
-                            return False
-                        continue
-                    if t in path:
-                        continue
-                    stack.append((t, weight + w, path + [t], lits + [lit]))
+                if lits and not self._close_through_zero(start, node, weight, lits, used):
+                    return False
+                if not self._extend(stack, start, (node, weight, path, lits), used):
+                    return False
+        return True
+
+    def _best_entry(self, start: int, weight: int, lw: int, used: set[int]) -> tuple[int, Literal | None] | None:
+        """The loosest entry into *start* that closes a negative cycle with this path and exit."""
+        best = None
+        for ew, elit in self.enter_options(start):
+            if ew + weight + lw < 0 and (elit is None or elit[0] not in used):
+                if best is None or ew > best[0]:
+                    best = (ew, elit)
+        return best
+
+    def _close_through_zero(self, start: int, node: int, weight: int, lits: list[Literal],
+                            used: set[int]) -> bool:
+        """Emit the cycles z -> start ... node -> z of this path; False when *limit* was hit.
+
+        Leaving options go from the loosest (the lower bound) to the tightest; each allows a
+        looser entry, and only a change of the best entry gives a cube not covered by an
+        earlier one together with the chain cubes (the Pareto frontier).
+        """
+        last_entry: Literal | None | str = "none"
+        for lw, llit in sorted(self.leave_options(node), key=lambda o: -o[0]):
+            if llit is not None and llit[0] in used:
+                continue
+            best = self._best_entry(start, weight, lw, used)
+            if best is None or best[1] == last_entry:
+                continue
+            last_entry = best[1]
+            extra = [x for x in (best[1], llit) if x is not None]
+            if not self.emit(lits + extra):
+                return False
+        return True
+
+    def _extend(self, stack: list[_PathState], start: int, state: _PathState, used: set[int]) -> bool:
+        """Push the path's extensions by one edge; emit the cycles closing back on *start*."""
+        node, weight, path, lits = state
+        for t, w, lit in self.adj.get(node, []):
+            if lit[0] in used:
+                continue
+            if t == start:
+                if weight + w < 0 and start == min(path) and not self.emit(lits + [lit]):
+                    return False
+                continue
+            if t in path:
+                continue
+            stack.append((t, weight + w, path + [t], lits + [lit]))
         return True
 
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Iterator, Union
+from typing import TYPE_CHECKING, Iterator, Union
 
 
 class Op(enum.Enum):
@@ -67,6 +67,20 @@ class _Interior:
 
     __slots__ = ()
 
+    # set once by _init_hash (object.__setattr__: the nodes are frozen)
+    _hash: int
+    _size: int
+    _depth: int
+
+    if TYPE_CHECKING:
+        # what every interior node provides (a field of Gate, a class constant or property of
+        # Prog and Compare)
+        @property
+        def op(self) -> Op: ...
+
+        @property
+        def children(self) -> tuple["Node", ...]: ...
+
     def _init_hash(self) -> None:
         kids = self.children
         # the op's spelling (a str, whose hash Python caches) rather than the enum member
@@ -101,16 +115,15 @@ class _Interior:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, _Interior):
             return NotImplemented
-        stack = [(self, other)]
+        stack: list[tuple[object, object]] = [(self, other)]
         pop, extend = stack.pop, stack.extend
         while stack:
             a, b = pop()
             if a is b:
                 continue
-            kind = type(a)
-            if kind is not type(b):
+            if type(a) is not type(b):
                 return False
-            if kind in _INTERIOR_KINDS:
+            if isinstance(a, _Interior) and isinstance(b, _Interior):
                 # the cached structural hashes first: unequal trees almost always differ there
                 if a._hash != b._hash or a.op is not b.op or len(a.children) != len(b.children):
                     return False
@@ -122,6 +135,7 @@ class _Interior:
     def __repr__(self) -> str:
         from circuitc.tree.printer import to_text
 
+        assert isinstance(self, (Prog, Gate, Compare))
         return f"{type(self).__name__}<{to_text(self)}>"
 
 
@@ -258,8 +272,8 @@ class Prog(_Interior):
 
 
 Node = Union[Prog, Gate, Compare, Sensor, Const]
-
-_INTERIOR_KINDS = frozenset((Prog, Gate, Compare))
+#: the nodes with an operator and children
+Interior = Union[Prog, Gate, Compare]
 
 
 def children_of(node: Node) -> tuple:

@@ -17,14 +17,14 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
 from circuitc.errors import CircuitcError
-from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Prog, Sensor, SensorKind, walk
+from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Operand, Prog, Sensor, SensorKind, walk
 from circuitc.tree.validate import distinct_sensors
 
 RAW_MAX = 1023
@@ -42,6 +42,8 @@ class SensorLayout:
     """
 
     sensors: tuple[Sensor, ...]
+    _index: dict[tuple, int] = field(init=False, repr=False, compare=False)
+    _hash: int = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_index", {s.key: i for i, s in enumerate(self.sensors)})
@@ -138,6 +140,34 @@ def flatten(tree: Node) -> tuple[list[tuple[Node, int | None]], list[list[int]]]
     return order, children
 
 
+def _reading_values(readings: Sequence[float], raw: bool, layout: SensorLayout) -> list[Fraction]:
+    """The exact value of each reading (raw/1023 for raw readings), after checking them."""
+    if len(readings) != len(layout):
+        raise CircuitcError("readings", f"expected {len(layout)} sensor readings ({', '.join(layout.names)}), got {len(readings)}")
+    if raw:
+        check_raw(np.asarray(readings))
+        return [Fraction(int(r), RAW_MAX) for r in readings]
+    if not all(math.isfinite(float(r)) for r in readings):
+        raise CircuitcError("readings", "normalized readings must be finite numbers")
+    return [Fraction(float(r)) for r in readings]
+
+
+def _start_state(state: Sequence[bool] | None, n_delays: int) -> tuple[bool, ...]:
+    """The delay bits a step starts from (default all 0), checked against the tree's count."""
+    old = tuple(bool(b) for b in state) if state is not None else (False,) * n_delays
+    if len(old) != n_delays:
+        raise CircuitcError("state", f"expected {n_delays} delay bits, got {len(old)}")
+    return old
+
+
+#: the combinational gates' truth functions over their children's values (DELAY is stateful)
+_GATE_TRUTH: dict[Op, Callable[[list[bool]], bool]] = {
+    Op.AND: all,
+    Op.OR: any,
+    Op.NOT: lambda kids: not kids[0],
+}
+
+
 def evaluate(tree: Node, readings: Sequence[float], state: Sequence[bool] | None = None,
              raw: bool = False, layout: SensorLayout | None = None) -> tuple[int, tuple[bool, ...]]:
     """Evaluate *tree* once, exactly; return ``(word, next_state)``.
@@ -147,43 +177,32 @@ def evaluate(tree: Node, readings: Sequence[float], state: Sequence[bool] | None
     :func:`sensor_layout` of the tree). Bit i of ``word`` is PROG output i.
     """
     layout = layout or sensor_layout(tree)
-    if len(readings) != len(layout):
-        raise CircuitcError("readings", f"expected {len(layout)} sensor readings ({', '.join(layout.names)}), got {len(readings)}")
-    if raw:
-        check_raw(np.asarray(readings))
-        values = [Fraction(int(r), RAW_MAX) for r in readings]
-    else:
-        if not all(math.isfinite(float(r)) for r in readings):
-            raise CircuitcError("readings", "normalized readings must be finite numbers")
-        values = [Fraction(float(r)) for r in readings]
+    values = _reading_values(readings, raw, layout)
     order, child_index = flatten(tree)
-    n_delays = sum(slot is not None for _, slot in order)
-    old = tuple(bool(b) for b in state) if state is not None else (False,) * n_delays
-    if len(old) != n_delays:
-        raise CircuitcError("state", f"expected {n_delays} delay bits, got {len(old)}")
+    old = _start_state(state, sum(slot is not None for _, slot in order))
     new = list(old)
-    results: list[object] = [None] * len(order)
+
+    def operand(node: Operand) -> Fraction:
+        return node.value if isinstance(node, Const) else values[layout.index(node)]
+
+    truth = [False] * len(order)
     for i in range(len(order) - 1, -1, -1):
         node, slot = order[i]
-        kids = [results[j] for j in child_index[i]]
-        if isinstance(node, Sensor):
-            results[i] = values[layout.index(node)]
-        elif isinstance(node, Const):
-            results[i] = node.value
-        elif isinstance(node, Compare):
-            results[i] = kids[0] > kids[1]
-        elif node.op is Op.AND:
-            results[i] = all(kids)
-        elif node.op is Op.OR:
-            results[i] = any(kids)
-        elif node.op is Op.NOT:
-            results[i] = not kids[0]
-        elif node.op is Op.DELAY:
-            results[i] = old[slot]
-            new[slot] = bool(kids[0])
-        else:  # PROG
-            results[i] = kids
-    outs = results[0] if isinstance(tree, Prog) else [results[0]]
+        if isinstance(node, Compare):
+            truth[i] = operand(node.left) > operand(node.right)
+        elif isinstance(node, Gate):
+            kids = [truth[j] for j in child_index[i]]
+            if slot is None:
+                truth[i] = _GATE_TRUTH[node.op](kids)
+            else:  # a DELAY: its stored bit now, its input's value next step
+                truth[i] = old[slot]
+                new[slot] = kids[0]
+    if isinstance(tree, Prog):
+        outs = [truth[j] for j in child_index[0]]
+    elif isinstance(tree, (Sensor, Const)):
+        outs = [operand(tree) != 0]
+    else:
+        outs = [truth[0]]
     word = sum(1 << i for i, bit in enumerate(outs) if bit)
     return word, tuple(new)
 
@@ -200,12 +219,13 @@ def evaluate_sequence(tree: Node, sequence: Sequence[Sequence[float]], raw: bool
 
 
 _DBL_MAX = Fraction(sys.float_info.max)
+_DBL_MAX_FLOAT = sys.float_info.max
 
 
 def _float_below_or_at(t: Fraction) -> float:
     """Largest double <= t, so that for a double x: x > t  <=>  x > result."""
     if abs(t) > _DBL_MAX:
-        return _DBL_MAX if t > 0 else -math.inf
+        return _DBL_MAX_FLOAT if t > 0 else -math.inf
     f = float(t)
     if Fraction(f) > t:
         f = math.nextafter(f, -math.inf)
@@ -215,7 +235,7 @@ def _float_below_or_at(t: Fraction) -> float:
 def _float_above_or_at(t: Fraction) -> float:
     """Smallest double >= t, so that for a double x: x < t  <=>  x < result."""
     if abs(t) > _DBL_MAX:
-        return math.inf if t > 0 else -_DBL_MAX
+        return math.inf if t > 0 else -_DBL_MAX_FLOAT
     f = float(t)
     if Fraction(f) < t:
         f = math.nextafter(f, math.inf)
@@ -276,9 +296,10 @@ class BatchInterpreter:
             return ("const", a.value > b.value)
         if isinstance(a, Sensor) and isinstance(b, Sensor):
             return ("gt_ss", self.layout.index(a), self.layout.index(b))
-        if isinstance(a, Sensor):
+        if isinstance(a, Sensor) and isinstance(b, Const):
             t = b.value
             return ("gt_sc", self.layout.index(a), raw_threshold_above(t), _float_below_or_at(t))
+        assert isinstance(a, Const) and isinstance(b, Sensor)
         t = a.value
         return ("lt_sc", self.layout.index(b), raw_threshold_below(t), _float_above_or_at(t))
 

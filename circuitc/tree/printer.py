@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import sys
 
-from circuitc.tree.ast import Compare, Const, Node, Sensor, postorder
+from circuitc.tree.ast import Compare, Const, Interior, Node, Sensor, postorder
 from circuitc.tree.parser import MAX_NESTING
 
 
-def _head(node: Node) -> str:
+def _head(node: Interior) -> str:
     return node.op.value
 
 
@@ -21,7 +21,7 @@ def to_text(node: Node) -> str:
     """Return the canonical one-line text of *node* (any node, not only a whole tree)."""
     parts: list[str] = []
     # stack items are nodes to print or literal strings to emit
-    stack: list[object] = [node]
+    stack: list[Node | str] = [node]
     while stack:
         item = stack.pop()
         if isinstance(item, str):
@@ -43,7 +43,7 @@ def to_text(node: Node) -> str:
 def to_pretty(node: Node, indent: int = 2, width: int = 80) -> str:
     """Return *node* as indented text: a subtree that fits in *width* stays on one line."""
     lines: list[str] = []
-    stack: list[tuple[object, int]] = [(node, 0)]
+    stack: list[tuple[Node | str, int]] = [(node, 0)]
     while stack:
         item, level = stack.pop()
         if isinstance(item, str):
@@ -69,6 +69,7 @@ def to_json(node: Node) -> dict:
     """
     results: dict[int, dict] = {}
     for current in postorder(node):
+        out: dict[str, object]
         if isinstance(current, Sensor):
             out = {"sensor": current.kind.value}
             if current.positioned:

@@ -12,7 +12,7 @@ brain has depth 5); size counts every node, terminals included.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Mapping
+from typing import Mapping, NoReturn
 
 from circuitc.errors import CircuitcError
 from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Prog, Sensor, SensorKind, children_of, walk
@@ -142,7 +142,7 @@ def validate(tree: Node, rules: SensorRules | None = None, where: str = "",
     """
     prefix = f"{where}:" if where else ""
 
-    def fail(node: Node, what: str):
+    def fail(node: Node, what: str) -> NoReturn:
         loc = f"{prefix}{node.pos}" if node.pos else (where or "tree")
         raise CircuitcError(loc, what)
 
@@ -161,7 +161,7 @@ def validate(tree: Node, rules: SensorRules | None = None, where: str = "",
                 count = counts.get(node.kind, 0)
                 if count == 0:
                     fail(node, f"{rules.body_name} has no {node.kind.value} sensors")
-                if node.index >= count:
+                if node.index is None or node.index >= count:
                     fail(node, f"{node.name} does not exist: {rules.body_name} has "
                                f"{node.kind.value}0..{node.kind.value}{count - 1}")
     summary = summarize(tree)

@@ -12,7 +12,7 @@ import shutil
 import subprocess
 
 from circuitc.errors import CircuitcError
-from circuitc.tree.ast import Compare, Const, Node, Op, Prog, Sensor
+from circuitc.tree.ast import Compare, Const, Node, Op, Operand, Prog, Sensor
 from circuitc.tree.interpret import flatten
 
 _STYLE = {
@@ -30,7 +30,7 @@ def _q(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-def _operand(node: Node) -> str:
+def _operand(node: Operand) -> str:
     if isinstance(node, Sensor):
         return node.name
     return node.text
