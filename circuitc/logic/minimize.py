@@ -38,14 +38,36 @@ def espresso_cover(onsets: Sequence[Sequence[Sequence[int]]], dc: Sequence[Seque
     Takes, per output, its on-set cubes, and don't-care cubes shared by all outputs. Returns
     per output the cubes of a minimized cover (cubes shared between outputs appear in each).
     """
-    variables = sorted({lit >> 1 for cubes in onsets for c in cubes for lit in c}
-                       | {lit >> 1 for c in dc for lit in c})
+    variables = _variables(onsets, dc)
     k = len(onsets)
     if not variables:
         return [[()] if any(len(c) == 0 for c in cubes) else [] for cubes in onsets]
+    cover, dcout = _cover_rows(onsets, dc, variables)
+    if not any(out != dcout for _, out in cover):
+        return [[] for _ in range(k)]
+    set_config(**_CONFIG)
+    result = espresso(len(variables), k, cover, intype=FTYPE | DTYPE)
+    return _output_cubes(result, variables, k)
+
+
+def _variables(onsets: Sequence[Sequence[Sequence[int]]], dc: Sequence[Sequence[int]]) -> list[int]:
+    """The variables any cube mentions, ascending."""
+    used = {lit >> 1 for cubes in onsets for c in cubes for lit in c}
+    used.update(lit >> 1 for c in dc for lit in c)
+    return sorted(used)
+
+
+#: one row of an espresso cover: the inputs' positional cube notation and the outputs' part
+_Row = tuple[tuple[int, ...], tuple[int, ...]]
+
+
+def _cover_rows(onsets: Sequence[Sequence[Sequence[int]]], dc: Sequence[Sequence[int]],
+                variables: list[int]) -> tuple[set[_Row], tuple[int, ...]]:
+    """The F-type rows of every output's on-set and the D-type rows of the don't-cares (output
+    part all 2); return them and that don't-care output part."""
     index = {v: i for i, v in enumerate(variables)}
-    n = len(variables)
-    cover = set()
+    n, k = len(variables), len(onsets)
+    cover: set[_Row] = set()
     for o, cubes in enumerate(onsets):
         out = tuple(1 if j == o else 0 for j in range(k))
         for c in cubes:
@@ -53,10 +75,11 @@ def espresso_cover(onsets: Sequence[Sequence[Sequence[int]]], dc: Sequence[Seque
     dcout = tuple([2] * k)
     for c in dc:
         cover.add((_pcn(c, index, n), dcout))
-    if not any(out != dcout for _, out in cover):
-        return [[] for _ in range(k)]
-    set_config(**_CONFIG)
-    result = espresso(n, k, cover, intype=FTYPE | DTYPE)
+    return cover, dcout
+
+
+def _output_cubes(result: set[_Row], variables: list[int], k: int) -> list[list[tuple[int, ...]]]:
+    """Espresso's rows as literal cubes, listed under each output they belong to."""
     outs: list[list[tuple[int, ...]]] = [[] for _ in range(k)]
     for row, out in sorted(result):
         cube = tuple(2 * variables[i] + (1 if b == 1 else 0) for i, b in enumerate(row) if b != 3)

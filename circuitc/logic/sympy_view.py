@@ -28,7 +28,8 @@ from circuitc.logic.atoms import StateInput, lower
 from circuitc.logic.netlist import expression_strings  # noqa: F401  (re-exported)
 from circuitc.logic.bdd import Bdd
 from circuitc.logic.minimize import espresso_cover
-from circuitc.logic.theory import Theory
+from circuitc.logic.passes import aig_bdds
+from circuitc.logic.theory import DcCover, Theory
 from circuitc.tree.interpret import sensor_layout
 
 #: cross-check only functions of at most this many variables (atoms and state bits)
@@ -109,8 +110,6 @@ def cross_check(tree, layout=None) -> list[CrossCheck]:
     syms = [_symbol(k, layout) for k in keys]
     sup = aig.supports()
     bdd = Bdd(len(keys))
-    from circuitc.logic.passes import aig_bdds
-
     node_bdd = aig_bdds(aig, bdd)
     results = []
     for o, lit in enumerate(aig.outputs[:n_out]):
@@ -118,33 +117,47 @@ def cross_check(tree, layout=None) -> list[CrossCheck]:
         if len(variables) > CROSS_CHECK_MAX_VARS:
             continue
         f = node_bdd[lit >> 1]
+        assert f is not None   # a small cone always fits the BDD
         f = bdd.not_(f) if lit & 1 else f
         cover = theory.dc_cubes([v for v in variables if v < len(atoms)])
-        dc_lits = [tuple(2 * v + (0 if val else 1) for v, val in cube) for cube in cover.cubes]
-        care = 1
-        for c in cover.cubes:
-            care = bdd.and_(care, bdd.not_(bdd.cube(c)))
-        on, _ = bdd.isop(bdd.and_(f, care), bdd.or_(f, bdd.not_(care)))
-        esp = espresso_cover([[tuple(c) for c in on]], dc_lits)[0] if on and () not in on else (
-            [()] if on else [])
-        esp_lits = sum(len(c) for c in esp)
+        esp = _espresso_cubes(bdd, f, cover)
         expr = _aig_expr(aig, lit, syms)
         dontcare = Or(*(And(*(syms[v] if val else Not(syms[v]) for v, val in cube)) for cube in cover.cubes)) \
             if cover.cubes else None
         sym = simplify_logic(expr, form="dnf", force=True, dontcare=dontcare)
-        agree = True
-        for point in product((False, True), repeat=len(variables)):
-            assign = dict(zip(variables, point))
-            if not theory.feasible([(v, b) for v, b in assign.items() if v < len(atoms)]):
-                continue
-            ref = _eval_cubes(esp, assign)
-            got = bool(sym.subs({syms[v]: b for v, b in assign.items()}))
-            want = bool(expr.subs({syms[v]: b for v, b in assign.items()}))
-            if not (ref == got == want):
-                agree = False
-                break
-        results.append(CrossCheck(o, len(variables), esp_lits, _dnf_literals(sym), agree))
+        agree = _agree(theory, len(atoms), variables, syms, esp, sym, expr)
+        results.append(CrossCheck(o, len(variables), sum(len(c) for c in esp), _dnf_literals(sym), agree))
     return results
+
+
+def _espresso_cubes(bdd: Bdd, f: int, cover: DcCover) -> list[tuple[int, ...]]:
+    """Espresso's cover of *f* outside the infeasible cubes of *cover* (given as don't-cares)."""
+    dc_lits = [tuple(2 * v + (0 if val else 1) for v, val in cube) for cube in cover.cubes]
+    care = 1
+    for c in cover.cubes:
+        care = bdd.and_(care, bdd.not_(bdd.cube(c)))
+    on, _ = bdd.isop(bdd.and_(f, care), bdd.or_(f, bdd.not_(care)))
+    if not on:
+        return []
+    if () in on:
+        return [()]
+    return espresso_cover([[tuple(c) for c in on]], dc_lits)[0]
+
+
+def _agree(theory: Theory, n_atoms: int, variables: list[int], syms: list, esp: list[tuple[int, ...]],
+           sym, expr) -> bool:
+    """True when espresso's cubes, sympy's DNF and the original expression agree on every
+    feasible assignment of *variables*."""
+    for point in product((False, True), repeat=len(variables)):
+        assign = dict(zip(variables, point))
+        if not theory.feasible([(v, b) for v, b in assign.items() if v < n_atoms]):
+            continue
+        ref = _eval_cubes(esp, assign)
+        got = bool(sym.subs({syms[v]: b for v, b in assign.items()}))
+        want = bool(expr.subs({syms[v]: b for v, b in assign.items()}))
+        if not (ref == got == want):
+            return False
+    return True
 
 
 def _eval_cubes(cubes, assign: dict[int, bool]) -> bool:

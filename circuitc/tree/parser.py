@@ -212,22 +212,7 @@ def parse_node(text: str, source: str | None = None) -> Node:
         if top and not frames:
             raise lexer.error(token.pos, "unexpected text after the end of the tree")
         if token.kind == "(":
-            head = lexer.next()
-            if head.kind == ")":
-                raise lexer.error(token.pos, "empty parentheses: expected an operator such as (AND ...)")
-            if head.kind == "eof":
-                raise lexer.error(token.pos, "'(' is never closed")
-            if head.kind == "(" or head.text not in _OPERATORS:
-                found = "'('" if head.kind == "(" else repr(head.text)
-                raise lexer.error(head.pos, f"unknown operator {found} (expected PROG, AND, OR, NOT, DELAY or >)")
-            op = _OPERATORS[head.text]
-            if frames and frames[-1].op is Op.GT:
-                raise lexer.error(token.pos, f"a comparator's operands must be sensors or numbers, not a ({op.value} ...) expression")
-            if op is Op.PROG and frames:
-                raise lexer.error(head.pos, "PROG may only appear at the root of a tree")
-            if len(frames) >= MAX_NESTING:
-                raise lexer.error(token.pos, f"nesting deeper than {MAX_NESTING} levels")
-            frames.append(_Frame(op, token.pos))
+            frames.append(_open(token, lexer, frames))
         elif token.kind == ")":
             node = _build(frames.pop(), lexer)
             if frames:
@@ -247,6 +232,27 @@ def parse_node(text: str, source: str | None = None) -> Node:
         raise lexer.error(Pos(1, 1), "empty input: expected a tree such as (PROG (> IR0 0.5))")
     _check_one_sensor_style(top[0], where)
     return top[0]
+
+
+def _open(token: _Token, lexer: _Lexer, frames: list[_Frame]) -> _Frame:
+    """The frame of the expression the '(' *token* opens: reads its operator and checks that it
+    may stand inside the open *frames*."""
+    head = lexer.next()
+    if head.kind == ")":
+        raise lexer.error(token.pos, "empty parentheses: expected an operator such as (AND ...)")
+    if head.kind == "eof":
+        raise lexer.error(token.pos, "'(' is never closed")
+    if head.kind == "(" or head.text not in _OPERATORS:
+        found = "'('" if head.kind == "(" else repr(head.text)
+        raise lexer.error(head.pos, f"unknown operator {found} (expected PROG, AND, OR, NOT, DELAY or >)")
+    op = _OPERATORS[head.text]
+    if frames and frames[-1].op is Op.GT:
+        raise lexer.error(token.pos, f"a comparator's operands must be sensors or numbers, not a ({op.value} ...) expression")
+    if op is Op.PROG and frames:
+        raise lexer.error(head.pos, "PROG may only appear at the root of a tree")
+    if len(frames) >= MAX_NESTING:
+        raise lexer.error(token.pos, f"nesting deeper than {MAX_NESTING} levels")
+    return _Frame(op, token.pos)
 
 
 def parse(text: str, source: str | None = None) -> Prog:

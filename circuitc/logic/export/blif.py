@@ -10,7 +10,9 @@ outputs (the form equivalence checkers and the ABC comparison use).
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Callable, Sequence
+
+from circuitc.logic.netlist import GateInfo, Netlist
 
 
 def _table(out: str, ins: Sequence[str], rows: Sequence[str]) -> str:
@@ -51,7 +53,16 @@ def aig_blif(aig, input_names: Sequence[str], output_names: Sequence[str], model
     return "\n".join(lines) + "\n"
 
 
-def netlist_blif(net, combinational: bool = False, model: str = "circuit") -> str:
+#: per logic gate kind, the rows of its ``.names`` table given the gate and its number of inputs
+_ROWS: dict[str, Callable[[GateInfo, int], list[str]]] = {
+    "const": lambda g, n: ["1"] if g.value else [],
+    "not": lambda g, n: ["0 1"],
+    "and": lambda g, n: ["1" * n + " 1"],
+    "or": lambda g, n: ["-" * i + "1" + "-" * (n - i - 1) + " 1" for i in range(n)],
+}
+
+
+def netlist_blif(net: Netlist, combinational: bool = False, model: str = "circuit") -> str:
     """Return BLIF text for a :class:`~circuitc.logic.netlist.Netlist` (see the module doc).
 
     Inputs are the comparator atoms the netlist reads (named by their ident, in atom order);
@@ -61,38 +72,35 @@ def netlist_blif(net, combinational: bool = False, model: str = "circuit") -> st
     name: dict[int, str] = {}
     atoms = net.comparators()
     for g in atoms:
-        name[g.id] = g.atom.ident(net.layout)
+        name[g.id] = g.cmp_atom.ident(net.layout)
     for g in net.delays():
         name[g.id] = f"q{g.slot}"
-    ins = [name[g.id] for g in atoms]
-    outs = [f"y{i}" for i in range(net.n_outputs)]
-    if combinational:
-        ins += [f"q{k}" for k in range(net.n_state)]
-        outs += [f"d{k}" for k in range(net.n_state)]
-    labels = ", ".join(f"{name[g.id]} = {g.atom.label(net.layout)}" for g in atoms)
-    lines = [f"# circuitc netlist; atoms: {labels or 'none'}",
-             "# state bit k is q<k> (the k-th DELAY of the tree in pre-order), reset value 0",
-             f".model {model}", ".inputs " + " ".join(ins) if ins else ".inputs", ".outputs " + " ".join(outs)]
-    if not combinational:
-        for k in range(net.n_state):
-            lines.append(f".latch d{k} q{k} 0")
+    lines = _netlist_header(net, [name[g.id] for g in atoms], combinational, model)
     for g in net.topological():
         if g.kind in ("cmp", "delay"):
             continue
         name[g.id] = f"n{g.id}"
         ins_g = [name[f] for f in g.fanins]
-        if g.kind == "const":
-            lines.append(_table(name[g.id], [], ["1"] if g.value else []))
-        elif g.kind == "not":
-            lines.append(_table(name[g.id], ins_g, ["0 1"]))
-        elif g.kind == "and":
-            lines.append(_table(name[g.id], ins_g, ["1" * len(ins_g) + " 1"]))
-        else:
-            rows = ["-" * i + "1" + "-" * (len(ins_g) - i - 1) + " 1" for i in range(len(ins_g))]
-            lines.append(_table(name[g.id], ins_g, rows))
+        lines.append(_table(name[g.id], ins_g, _ROWS[g.kind](g, len(ins_g))))
     for i, o in enumerate(net.outputs):
         lines.append(_table(f"y{i}", [name[o]], ["1 1"]))
     for k, d in enumerate(net.next_state()):
         lines.append(_table(f"d{k}", [name[d]], ["1 1"]))
     lines.append(".end")
     return "\n".join(lines) + "\n"
+
+
+def _netlist_header(net: Netlist, ins: list[str], combinational: bool, model: str) -> list[str]:
+    """The comments, ports and latches of :func:`netlist_blif` (*ins*: the atoms' names)."""
+    outs = [f"y{i}" for i in range(net.n_outputs)]
+    if combinational:
+        ins = ins + [f"q{k}" for k in range(net.n_state)]
+        outs += [f"d{k}" for k in range(net.n_state)]
+    labels = ", ".join(f"{name} = {g.cmp_atom.label(net.layout)}" for name, g in zip(ins, net.comparators()))
+    lines = [f"# circuitc netlist; atoms: {labels or 'none'}",
+             "# state bit k is q<k> (the k-th DELAY of the tree in pre-order), reset value 0",
+             f".model {model}", ".inputs " + " ".join(ins) if ins else ".inputs", ".outputs " + " ".join(outs)]
+    if not combinational:
+        for k in range(net.n_state):
+            lines.append(f".latch d{k} q{k} 0")
+    return lines

@@ -327,17 +327,13 @@ class _BitBuilder:
         """
         is_or = g.kind == "or"
         lits = [self._atom_literal(f) for f in g.fanins]
-        holds = [None if l is None else (self.gates[l[0]].atom, l[1] ^ is_or) for l in lits]
+        holds = [None if l is None else (self.gates[l[0]].cmp_atom, l[1] ^ is_or) for l in lits]
         operands = []
         for i, f in enumerate(g.fanins):
-            inner = None
-            if self.specialise:
-                others = [h for j, h in enumerate(holds) if j != i and h is not None]
-                inner = reading_bounds(others, bounds) if (others or bounds) else None
-                if inner is None:
-                    inner = bounds   # the others clash: this input never matters; keep it
-            if lits[i] is not None:
-                cmp_gid, positive = lits[i]
+            inner = self._input_bounds(i, holds, bounds) if self.specialise else None
+            lit_i = lits[i]
+            if lit_i is not None:
+                cmp_gid, positive = lit_i
                 sig = self._signature(cmp_gid, inner)
                 if sig:
                     holds[i] = None
@@ -345,18 +341,31 @@ class _BitBuilder:
                 operands.append(lit if positive else _neg(lit))
             else:
                 operands.append(self.build(f, inner))
+        return self._join(g.id, operands, is_or)
+
+    @staticmethod
+    def _input_bounds(i: int, holds: list, bounds):
+        """The bounds for input *i* of a gate: those the other inputs' held comparators imply
+        within *bounds* (just *bounds* when they clash: this input then never matters)."""
+        others = [h for j, h in enumerate(holds) if j != i and h is not None]
+        inner = reading_bounds(others, bounds) if (others or bounds) else None
+        return bounds if inner is None else inner
+
+    def _join(self, gid: int, operands: list[str], is_or: bool) -> str:
+        """The wire of gate *gid* joining *operands* with ``|`` or ``&``: constants folded,
+        repeats dropped, a literal beside its complement absorbing."""
         absorbing, neutral = (ONE, ZERO) if is_or else (ZERO, ONE)
         kept: list[str] = []
         for o in operands:
             if o == absorbing or _neg(o) in kept:
-                return self.w.wire(f"n{g.id}", absorbing)
+                return self.w.wire(f"n{gid}", absorbing)
             if o != neutral and o not in kept:
                 kept.append(o)
         if not kept:
-            return self.w.wire(f"n{g.id}", neutral)
+            return self.w.wire(f"n{gid}", neutral)
         self.w.wide += len(kept) - 1
         op = " | " if is_or else " & "
-        return self.w.wire(f"n{g.id}", op.join(kept))
+        return self.w.wire(f"n{gid}", op.join(kept))
 
     def run(self) -> BitGates:
         outs = [self.build(o) for o in self.net.outputs]
