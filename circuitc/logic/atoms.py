@@ -21,8 +21,9 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Union
+from typing import Callable, Union
 
+from circuitc.logic.aig import Aig
 from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Prog, Sensor, walk
 from circuitc.tree.interpret import RAW_MAX, SensorLayout, flatten, raw_threshold_above, raw_threshold_below, sensor_layout
 
@@ -145,6 +146,14 @@ class StateInput:
     slot: int
 
 
+#: the tree's combinational gates as AIG literals: (aig, the children's literals) -> literal
+_AIG_GATE: dict[Op, Callable[[Aig, list[int]], int]] = {
+    Op.AND: lambda aig, kids: aig.and_many(kids),
+    Op.OR: lambda aig, kids: aig.or_many(kids),
+    Op.NOT: lambda aig, kids: kids[0] ^ 1,
+}
+
+
 def lower(tree: Node, layout: SensorLayout | None = None):
     """Lower *tree* to an AIG over its atoms; return ``(aig, n_outputs, n_state)``.
 
@@ -152,8 +161,6 @@ def lower(tree: Node, layout: SensorLayout | None = None):
     :class:`StateInput` per DELAY occurrence; its outputs are the PROG outputs then the
     next-state value of each delay. Only structural hashing and constant folding are applied.
     """
-    from circuitc.logic.aig import Aig
-
     layout = layout or sensor_layout(tree)
     order, children = flatten(tree)
     n_state = sum(slot is not None for _, slot in order)
@@ -172,14 +179,9 @@ def lower(tree: Node, layout: SensorLayout | None = None):
             else:
                 value[i] = atom_lit[atom] ^ int(neg)
         elif isinstance(node, Gate):
-            if node.op is Op.AND:
-                value[i] = aig.and_many(kids)
-            elif node.op is Op.OR:
-                value[i] = aig.or_many(kids)
-            elif node.op is Op.NOT:
-                value[i] = kids[0] ^ 1
-            else:  # DELAY (flatten numbers every DELAY)
-                assert slot is not None
+            if slot is None:
+                value[i] = _AIG_GATE[node.op](aig, kids)
+            else:  # a DELAY (flatten numbers every DELAY): the state input, its input stored
                 value[i] = state_lit[slot]
                 next_state[slot] = kids[0]
         elif isinstance(node, Prog):

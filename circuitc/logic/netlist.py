@@ -28,6 +28,9 @@ integer threshold.
 
 from __future__ import annotations
 
+import enum
+import functools
+import operator
 from dataclasses import dataclass
 from typing import Callable, Iterable
 
@@ -40,12 +43,25 @@ from circuitc.tree.ast import Compare, Gate, Node, Op, Prog
 from circuitc.tree.interpret import RAW_MAX, SensorLayout, check_raw, flatten, sensor_layout
 from circuitc.errors import CircuitcError
 
-KINDS = ("const", "cmp", "delay", "and", "or", "not")
-LOGIC = ("and", "or", "not")
+
+
+class GateKind(enum.StrEnum):
+    """The kinds of gate (the module table), valued by their spelling in files and JSON."""
+
+    CONST = "const"
+    CMP = "cmp"
+    DELAY = "delay"
+    AND = "and"
+    OR = "or"
+    NOT = "not"
+
+
+KINDS = tuple(GateKind)
+LOGIC = (GateKind.AND, GateKind.OR, GateKind.NOT)
 #: per gate kind, whether a number of fanins is right for it
-_ARITY_OK: dict[str, Callable[[int], bool]] = {
-    "const": lambda k: k == 0, "cmp": lambda k: k == 0, "delay": lambda k: k == 1,
-    "not": lambda k: k == 1, "and": lambda k: k >= 2, "or": lambda k: k >= 2,
+_ARITY_OK: dict[GateKind, Callable[[int], bool]] = {
+    GateKind.CONST: lambda k: k == 0, GateKind.CMP: lambda k: k == 0, GateKind.DELAY: lambda k: k == 1,
+    GateKind.NOT: lambda k: k == 1, GateKind.AND: lambda k: k >= 2, GateKind.OR: lambda k: k >= 2,
 }
 
 
@@ -58,7 +74,7 @@ class GateInfo:
     """One gate as code generators see it (see the module table)."""
 
     id: int
-    kind: str
+    kind: GateKind
     fanins: tuple[int, ...]
     atom: Atom | None = None
     slot: int | None = None
@@ -109,11 +125,12 @@ class Netlist:
         self._hash: dict[tuple, int] = {}
         self._topo: list[GateInfo] | None = None
         for slot in range(n_state):
-            node = self._add("delay", (), slot=slot)
+            node = self._add(GateKind.DELAY, (), slot=slot)
             self._delays.append(node)
 
     # -- construction ---------------------------------------------------------------------
-    def _add(self, kind: str, fanins: tuple[int, ...], **attrs) -> int:
+    def _add(self, kind: GateKind, fanins: tuple[int, ...], **attrs) -> int:
+        kind = GateKind(kind)   # a kind's spelling is accepted too; the graph holds members
         self._topo = None
         node = self.graph.number_of_nodes()
         self.graph.add_node(node, kind=kind, fanins=fanins, **attrs)
@@ -121,7 +138,7 @@ class Netlist:
             self.graph.add_edge(src, node, pin=pin)
         return node
 
-    def _hashed(self, key: tuple, kind: str, fanins: tuple[int, ...], **attrs) -> int:
+    def _hashed(self, key: tuple, kind: GateKind, fanins: tuple[int, ...], **attrs) -> int:
         node = self._hash.get(key)
         if node is None:
             node = self._add(kind, fanins, **attrs)
@@ -131,31 +148,31 @@ class Netlist:
     def const(self, value: bool) -> int:
         """The constant gate of *value*."""
         value = bool(value)
-        return self._hashed(("const", value), "const", (), value=value)
+        return self._hashed((GateKind.CONST, value), GateKind.CONST, (), value=value)
 
     def cmp(self, atom: Atom) -> int:
         """The comparator gate of *atom*."""
-        return self._hashed(("cmp", atom), "cmp", (), atom=atom)
+        return self._hashed((GateKind.CMP, atom), GateKind.CMP, (), atom=atom)
 
     def not_(self, a: int) -> int:
         """A NOT gate of *a* (no double-negation folding: the tree's NOTs are kept)."""
-        return self._hashed(("not", a), "not", (a,))
+        return self._hashed((GateKind.NOT, a), GateKind.NOT, (a,))
 
-    def _nary(self, kind: str, fanins: Iterable[int]) -> int:
+    def _nary(self, kind: GateKind, fanins: Iterable[int]) -> int:
         items = tuple(sorted(set(fanins)))
         if not items:
-            return self.const(kind == "and")
+            return self.const(kind == GateKind.AND)
         if len(items) == 1:
             return items[0]
         return self._hashed((kind, items), kind, items)
 
     def and_(self, fanins: Iterable[int]) -> int:
         """An AND gate of *fanins* (a set: repeats dropped; one fanin is that gate itself)."""
-        return self._nary("and", fanins)
+        return self._nary(GateKind.AND, fanins)
 
     def or_(self, fanins: Iterable[int]) -> int:
         """An OR gate of *fanins* (as :meth:`and_`)."""
-        return self._nary("or", fanins)
+        return self._nary(GateKind.OR, fanins)
 
     def delay(self, slot: int) -> int:
         """The delay gate of state bit *slot*."""
@@ -192,14 +209,9 @@ class Netlist:
                     g = net.cmp(atom)
                     value[i] = net.not_(g) if neg else g
             elif isinstance(node, Gate):
-                if node.op is Op.AND:
-                    value[i] = net.and_(kids)
-                elif node.op is Op.OR:
-                    value[i] = net.or_(kids)
-                elif node.op is Op.NOT:
-                    value[i] = net.not_(kids[0])
-                else:  # DELAY (flatten numbers every DELAY)
-                    assert slot is not None
+                if slot is None:
+                    value[i] = _TREE_GATE[node.op](net, kids)
+                else:  # a DELAY (flatten numbers every DELAY): its gate, its input the next state
                     value[i] = net.delay(slot)
                     net.set_next_state(slot, kids[0])
         net.outputs = [value[j] for j in children[0]] if isinstance(tree, Prog) else [value[0]]
@@ -222,13 +234,13 @@ class Netlist:
         for l in aig.outputs:
             if (l >> 1) in demand:
                 demand[l >> 1][l & 1] += 1
-        form: dict[int, str] = {}
+        form: dict[int, GateKind] = {}
         for r in reversed(roots):
             pos, neg = demand[r]
             if pos == 0 and neg == 0:
                 continue
-            form[r] = "or" if neg > pos else "and"
-            flip = form[r] == "or"
+            form[r] = GateKind.OR if neg > pos else GateKind.AND
+            flip = form[r] == GateKind.OR
             for l in leaves[r]:
                 c = l >> 1
                 if c in demand:
@@ -241,7 +253,7 @@ class Netlist:
             if c == 0:
                 return net.const(neg)
             if c in gate:
-                natural = form[c] == "or"   # the built gate is the complement of node c
+                natural = form[c] == GateKind.OR   # the built gate is the complement of node c
                 return gate[c] if neg == natural else net.not_(gate[c])
             key = keys[c]
             if isinstance(key, StateInput):
@@ -254,7 +266,7 @@ class Netlist:
         for r in roots:
             if r not in form:
                 continue
-            if form[r] == "and":
+            if form[r] == GateKind.AND:
                 gate[r] = net.and_(lit(l) for l in leaves[r])
             else:
                 gate[r] = net.or_(lit(l ^ 1) for l in leaves[r])
@@ -270,16 +282,9 @@ class Netlist:
         new = Netlist(self.layout, len(self._delays))
         remap: dict[int, int] = {d: new._delays[k] for k, d in enumerate(self._delays)}
         for g in self.topological():
-            if g.id not in live or g.kind == "delay":
+            if g.id not in live or g.kind is GateKind.DELAY:
                 continue
-            if g.kind == "const":
-                remap[g.id] = new.const(bool(g.value))
-            elif g.kind == "cmp":
-                remap[g.id] = new.cmp(g.cmp_atom)
-            elif g.kind == "not":
-                remap[g.id] = new.not_(remap[g.fanins[0]])
-            else:
-                remap[g.id] = new._nary(g.kind, (remap[f] for f in g.fanins))
+            remap[g.id] = _COPY[g.kind](new, g, remap)
         new.outputs = [remap[o] for o in self.outputs]
         for slot, d in enumerate(self.next_state()):
             new.set_next_state(slot, remap[d])
@@ -315,7 +320,7 @@ class Netlist:
 
     def comparators(self) -> list[GateInfo]:
         """The comparator gates, sorted by atom (column, then threshold)."""
-        gs = [self.gate(n) for n, k in self.graph.nodes(data="kind") if k == "cmp"]
+        gs = [self.gate(n) for n, k in self.graph.nodes(data="kind") if k == GateKind.CMP]
         return sorted(gs, key=lambda g: g.cmp_atom.sort_key)
 
     def topological(self) -> list[GateInfo]:
@@ -323,9 +328,9 @@ class Netlist:
         if self._topo is None:
             comb = nx.DiGraph()
             comb.add_nodes_from(self.graph.nodes)
-            comb.add_edges_from((u, v) for u, v in self.graph.edges if self.graph.nodes[v]["kind"] != "delay")
+            comb.add_edges_from((u, v) for u, v in self.graph.edges if self.graph.nodes[v]["kind"] != GateKind.DELAY)
             kinds = self.graph.nodes
-            order = nx.lexicographical_topological_sort(comb, key=lambda n: (kinds[n]["kind"] != "delay", n))
+            order = nx.lexicographical_topological_sort(comb, key=lambda n: (kinds[n]["kind"] != GateKind.DELAY, n))
             self._topo = [self.gate(n) for n in order]
         return list(self._topo)
 
@@ -345,18 +350,18 @@ class Netlist:
             if n in seen:
                 continue
             seen.add(n)
-            if self.graph.nodes[n]["kind"] != "delay":
+            if self.graph.nodes[n]["kind"] != GateKind.DELAY:
                 stack.extend(self.graph.nodes[n]["fanins"])
         return seen | set(self._delays)
 
     def label(self, node: int) -> str:
         """A short readable label of a gate (``IR2 > 531``, ``AND``, ``q0``)."""
         g = self.gate(node)
-        if g.kind == "cmp":
+        if g.kind == GateKind.CMP:
             return g.cmp_atom.label(self.layout)
-        if g.kind == "const":
+        if g.kind == GateKind.CONST:
             return "1" if g.value else "0"
-        if g.kind == "delay":
+        if g.kind == GateKind.DELAY:
             return f"DELAY q{g.slot}"
         return g.kind.upper()
 
@@ -376,7 +381,7 @@ class Netlist:
             problems.append(f"delay slots {slots} are not 0..{len(self._delays) - 1}")
         comb = nx.DiGraph()
         comb.add_nodes_from(g.nodes)
-        comb.add_edges_from((u, v) for u, v in g.edges if g.nodes[v].get("kind") != "delay")
+        comb.add_edges_from((u, v) for u, v in g.edges if g.nodes[v].get("kind") != GateKind.DELAY)
         if not nx.is_directed_acyclic_graph(comb):
             problems.append("a combinational cycle (not through a delay)")
         problems += self._output_problems()
@@ -399,12 +404,12 @@ class Netlist:
         preds = {u: self.graph.edges[u, n]["pin"] for u in self.graph.predecessors(n)}
         if set(preds) != set(fanins) or any(fanins[p] != u for u, p in preds.items() if p < len(fanins)):
             problems.append(f"gate {n}: edges do not match fanins")
-        if kind == "cmp":
+        if kind == GateKind.CMP:
             problems += self._atom_problems(n, a.get("atom"))
-        if kind == "const" and not isinstance(a.get("value"), bool):
+        if kind == GateKind.CONST and not isinstance(a.get("value"), bool):
             problems.append(f"gate {n}: constant without a value")
-        if kind != "delay":
-            key = (kind, a.get("atom"), a.get("value"), tuple(sorted(fanins)) if kind in ("and", "or") else fanins)
+        if kind != GateKind.DELAY:
+            key = (kind, a.get("atom"), a.get("value"), tuple(sorted(fanins)) if kind in (GateKind.AND, GateKind.OR) else fanins)
             if key in seen_keys:
                 problems.append(f"gates {seen_keys[key]} and {n} are the same gate")
             seen_keys[key] = n
@@ -458,26 +463,7 @@ class Netlist:
             raise CircuitcError("state", f"expected a state of shape [{n}, {self.n_state}], got {list(old.shape)}")
         val: dict[int, np.ndarray] = {}
         for g in self.topological():
-            k = g.kind
-            if k == "delay":
-                val[g.id] = old[:, g.state_slot]
-            elif k == "const":
-                val[g.id] = np.full(n, g.value, dtype=bool)
-            elif k == "cmp":
-                a = g.cmp_atom
-                val[g.id] = x[:, a.col] > (a.threshold if isinstance(a, SensorAbove) else x[:, a.col2])
-            elif k == "not":
-                val[g.id] = ~val[g.fanins[0]]
-            elif k == "and":
-                acc = val[g.fanins[0]]
-                for f in g.fanins[1:]:
-                    acc = acc & val[f]
-                val[g.id] = acc
-            else:
-                acc = val[g.fanins[0]]
-                for f in g.fanins[1:]:
-                    acc = acc | val[f]
-                val[g.id] = acc
+            val[g.id] = _BATCH[g.kind](g, val, x, old)
         words = np.zeros(n, dtype=np.int64)
         for i, o in enumerate(self.outputs):
             words |= val[o].astype(np.int64) << i
@@ -497,20 +483,12 @@ class Netlist:
         atoms = [g.cmp_atom for g in self.comparators()]
         lit: dict[int, int] = {}
         for a in atoms:
-            lit[self._hash[("cmp", a)]] = aig.add_input(a)
+            lit[self._hash[(GateKind.CMP, a)]] = aig.add_input(a)
         for slot, d in enumerate(self._delays):
             lit[d] = aig.add_input(StateInput(slot))
         for g in self.topological():
-            if g.id in lit:
-                continue
-            if g.kind == "const":
-                lit[g.id] = 1 if g.value else 0
-            elif g.kind == "not":
-                lit[g.id] = lit[g.fanins[0]] ^ 1
-            elif g.kind == "and":
-                lit[g.id] = aig.and_many(lit[f] for f in g.fanins)
-            elif g.kind == "or":
-                lit[g.id] = aig.or_many(lit[f] for f in g.fanins)
+            if g.id not in lit:   # the comparators and delays are the inputs, numbered above
+                lit[g.id] = _AIG_LITERAL[g.kind](aig, g, lit)
         aig.outputs = [lit[o] for o in self.outputs] + [lit[d] for d in self.next_state()]
         return aig, [aig.keys[n] for n in aig.inputs]
 
@@ -523,13 +501,13 @@ class Netlist:
         level: dict[int, int] = {}
         for g in self.topological():
             base = max((level[f] for f in g.fanins), default=0) if g.kind in LOGIC else 0
-            level[g.id] = base + (1 if g.kind in ("and", "or") else 0)
+            level[g.id] = base + (1 if g.kind in (GateKind.AND, GateKind.OR) else 0)
         ends = list(self.outputs) + self.next_state()
         return {
             "gates": sum(1 for k in kinds if k in LOGIC),
             "aig_ands": aig.num_ands(),
             "depth": max((level[e] for e in ends), default=0),
-            "atoms": sum(1 for k in kinds if k == "cmp"),
+            "atoms": sum(1 for k in kinds if k == GateKind.CMP),
             "sensors": len(self.sensors_read()),
             "delays": self.n_state,
         }
@@ -539,16 +517,16 @@ class Netlist:
         gates = []
         for g in self.topological():
             item: dict[str, object] = {"id": g.id, "kind": g.kind, "fanins": list(g.fanins)}
-            if g.kind == "cmp":
+            if g.kind == GateKind.CMP:
                 item["col"] = g.col
                 if g.threshold is not None:
                     item["threshold"] = g.threshold
                 else:
                     item["col2"] = g.col2
                 item["label"] = g.cmp_atom.label(self.layout)
-            elif g.kind == "delay":
+            elif g.kind == GateKind.DELAY:
                 item["slot"] = g.slot
-            elif g.kind == "const":
+            elif g.kind == GateKind.CONST:
                 item["value"] = g.value
             gates.append(item)
         return {
@@ -559,6 +537,67 @@ class Netlist:
             "next_state": self.next_state(),
             "metrics": self.metrics(),
         }
+
+
+#: the tree's combinational gates as netlist gates: (netlist, the children's gates) -> gate
+_TREE_GATE: dict[Op, Callable[[Netlist, list[int]], int]] = {
+    Op.AND: lambda net, kids: net.and_(kids),
+    Op.OR: lambda net, kids: net.or_(kids),
+    Op.NOT: lambda net, kids: net.not_(kids[0]),
+}
+
+
+def _all(values: Iterable[np.ndarray]) -> np.ndarray:
+    return functools.reduce(operator.and_, values)
+
+
+def _any(values: Iterable[np.ndarray]) -> np.ndarray:
+    return functools.reduce(operator.or_, values)
+
+
+def _above_batch(atom: Atom, x: np.ndarray) -> np.ndarray:
+    return x[:, atom.col] > (atom.threshold if isinstance(atom, SensorAbove) else x[:, atom.col2])
+
+
+#: per gate kind, its values on a batch: (gate, the values of the gates before it, the raw
+#: readings [n, m], the state [n, d]) -> bool[n] (see :meth:`Netlist.evaluate_batch`)
+_BATCH: dict[GateKind, Callable[[GateInfo, dict[int, np.ndarray], np.ndarray, np.ndarray], np.ndarray]] = {
+    GateKind.DELAY: lambda g, val, x, old: old[:, g.state_slot],
+    GateKind.CONST: lambda g, val, x, old: np.full(x.shape[0], g.value, dtype=bool),
+    GateKind.CMP: lambda g, val, x, old: _above_batch(g.cmp_atom, x),
+    GateKind.NOT: lambda g, val, x, old: ~val[g.fanins[0]],
+    GateKind.AND: lambda g, val, x, old: _all(val[f] for f in g.fanins),
+    GateKind.OR: lambda g, val, x, old: _any(val[f] for f in g.fanins),
+}
+
+#: per gate kind (but the inputs), its AIG literal: (aig, gate, the literals of the gates before
+#: it) -> literal (see :meth:`Netlist.to_aig`)
+_AIG_LITERAL: dict[GateKind, Callable[[Aig, GateInfo, dict[int, int]], int]] = {
+    GateKind.CONST: lambda aig, g, lit: 1 if g.value else 0,
+    GateKind.NOT: lambda aig, g, lit: lit[g.fanins[0]] ^ 1,
+    GateKind.AND: lambda aig, g, lit: aig.and_many(lit[f] for f in g.fanins),
+    GateKind.OR: lambda aig, g, lit: aig.or_many(lit[f] for f in g.fanins),
+}
+
+#: per gate kind (but delays, which a copy has from the start), the gate's copy in another
+#: netlist: (new netlist, gate, old id -> new id) -> new id (see :meth:`Netlist.pruned`)
+_COPY: dict[GateKind, Callable[[Netlist, GateInfo, dict[int, int]], int]] = {
+    GateKind.CONST: lambda new, g, remap: new.const(bool(g.value)),
+    GateKind.CMP: lambda new, g, remap: new.cmp(g.cmp_atom),
+    GateKind.NOT: lambda new, g, remap: new.not_(remap[g.fanins[0]]),
+    GateKind.AND: lambda new, g, remap: new.and_(remap[f] for f in g.fanins),
+    GateKind.OR: lambda new, g, remap: new.or_(remap[f] for f in g.fanins),
+}
+
+
+#: per gate kind without fanins, its text (plain, or LaTeX when the flag is set) and precedence
+#: in :func:`expression_strings`: (gate, layout, latex) -> (text, precedence)
+_LEAF_TEXT: dict[GateKind, Callable[[GateInfo, SensorLayout, bool], tuple[str, float]]] = {
+    GateKind.DELAY: lambda g, layout, latex: ((f"q_{{{g.slot}}}" if latex else f"q{g.slot}"), 3),
+    GateKind.CONST: lambda g, layout, latex: (("1" if g.value else "0"), 3),
+    GateKind.CMP: lambda g, layout, latex: (
+        (_latex_atom(g.cmp_atom, layout) if latex else g.cmp_atom.label(layout)), 2.5),
+}
 
 
 def expression_strings(net, max_chars: int = 20000, latex: bool = False) -> list[str]:
@@ -576,23 +615,19 @@ def expression_strings(net, max_chars: int = 20000, latex: bool = False) -> list
     prec: dict[int, float] = {}   # 3 state/constant, 2.5 comparison, 2 not, 1 and, 0 or
     for g in net.topological():
         k = g.kind
-        if k == "delay":
-            text[g.id], prec[g.id] = (f"q_{{{g.slot}}}" if latex else f"q{g.slot}"), 3
-        elif k == "const":
-            text[g.id], prec[g.id] = ("1" if g.value else "0"), 3
-        elif k == "cmp":
-            text[g.id], prec[g.id] = (_latex_atom(g.cmp_atom, net.layout) if latex else g.cmp_atom.label(net.layout)), 2.5
-        elif k == "not":
+        if k in _LEAF_TEXT:
+            text[g.id], prec[g.id] = _LEAF_TEXT[k](g, net.layout, latex)
+        elif k is GateKind.NOT:
             f = g.fanins[0]
             inner = text[f] if prec[f] >= 3 else f"({text[f]})"
             text[g.id], prec[g.id] = not_op + inner, 2
         else:
-            op = and_op if k == "and" else or_op
+            op = and_op if k is GateKind.AND else or_op
             # leaves (comparisons in atom order, negations, state bits) first, compound terms
             # after; every child but a NOT or a state bit/constant gets parentheses
             kids = sorted(g.fanins, key=lambda f: (prec[f] < 2, _atom_order(net, f), text[f]))
             parts = [text[f] if prec[f] in (2, 3) else f"({text[f]})" for f in kids]
-            text[g.id], prec[g.id] = op.join(parts), (1 if k == "and" else 0)
+            text[g.id], prec[g.id] = op.join(parts), (1 if k is GateKind.AND else 0)
         if len(text[g.id]) > max_chars:
             text[g.id] = text[g.id][:max_chars] + " ..."
     return [text[o] for o in net.outputs]
@@ -609,6 +644,6 @@ def _latex_atom(atom, layout) -> str:
 def _atom_order(net, node: int) -> tuple:
     """Sort key: a comparator (or the negation of one) by its atom, anything else last."""
     g = net.gate(node)
-    if g.kind == "not":
+    if g.kind == GateKind.NOT:
         g = net.gate(g.fanins[0])
     return g.atom.sort_key if g.atom is not None else (1 << 30,)

@@ -32,7 +32,7 @@ import numpy as np
 from pyeda.boolalg import picosat
 
 from circuitc.logic.atoms import SensorAbove
-from circuitc.logic.netlist import Netlist
+from circuitc.logic.netlist import GateInfo, GateKind, Netlist
 from circuitc.logic.theory import Theory
 from circuitc.tree.interpret import RAW_MAX
 
@@ -278,20 +278,16 @@ def _encode_gates(cnf: "_Cnf", net: Netlist, state: Sequence[int], comparator: C
     """Tseitin-encode *net*'s gates into *cnf*: delay k reads ``state[k]``, a comparator gate
     ``comparator(atom)``. Return the literals of the outputs, then of the next-state drivers."""
     lit: dict[int, int] = {}
+    encode: dict[GateKind, Callable[[GateInfo], int]] = {
+        GateKind.DELAY: lambda g: state[g.state_slot],
+        GateKind.CONST: lambda g: cnf.TRUE if g.value else cnf.FALSE,
+        GateKind.CMP: lambda g: comparator(g.cmp_atom),
+        GateKind.NOT: lambda g: -lit[g.fanins[0]],
+        GateKind.AND: lambda g: cnf.and_(lit[f] for f in g.fanins),
+        GateKind.OR: lambda g: cnf.or_(lit[f] for f in g.fanins),
+    }
     for g in net.topological():
-        k = g.kind
-        if k == "delay":
-            lit[g.id] = state[g.state_slot]
-        elif k == "const":
-            lit[g.id] = cnf.TRUE if g.value else cnf.FALSE
-        elif k == "cmp":
-            lit[g.id] = comparator(g.cmp_atom)
-        elif k == "not":
-            lit[g.id] = -lit[g.fanins[0]]
-        elif k == "and":
-            lit[g.id] = cnf.and_(lit[f] for f in g.fanins)
-        else:
-            lit[g.id] = cnf.or_(lit[f] for f in g.fanins)
+        lit[g.id] = encode[g.kind](g)
     return [lit[o] for o in net.outputs] + [lit[d] for d in net.next_state()]
 
 def _prove_atoms(a: Netlist, b: Netlist, start: float) -> Proof:

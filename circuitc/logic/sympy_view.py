@@ -20,12 +20,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from itertools import product
+from typing import Callable
 
 import sympy
 from sympy.logic.boolalg import And, Not, Or, false, simplify_logic, true
 
 from circuitc.logic.atoms import StateInput, lower
-from circuitc.logic.netlist import expression_strings  # noqa: F401  (re-exported)
+from circuitc.logic.netlist import GateInfo, GateKind, expression_strings  # noqa: F401  (re-exported)
 from circuitc.logic.bdd import Bdd
 from circuitc.logic.minimize import espresso_cover
 from circuitc.logic.passes import aig_bdds
@@ -47,20 +48,16 @@ def _symbol(key, layout) -> sympy.Symbol:
 def netlist_exprs(net) -> list:
     """One sympy Boolean expression per PROG output of a netlist, over atom and state symbols."""
     val: dict[int, object] = {}
+    exprs: dict[GateKind, Callable[[GateInfo], object]] = {
+        GateKind.DELAY: lambda g: sympy.Symbol(f"q{g.slot}"),
+        GateKind.CONST: lambda g: true if g.value else false,
+        GateKind.CMP: lambda g: sympy.Symbol(g.cmp_atom.label(net.layout)),
+        GateKind.NOT: lambda g: Not(val[g.fanins[0]]),
+        GateKind.AND: lambda g: And(*(val[f] for f in g.fanins)),
+        GateKind.OR: lambda g: Or(*(val[f] for f in g.fanins)),
+    }
     for g in net.topological():
-        k = g.kind
-        if k == "delay":
-            val[g.id] = sympy.Symbol(f"q{g.slot}")
-        elif k == "const":
-            val[g.id] = true if g.value else false
-        elif k == "cmp":
-            val[g.id] = sympy.Symbol(g.atom.label(net.layout))
-        elif k == "not":
-            val[g.id] = Not(val[g.fanins[0]])
-        elif k == "and":
-            val[g.id] = And(*(val[f] for f in g.fanins))
-        else:
-            val[g.id] = Or(*(val[f] for f in g.fanins))
+        val[g.id] = exprs[g.kind](g)
     return [val[o] for o in net.outputs]
 
 

@@ -15,7 +15,9 @@ plain reference) and :class:`BatchInterpreter` evaluates n sensor vectors at onc
 
 from __future__ import annotations
 
+import enum
 import math
+import operator
 import sys
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -252,6 +254,50 @@ def raw_threshold_below(t: Fraction) -> int:
     return max(0, min(RAW_MAX + 1, math.ceil(t * RAW_MAX)))
 
 
+class _Step(enum.Enum):
+    """The instructions of :class:`BatchInterpreter`: (step, operands...) tuples."""
+
+    GT_SC = "sensor > threshold"     # (step, column, raw threshold, float threshold)
+    LT_SC = "threshold > sensor"     # (step, column, raw bound, float bound): sensor < bound
+    GT_SS = "sensor > sensor"        # (step, column, column)
+    CONST = "constant"               # (step, value)
+    AND = "and"                      # (step, input slots)
+    OR = "or"                        # (step, input slots)
+    NOT = "not"                      # (step, (input slot,))
+    DELAY = "delay"                  # (step, state slot, input slot)
+
+
+_GATE_STEP = {Op.AND: _Step.AND, Op.OR: _Step.OR, Op.NOT: _Step.NOT}
+
+
+def _delay_step(ins: tuple, old: np.ndarray, new: np.ndarray, vals: list[np.ndarray]) -> np.ndarray:
+    """A DELAY: its stored bits now; its input's values stored for the next step."""
+    out = old[:, ins[1]].copy()
+    new[:, ins[1]] = vals[ins[2]]
+    return out
+
+
+def _fold(vals: list[np.ndarray], slots: tuple[int, ...], op: Callable) -> np.ndarray:
+    acc = vals[slots[0]]
+    for j in slots[1:]:
+        acc = op(acc, vals[j])
+    return acc
+
+
+#: per instruction, its values on a batch: (instruction, readings [n, m], the values so far,
+#: the state [n, d] and the next state, raw readings?) -> bool[n]
+_STEP: dict[_Step, Callable[[tuple, np.ndarray, list[np.ndarray], np.ndarray, np.ndarray, bool], np.ndarray]] = {
+    _Step.GT_SC: lambda ins, x, vals, old, new, raw: x[:, ins[1]] > (ins[2] if raw else ins[3]),
+    _Step.LT_SC: lambda ins, x, vals, old, new, raw: x[:, ins[1]] < (ins[2] if raw else ins[3]),
+    _Step.GT_SS: lambda ins, x, vals, old, new, raw: x[:, ins[1]] > x[:, ins[2]],
+    _Step.CONST: lambda ins, x, vals, old, new, raw: np.full(x.shape[0], ins[1], dtype=bool),
+    _Step.AND: lambda ins, x, vals, old, new, raw: _fold(vals, ins[1], operator.and_),
+    _Step.OR: lambda ins, x, vals, old, new, raw: _fold(vals, ins[1], operator.or_),
+    _Step.NOT: lambda ins, x, vals, old, new, raw: ~vals[ins[1][0]],
+    _Step.DELAY: lambda ins, x, vals, old, new, raw: _delay_step(ins, old, new, vals),
+}
+
+
 class BatchInterpreter:
     """Evaluate one tree on n sensor vectors at once with numpy.
 
@@ -266,6 +312,8 @@ class BatchInterpreter:
         self.n_outputs = len(_outputs(tree))
         self.n_delays = delay_count(tree)
         self._program = self._compile(tree)
+        # each instruction's function, looked up once (an Enum member hashes in Python code)
+        self._steps = [_STEP[ins[0]] for ins in self._program]
 
     def _compile(self, tree: Node) -> list[tuple]:
         """Flatten the tree into instructions; each writes one slot from earlier slots."""
@@ -280,9 +328,9 @@ class BatchInterpreter:
             if isinstance(node, Compare):
                 program.append(self._compare(node))
             elif node.op is Op.DELAY:
-                program.append(("delay", delay, kids[0]))
+                program.append((_Step.DELAY, delay, kids[0]))
             else:
-                program.append((node.op.value.lower(), tuple(kids)))
+                program.append((_GATE_STEP[node.op], tuple(kids)))
             slot_of[i] = len(program) - 1
         if isinstance(tree, Prog):
             self._outputs = [slot_of[j] for j in children[0]]
@@ -293,15 +341,15 @@ class BatchInterpreter:
     def _compare(self, node: Compare) -> tuple:
         a, b = node.left, node.right
         if isinstance(a, Const) and isinstance(b, Const):
-            return ("const", a.value > b.value)
+            return (_Step.CONST, a.value > b.value)
         if isinstance(a, Sensor) and isinstance(b, Sensor):
-            return ("gt_ss", self.layout.index(a), self.layout.index(b))
+            return (_Step.GT_SS, self.layout.index(a), self.layout.index(b))
         if isinstance(a, Sensor) and isinstance(b, Const):
             t = b.value
-            return ("gt_sc", self.layout.index(a), raw_threshold_above(t), _float_below_or_at(t))
+            return (_Step.GT_SC, self.layout.index(a), raw_threshold_above(t), _float_below_or_at(t))
         assert isinstance(a, Const) and isinstance(b, Sensor)
         t = a.value
-        return ("lt_sc", self.layout.index(b), raw_threshold_below(t), _float_above_or_at(t))
+        return (_Step.LT_SC, self.layout.index(b), raw_threshold_below(t), _float_above_or_at(t))
 
     def step(self, readings: np.ndarray, state: np.ndarray | None = None, raw: bool = False
              ) -> tuple[np.ndarray, np.ndarray]:
@@ -320,31 +368,8 @@ class BatchInterpreter:
         old = np.zeros((n, self.n_delays), dtype=bool) if state is None else np.asarray(state, dtype=bool)
         new = old.copy()
         vals: list[np.ndarray] = []
-        for ins in self._program:
-            kind = ins[0]
-            if kind == "gt_sc":
-                vals.append(x[:, ins[1]] > (ins[2] if raw else ins[3]))
-            elif kind == "lt_sc":
-                vals.append(x[:, ins[1]] < (ins[2] if raw else ins[3]))
-            elif kind == "gt_ss":
-                vals.append(x[:, ins[1]] > x[:, ins[2]])
-            elif kind == "const":
-                vals.append(np.full(n, ins[1], dtype=bool))
-            elif kind == "and":
-                acc = vals[ins[1][0]]
-                for j in ins[1][1:]:
-                    acc = acc & vals[j]
-                vals.append(acc)
-            elif kind == "or":
-                acc = vals[ins[1][0]]
-                for j in ins[1][1:]:
-                    acc = acc | vals[j]
-                vals.append(acc)
-            elif kind == "not":
-                vals.append(~vals[ins[1][0]])
-            else:  # delay
-                vals.append(old[:, ins[1]].copy())
-                new[:, ins[1]] = vals[ins[2]]
+        for run, ins in zip(self._steps, self._program):
+            vals.append(run(ins, x, vals, old, new, raw))
         word = np.zeros(n, dtype=np.int64)
         for i, slot in enumerate(self._outputs):
             word |= vals[slot].astype(np.int64) << i

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Callable, Sequence
 
-from circuitc.logic.netlist import GateInfo, Netlist
+from circuitc.logic.netlist import GateInfo, GateKind, Netlist
 
 
 def _table(out: str, ins: Sequence[str], rows: Sequence[str]) -> str:
@@ -54,11 +54,11 @@ def aig_blif(aig, input_names: Sequence[str], output_names: Sequence[str], model
 
 
 #: per logic gate kind, the rows of its ``.names`` table given the gate and its number of inputs
-_ROWS: dict[str, Callable[[GateInfo, int], list[str]]] = {
-    "const": lambda g, n: ["1"] if g.value else [],
-    "not": lambda g, n: ["0 1"],
-    "and": lambda g, n: ["1" * n + " 1"],
-    "or": lambda g, n: ["-" * i + "1" + "-" * (n - i - 1) + " 1" for i in range(n)],
+_ROWS: dict[GateKind, Callable[[GateInfo, int], list[str]]] = {
+    GateKind.CONST: lambda g, n: ["1"] if g.value else [],
+    GateKind.NOT: lambda g, n: ["0 1"],
+    GateKind.AND: lambda g, n: ["1" * n + " 1"],
+    GateKind.OR: lambda g, n: ["-" * i + "1" + "-" * (n - i - 1) + " 1" for i in range(n)],
 }
 
 
@@ -77,7 +77,7 @@ def netlist_blif(net: Netlist, combinational: bool = False, model: str = "circui
         name[g.id] = f"q{g.slot}"
     lines = _netlist_header(net, [name[g.id] for g in atoms], combinational, model)
     for g in net.topological():
-        if g.kind in ("cmp", "delay"):
+        if g.kind in (GateKind.CMP, GateKind.DELAY):
             continue
         name[g.id] = f"n{g.id}"
         ins_g = [name[f] for f in g.fanins]

@@ -12,6 +12,7 @@ import shutil
 import subprocess
 
 from circuitc.errors import CircuitcError
+from circuitc.logic.netlist import GateKind
 from circuitc.tree.ast import Compare, Const, Node, Op, Operand, Prog, Sensor
 from circuitc.tree.interpret import flatten
 
@@ -65,16 +66,8 @@ def netlist_lines(net, prefix: str = "n") -> list[str]:
     lines = []
     for g in net.topological():
         name = f"{prefix}{g.id}"
-        if g.kind == "cmp":
-            label = g.atom.label(net.layout)
-        elif g.kind == "const":
-            label = "1" if g.value else "0"
-        elif g.kind == "delay":
-            label = f"DELAY q{g.slot}"
-        else:
-            label = g.kind.upper()
-        lines.append(f"  {name} [label={_q(label)}, {_STYLE[g.kind]}];")
-        if g.kind != "delay":
+        lines.append(f"  {name} [label={_q(net.label(g.id))}, {_STYLE[g.kind]}];")
+        if g.kind is not GateKind.DELAY:
             for f in g.fanins:
                 lines.append(f"  {prefix}{f} -> {name};")
     for slot, drv in enumerate(net.next_state()):

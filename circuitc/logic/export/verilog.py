@@ -33,8 +33,10 @@ forms (``comparators=``):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Callable
 
 from circuitc.logic.atoms import SensorAbove
+from circuitc.logic.netlist import GateInfo, GateKind
 from circuitc.logic.theory import reading_bounds
 from circuitc.tree.interpret import RAW_MAX
 
@@ -79,29 +81,31 @@ def netlist_verilog(net, module: str = "circuit", header: str = "", comparators:
     return "\n".join(lines) + "\n"
 
 
+#: per logic gate kind, its Verilog expression over the wires named so far: (gate, names) -> text
+_OPERATOR_EXPR: dict[GateKind, Callable[[GateInfo, dict[int, str]], str]] = {
+    GateKind.CONST: lambda g, name: ONE if g.value else ZERO,
+    GateKind.NOT: lambda g, name: f"~{name[g.fanins[0]]}",
+    GateKind.AND: lambda g, name: " & ".join(name[f] for f in g.fanins),
+    GateKind.OR: lambda g, name: " | ".join(name[f] for f in g.fanins),
+}
+
+
 def _operator_lines(net) -> tuple[list[str], list[str], list[str]]:
     """Wire lines with the comparators as Verilog operators, the outputs, the next states."""
     lines: list[str] = []
     name: dict[int, str] = {}
     for g in net.topological():
-        if g.kind == "delay":
+        if g.kind is GateKind.DELAY:
             name[g.id] = f"q[{g.slot}]"
             continue
         w = f"n{g.id}"
         name[g.id] = w
-        if g.kind == "const":
-            expr = ONE if g.value else ZERO
-        elif g.kind == "cmp":
-            a = g.atom
-            rhs = f"10'd{a.threshold}" if g.threshold is not None else f"s{a.col2}"
+        if g.kind is GateKind.CMP:
+            a = g.cmp_atom
+            rhs = f"10'd{g.threshold}" if g.threshold is not None else f"s{g.col2}"
             lines.append(f"  wire {w} = s{a.col} > {rhs};  // {a.label(net.layout)}")
-            continue
-        elif g.kind == "not":
-            expr = f"~{name[g.fanins[0]]}"
         else:
-            op = " & " if g.kind == "and" else " | "
-            expr = op.join(name[f] for f in g.fanins)
-        lines.append(f"  wire {w} = {expr};")
+            lines.append(f"  wire {w} = {_OPERATOR_EXPR[g.kind](g, name)};")
     return lines, [name[o] for o in net.outputs], [name[d] for d in net.next_state()]
 
 
@@ -130,7 +134,7 @@ class _Writer:
     """Hashed two-input gates over literals (``s3[4]``, ``~b7``, ``n12``, constants), written
     as Verilog wires; ``a | b`` is the complement of ``~a & ~b`` and hashed as that."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.lines: list[str] = []
         self.nodes: dict[tuple[str, str], str] = {}
         self.wide = 0          # two-input gates of the netlist's wide AND/OR gates beyond one
@@ -233,9 +237,9 @@ class _BitBuilder:
     def _atom_literal(self, gid: int):
         """``(comparator gate, value)`` when gate *gid* is a comparator or the NOT of one."""
         g = self.gates[gid]
-        if g.kind == "cmp":
+        if g.kind is GateKind.CMP:
             return gid, True
-        if g.kind == "not" and self.gates[g.fanins[0]].kind == "cmp":
+        if g.kind is GateKind.NOT and self.gates[g.fanins[0]].kind is GateKind.CMP:
             return g.fanins[0], False
         return None
 
@@ -299,17 +303,17 @@ class _BitBuilder:
         every use, so with none.
         """
         g = self.gates[gid]
-        if g.kind == "cmp":
+        if g.kind is GateKind.CMP:
             return self.comparator(gid, bounds)
-        if g.kind == "const":
+        if g.kind is GateKind.CONST:
             return ONE if g.value else ZERO
-        if g.kind == "delay":
+        if g.kind is GateKind.DELAY:
             return f"q[{g.slot}]"
         if gid in self.built:
             return self.built[gid]
         if self.uses.get(gid, 0) > 1:
             bounds = None
-        if g.kind == "not":
+        if g.kind is GateKind.NOT:
             inner = self.build(g.fanins[0], bounds)
             lit = self.w.wire(f"n{gid}", _neg(inner))
         else:
@@ -325,7 +329,7 @@ class _BitBuilder:
         order; one already specialised bounds nothing for the later ones (its copy is only
         exact within its own bounds), so the whole stays exact (as in dc_resynthesis).
         """
-        is_or = g.kind == "or"
+        is_or = g.kind is GateKind.OR
         lits = [self._atom_literal(f) for f in g.fanins]
         holds = [None if l is None else (self.gates[l[0]].cmp_atom, l[1] ^ is_or) for l in lits]
         operands = []
