@@ -99,27 +99,3 @@ def experiment_curve(generations: Sequence[int], best: Sequence[float] | np.ndar
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     return _save(fig, path)
-
-
-def experiment_grid(curves: dict, path: str | Path, runs: int | None = None) -> Path:
-    """Plot several experiments side by side: *curves* maps a title to (generations, best, mean)."""
-    import math
-
-    n = len(curves)
-    cols = 2 if n > 1 else 1
-    rows = math.ceil(n / cols)
-    fig, _ = _figure(5.0 * cols, 3.6 * rows)
-    fig.clear()
-    for k, (title, (gens, best, mean)) in enumerate(curves.items()):
-        ax = fig.add_subplot(rows, cols, k + 1)
-        ax.plot(gens, mean, "--", color="tab:gray", label="population mean")
-        ax.plot(gens, best, "-", color="black", lw=1.8, label="best")
-        _generation_axis(ax)
-        ax.set_ylabel("penalty")
-        _scale(ax, best, mean)
-        ax.set_title(title + (f" ({runs} runs)" if runs else ""), fontsize=10)
-        ax.grid(alpha=0.3)
-        if k == 0:
-            ax.legend(fontsize=8)
-    fig.tight_layout()
-    return _save(fig, path)

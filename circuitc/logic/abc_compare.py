@@ -142,11 +142,6 @@ def summary(rows: Sequence[AtomRow] | Sequence[BitRow]) -> dict:
     return out
 
 
-def as_dicts(rows) -> list[dict]:
-    """Rows as JSON-ready dicts."""
-    return [dict(asdict(r), verdict=r.verdict) for r in rows]
-
-
 #: the corpora quoted in docs/compiler.md: name -> corpus keyword arguments
 CORPORA: dict[str, dict[str, Any]] = {
     "clustered": dict(count=60, clustered=True),

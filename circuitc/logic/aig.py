@@ -18,16 +18,6 @@ FALSE = 0
 TRUE = 1
 
 
-def lit_node(lit: int) -> int:
-    """Return the node a literal points at."""
-    return lit >> 1
-
-
-def lit_neg(lit: int) -> bool:
-    """True when the literal is complemented."""
-    return bool(lit & 1)
-
-
 class Aig:
     """A structurally hashed and-inverter graph (see the module docstring)."""
 
@@ -106,10 +96,6 @@ class Aig:
     def is_and(self, node: int) -> bool:
         """True for an AND node."""
         return self.f0[node] >= 0
-
-    def is_input(self, node: int) -> bool:
-        """True for an input node."""
-        return node > 0 and self.f0[node] < 0
 
     def input_index(self) -> dict[int, int]:
         """Return node id -> position in :attr:`inputs`."""

@@ -216,21 +216,6 @@ class Bdd:
             stack.append(self.hi[n])
         return len(seen)
 
-    def sat_one(self, f: int) -> dict[int, bool] | None:
-        """One satisfying partial assignment of *f*, or None when *f* is false."""
-        if f == 0:
-            return None
-        out = {}
-        while f > 1:
-            v = self.var[f]
-            if self.hi[f] != 0:
-                out[v] = True
-                f = self.hi[f]
-            else:
-                out[v] = False
-                f = self.lo[f]
-        return out
-
     def isop(self, lower: int, upper: int, max_cubes: int | None = None) -> tuple[list[tuple[int, ...]], int]:
         """Irredundant SOP of some f with lower <= f <= upper; return ``(cubes, bdd of f)``.
 

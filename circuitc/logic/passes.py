@@ -52,7 +52,7 @@ from dataclasses import dataclass, field, replace
 from typing import Callable, Generator, Sequence
 
 from circuitc.logic.aig import Aig
-from circuitc.logic.atoms import SensorAbove, SensorAboveSensor, StateInput
+from circuitc.logic.atoms import SensorAbove, SensorAboveSensor
 from circuitc.logic.bdd import MAX_VARS, Bdd, BddOverflow
 from circuitc.logic.factor import Expr, build, factor, literals
 from circuitc.logic.minimize import espresso_cover

@@ -13,7 +13,6 @@ from circuitc.tree.ast import (
     SensorKind,
     children_of,
     is_boolean,
-    is_operand,
     postorder,
     walk,
 )
@@ -25,7 +24,7 @@ from circuitc.tree.interpret import (
     evaluate_sequence,
     sensor_layout,
 )
-from circuitc.tree.parser import MAX_NESTING, parse, parse_file, parse_node
+from circuitc.tree.parser import MAX_NESTING, parse, parse_node
 from circuitc.tree.printer import to_json, to_pretty, to_text
 from circuitc.tree.validate import (
     EVOLVED_BODY_RULES,
@@ -57,7 +56,6 @@ __all__ = [
     "SensorKind",
     "children_of",
     "is_boolean",
-    "is_operand",
     "postorder",
     "walk",
     "BatchInterpreter",
@@ -68,7 +66,6 @@ __all__ = [
     "sensor_layout",
     "MAX_NESTING",
     "parse",
-    "parse_file",
     "parse_node",
     "to_json",
     "to_pretty",

@@ -288,11 +288,6 @@ def is_boolean(node: Node) -> bool:
     return isinstance(node, (Gate, Compare))
 
 
-def is_operand(node: Node) -> bool:
-    """True when *node* is a comparator operand (a sensor or a threshold)."""
-    return isinstance(node, (Sensor, Const))
-
-
 def walk(node: Node) -> Iterator[Node]:
     """Yield every node of the tree under *node* in pre-order, with an explicit stack."""
     stack = [node]

@@ -307,9 +307,3 @@ def read_text_file(path: str | Path) -> str:
     except OSError as err:
         raise CircuitcError(name, f"cannot read: {err.strerror or err}") from None
     return decode_source(data, name)
-
-
-def parse_file(path: str | Path) -> Prog:
-    """Read and parse the tree in the file at *path* (``-`` for standard input); return it."""
-    name = "<stdin>" if str(path) == "-" else str(path)
-    return parse(read_text_file(path), source=name)
