@@ -7,10 +7,9 @@ character for character. ``to_json`` gives a plain-data view of the AST for tool
 
 from __future__ import annotations
 
-import sys
+import json
 
 from circuitc.tree.ast import Compare, Const, Interior, Node, Sensor, postorder
-from circuitc.tree.parser import MAX_NESTING
 
 
 def _head(node: Interior) -> str:
@@ -85,16 +84,26 @@ def to_json(node: Node) -> dict:
 
 
 def to_json_text(node: Node) -> str:
-    """Return :func:`to_json` of *node* as JSON text, for trees nested as deep as the parser
-    allows (json's encoder recurses, two levels per node)."""
-    import json
-
-    limit = sys.getrecursionlimit()
-    sys.setrecursionlimit(max(limit, 4 * MAX_NESTING + 1000))
-    try:
-        return json.dumps(to_json(node))
-    finally:
-        sys.setrecursionlimit(limit)
+    """Return :func:`to_json` of *node* as JSON text (``json.dumps``'s default form), written
+    with an explicit stack, so a tree of any depth prints (json's encoder recurses, two levels
+    per node)."""
+    parts: list[str] = []
+    # stack items are nodes to write or literal text to emit
+    stack: list[Node | str] = [node]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, str):
+            parts.append(item)
+        elif isinstance(item, (Sensor, Const)):
+            parts.append(json.dumps(to_json(item)))
+        else:
+            parts.append(f'{{"op": {json.dumps(item.op.value)}, "children": [')
+            stack.append("]}")
+            for k, child in enumerate(reversed(item.children)):
+                stack.append(child)
+                if k < len(item.children) - 1:
+                    stack.append(", ")
+    return "".join(parts)
 
 
 __all__ = ["to_text", "to_pretty", "to_json", "to_json_text"]

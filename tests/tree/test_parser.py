@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import random
 
 import pytest
@@ -21,9 +22,11 @@ from circuitc.tree import (
     Sensor,
     parse,
     parse_node,
+    to_json,
     to_text,
     validate,
 )
+from circuitc.tree.printer import to_json_text
 from tests.strategies import trees
 
 
@@ -142,6 +145,20 @@ def test_deep_but_allowed_nesting_parses_prints_and_compares_without_recursion()
     assert to_text(tree) == text
     assert tree == parse(text) and hash(tree) == hash(parse(text))
     assert validate(tree).depth == depth + 2
+
+
+@settings(max_examples=100, deadline=None)
+@given(trees())
+def test_json_text_is_json_dumps_of_to_json(tree):
+    assert to_json_text(tree) == json.dumps(to_json(tree))
+
+
+def test_json_text_of_the_deepest_allowed_tree():
+    depth = MAX_NESTING - 2
+    tree = parse("(PROG " + "(NOT " * depth + "(> IR0 0.5)" + ")" * (depth + 1))
+    text = to_json_text(tree)   # json.dumps would need twice the default recursion limit
+    leaf = '{"op": ">", "children": [{"sensor": "IR", "index": 0}, {"const": "0.5"}]}'
+    assert text == '{"op": "PROG", "children": [' + '{"op": "NOT", "children": [' * depth + leaf + "]}" * (depth + 1)
 
 
 def test_wide_trees_parse():
