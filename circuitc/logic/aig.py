@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from typing import Hashable, Iterable, Sequence
 
-
 FALSE = 0
 TRUE = 1
 
