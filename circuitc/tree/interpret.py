@@ -15,16 +15,18 @@ plain reference) and :class:`BatchInterpreter` evaluates n sensor vectors at onc
 
 from __future__ import annotations
 
+import enum
 import math
+import operator
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
 from circuitc.errors import CircuitcError
-from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Prog, Sensor, SensorKind, walk
+from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Operand, Prog, Sensor, SensorKind, walk
 from circuitc.tree.validate import distinct_sensors
 
 RAW_MAX = 1023
@@ -42,6 +44,8 @@ class SensorLayout:
     """
 
     sensors: tuple[Sensor, ...]
+    _index: dict[tuple, int] = field(init=False, repr=False, compare=False)
+    _hash: int = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_index", {s.key: i for i, s in enumerate(self.sensors)})
@@ -138,6 +142,34 @@ def flatten(tree: Node) -> tuple[list[tuple[Node, int | None]], list[list[int]]]
     return order, children
 
 
+def _reading_values(readings: Sequence[float], raw: bool, layout: SensorLayout) -> list[Fraction]:
+    """The exact value of each reading (raw/1023 for raw readings), after checking them."""
+    if len(readings) != len(layout):
+        raise CircuitcError("readings", f"expected {len(layout)} sensor readings ({', '.join(layout.names)}), got {len(readings)}")
+    if raw:
+        check_raw(np.asarray(readings))
+        return [Fraction(int(r), RAW_MAX) for r in readings]
+    if not all(math.isfinite(float(r)) for r in readings):
+        raise CircuitcError("readings", "normalized readings must be finite numbers")
+    return [Fraction(float(r)) for r in readings]
+
+
+def _start_state(state: Sequence[bool] | None, n_delays: int) -> tuple[bool, ...]:
+    """The delay bits a step starts from (default all 0), checked against the tree's count."""
+    old = tuple(bool(b) for b in state) if state is not None else (False,) * n_delays
+    if len(old) != n_delays:
+        raise CircuitcError("state", f"expected {n_delays} delay bits, got {len(old)}")
+    return old
+
+
+#: the combinational gates' truth functions over their children's values (DELAY is stateful)
+_GATE_TRUTH: dict[Op, Callable[[list[bool]], bool]] = {
+    Op.AND: all,
+    Op.OR: any,
+    Op.NOT: lambda kids: not kids[0],
+}
+
+
 def evaluate(tree: Node, readings: Sequence[float], state: Sequence[bool] | None = None,
              raw: bool = False, layout: SensorLayout | None = None) -> tuple[int, tuple[bool, ...]]:
     """Evaluate *tree* once, exactly; return ``(word, next_state)``.
@@ -147,43 +179,32 @@ def evaluate(tree: Node, readings: Sequence[float], state: Sequence[bool] | None
     :func:`sensor_layout` of the tree). Bit i of ``word`` is PROG output i.
     """
     layout = layout or sensor_layout(tree)
-    if len(readings) != len(layout):
-        raise CircuitcError("readings", f"expected {len(layout)} sensor readings ({', '.join(layout.names)}), got {len(readings)}")
-    if raw:
-        check_raw(np.asarray(readings))
-        values = [Fraction(int(r), RAW_MAX) for r in readings]
-    else:
-        if not all(math.isfinite(float(r)) for r in readings):
-            raise CircuitcError("readings", "normalized readings must be finite numbers")
-        values = [Fraction(float(r)) for r in readings]
+    values = _reading_values(readings, raw, layout)
     order, child_index = flatten(tree)
-    n_delays = sum(slot is not None for _, slot in order)
-    old = tuple(bool(b) for b in state) if state is not None else (False,) * n_delays
-    if len(old) != n_delays:
-        raise CircuitcError("state", f"expected {n_delays} delay bits, got {len(old)}")
+    old = _start_state(state, sum(slot is not None for _, slot in order))
     new = list(old)
-    results: list[object] = [None] * len(order)
+
+    def operand(node: Operand) -> Fraction:
+        return node.value if isinstance(node, Const) else values[layout.index(node)]
+
+    truth = [False] * len(order)
     for i in range(len(order) - 1, -1, -1):
         node, slot = order[i]
-        kids = [results[j] for j in child_index[i]]
-        if isinstance(node, Sensor):
-            results[i] = values[layout.index(node)]
-        elif isinstance(node, Const):
-            results[i] = node.value
-        elif isinstance(node, Compare):
-            results[i] = kids[0] > kids[1]
-        elif node.op is Op.AND:
-            results[i] = all(kids)
-        elif node.op is Op.OR:
-            results[i] = any(kids)
-        elif node.op is Op.NOT:
-            results[i] = not kids[0]
-        elif node.op is Op.DELAY:
-            results[i] = old[slot]
-            new[slot] = bool(kids[0])
-        else:  # PROG
-            results[i] = kids
-    outs = results[0] if isinstance(tree, Prog) else [results[0]]
+        if isinstance(node, Compare):
+            truth[i] = operand(node.left) > operand(node.right)
+        elif isinstance(node, Gate):
+            kids = [truth[j] for j in child_index[i]]
+            if slot is None:
+                truth[i] = _GATE_TRUTH[node.op](kids)
+            else:  # a DELAY: its stored bit now, its input's value next step
+                truth[i] = old[slot]
+                new[slot] = kids[0]
+    if isinstance(tree, Prog):
+        outs = [truth[j] for j in child_index[0]]
+    elif isinstance(tree, (Sensor, Const)):
+        outs = [operand(tree) != 0]
+    else:
+        outs = [truth[0]]
     word = sum(1 << i for i, bit in enumerate(outs) if bit)
     return word, tuple(new)
 
@@ -200,12 +221,13 @@ def evaluate_sequence(tree: Node, sequence: Sequence[Sequence[float]], raw: bool
 
 
 _DBL_MAX = Fraction(sys.float_info.max)
+_DBL_MAX_FLOAT = sys.float_info.max
 
 
 def _float_below_or_at(t: Fraction) -> float:
     """Largest double <= t, so that for a double x: x > t  <=>  x > result."""
     if abs(t) > _DBL_MAX:
-        return _DBL_MAX if t > 0 else -math.inf
+        return _DBL_MAX_FLOAT if t > 0 else -math.inf
     f = float(t)
     if Fraction(f) > t:
         f = math.nextafter(f, -math.inf)
@@ -215,7 +237,7 @@ def _float_below_or_at(t: Fraction) -> float:
 def _float_above_or_at(t: Fraction) -> float:
     """Smallest double >= t, so that for a double x: x < t  <=>  x < result."""
     if abs(t) > _DBL_MAX:
-        return math.inf if t > 0 else -_DBL_MAX
+        return math.inf if t > 0 else -_DBL_MAX_FLOAT
     f = float(t)
     if Fraction(f) < t:
         f = math.nextafter(f, math.inf)
@@ -232,6 +254,50 @@ def raw_threshold_below(t: Fraction) -> int:
     return max(0, min(RAW_MAX + 1, math.ceil(t * RAW_MAX)))
 
 
+class _Step(enum.Enum):
+    """The instructions of :class:`BatchInterpreter`: (step, operands...) tuples."""
+
+    GT_SC = "sensor > threshold"     # (step, column, raw threshold, float threshold)
+    LT_SC = "threshold > sensor"     # (step, column, raw bound, float bound): sensor < bound
+    GT_SS = "sensor > sensor"        # (step, column, column)
+    CONST = "constant"               # (step, value)
+    AND = "and"                      # (step, input slots)
+    OR = "or"                        # (step, input slots)
+    NOT = "not"                      # (step, (input slot,))
+    DELAY = "delay"                  # (step, state slot, input slot)
+
+
+_GATE_STEP = {Op.AND: _Step.AND, Op.OR: _Step.OR, Op.NOT: _Step.NOT}
+
+
+def _delay_step(ins: tuple, old: np.ndarray, new: np.ndarray, vals: list[np.ndarray]) -> np.ndarray:
+    """A DELAY: its stored bits now; its input's values stored for the next step."""
+    out = old[:, ins[1]].copy()
+    new[:, ins[1]] = vals[ins[2]]
+    return out
+
+
+def _fold(vals: list[np.ndarray], slots: tuple[int, ...], op: Callable) -> np.ndarray:
+    acc = vals[slots[0]]
+    for j in slots[1:]:
+        acc = op(acc, vals[j])
+    return acc
+
+
+#: per instruction, its values on a batch: (instruction, readings [n, m], the values so far,
+#: the state [n, d] and the next state, raw readings?) -> bool[n]
+_STEP: dict[_Step, Callable[[tuple, np.ndarray, list[np.ndarray], np.ndarray, np.ndarray, bool], np.ndarray]] = {
+    _Step.GT_SC: lambda ins, x, vals, old, new, raw: x[:, ins[1]] > (ins[2] if raw else ins[3]),
+    _Step.LT_SC: lambda ins, x, vals, old, new, raw: x[:, ins[1]] < (ins[2] if raw else ins[3]),
+    _Step.GT_SS: lambda ins, x, vals, old, new, raw: x[:, ins[1]] > x[:, ins[2]],
+    _Step.CONST: lambda ins, x, vals, old, new, raw: np.full(x.shape[0], ins[1], dtype=bool),
+    _Step.AND: lambda ins, x, vals, old, new, raw: _fold(vals, ins[1], operator.and_),
+    _Step.OR: lambda ins, x, vals, old, new, raw: _fold(vals, ins[1], operator.or_),
+    _Step.NOT: lambda ins, x, vals, old, new, raw: ~vals[ins[1][0]],
+    _Step.DELAY: lambda ins, x, vals, old, new, raw: _delay_step(ins, old, new, vals),
+}
+
+
 class BatchInterpreter:
     """Evaluate one tree on n sensor vectors at once with numpy.
 
@@ -246,6 +312,8 @@ class BatchInterpreter:
         self.n_outputs = len(_outputs(tree))
         self.n_delays = delay_count(tree)
         self._program = self._compile(tree)
+        # each instruction's function, looked up once (an Enum member hashes in Python code)
+        self._steps = [_STEP[ins[0]] for ins in self._program]
 
     def _compile(self, tree: Node) -> list[tuple]:
         """Flatten the tree into instructions; each writes one slot from earlier slots."""
@@ -260,9 +328,9 @@ class BatchInterpreter:
             if isinstance(node, Compare):
                 program.append(self._compare(node))
             elif node.op is Op.DELAY:
-                program.append(("delay", delay, kids[0]))
+                program.append((_Step.DELAY, delay, kids[0]))
             else:
-                program.append((node.op.value.lower(), tuple(kids)))
+                program.append((_GATE_STEP[node.op], tuple(kids)))
             slot_of[i] = len(program) - 1
         if isinstance(tree, Prog):
             self._outputs = [slot_of[j] for j in children[0]]
@@ -273,14 +341,15 @@ class BatchInterpreter:
     def _compare(self, node: Compare) -> tuple:
         a, b = node.left, node.right
         if isinstance(a, Const) and isinstance(b, Const):
-            return ("const", a.value > b.value)
+            return (_Step.CONST, a.value > b.value)
         if isinstance(a, Sensor) and isinstance(b, Sensor):
-            return ("gt_ss", self.layout.index(a), self.layout.index(b))
-        if isinstance(a, Sensor):
+            return (_Step.GT_SS, self.layout.index(a), self.layout.index(b))
+        if isinstance(a, Sensor) and isinstance(b, Const):
             t = b.value
-            return ("gt_sc", self.layout.index(a), raw_threshold_above(t), _float_below_or_at(t))
+            return (_Step.GT_SC, self.layout.index(a), raw_threshold_above(t), _float_below_or_at(t))
+        assert isinstance(a, Const) and isinstance(b, Sensor)
         t = a.value
-        return ("lt_sc", self.layout.index(b), raw_threshold_below(t), _float_above_or_at(t))
+        return (_Step.LT_SC, self.layout.index(b), raw_threshold_below(t), _float_above_or_at(t))
 
     def step(self, readings: np.ndarray, state: np.ndarray | None = None, raw: bool = False
              ) -> tuple[np.ndarray, np.ndarray]:
@@ -299,31 +368,8 @@ class BatchInterpreter:
         old = np.zeros((n, self.n_delays), dtype=bool) if state is None else np.asarray(state, dtype=bool)
         new = old.copy()
         vals: list[np.ndarray] = []
-        for ins in self._program:
-            kind = ins[0]
-            if kind == "gt_sc":
-                vals.append(x[:, ins[1]] > (ins[2] if raw else ins[3]))
-            elif kind == "lt_sc":
-                vals.append(x[:, ins[1]] < (ins[2] if raw else ins[3]))
-            elif kind == "gt_ss":
-                vals.append(x[:, ins[1]] > x[:, ins[2]])
-            elif kind == "const":
-                vals.append(np.full(n, ins[1], dtype=bool))
-            elif kind == "and":
-                acc = vals[ins[1][0]]
-                for j in ins[1][1:]:
-                    acc = acc & vals[j]
-                vals.append(acc)
-            elif kind == "or":
-                acc = vals[ins[1][0]]
-                for j in ins[1][1:]:
-                    acc = acc | vals[j]
-                vals.append(acc)
-            elif kind == "not":
-                vals.append(~vals[ins[1][0]])
-            else:  # delay
-                vals.append(old[:, ins[1]].copy())
-                new[:, ins[1]] = vals[ins[2]]
+        for run, ins in zip(self._steps, self._program):
+            vals.append(run(ins, x, vals, old, new, raw))
         word = np.zeros(n, dtype=np.int64)
         for i, slot in enumerate(self._outputs):
             word |= vals[slot].astype(np.int64) << i

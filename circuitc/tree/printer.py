@@ -7,13 +7,12 @@ character for character. ``to_json`` gives a plain-data view of the AST for tool
 
 from __future__ import annotations
 
-import sys
+import json
 
-from circuitc.tree.ast import Compare, Const, Node, Sensor, postorder
-from circuitc.tree.parser import MAX_NESTING
+from circuitc.tree.ast import Compare, Const, Interior, Node, Sensor, postorder
 
 
-def _head(node: Node) -> str:
+def _head(node: Interior) -> str:
     return node.op.value
 
 
@@ -21,7 +20,7 @@ def to_text(node: Node) -> str:
     """Return the canonical one-line text of *node* (any node, not only a whole tree)."""
     parts: list[str] = []
     # stack items are nodes to print or literal strings to emit
-    stack: list[object] = [node]
+    stack: list[Node | str] = [node]
     while stack:
         item = stack.pop()
         if isinstance(item, str):
@@ -43,7 +42,7 @@ def to_text(node: Node) -> str:
 def to_pretty(node: Node, indent: int = 2, width: int = 80) -> str:
     """Return *node* as indented text: a subtree that fits in *width* stays on one line."""
     lines: list[str] = []
-    stack: list[tuple[object, int]] = [(node, 0)]
+    stack: list[tuple[Node | str, int]] = [(node, 0)]
     while stack:
         item, level = stack.pop()
         if isinstance(item, str):
@@ -69,6 +68,7 @@ def to_json(node: Node) -> dict:
     """
     results: dict[int, dict] = {}
     for current in postorder(node):
+        out: dict[str, object]
         if isinstance(current, Sensor):
             out = {"sensor": current.kind.value}
             if current.positioned:
@@ -84,16 +84,26 @@ def to_json(node: Node) -> dict:
 
 
 def to_json_text(node: Node) -> str:
-    """Return :func:`to_json` of *node* as JSON text, for trees nested as deep as the parser
-    allows (json's encoder recurses, two levels per node)."""
-    import json
-
-    limit = sys.getrecursionlimit()
-    sys.setrecursionlimit(max(limit, 4 * MAX_NESTING + 1000))
-    try:
-        return json.dumps(to_json(node))
-    finally:
-        sys.setrecursionlimit(limit)
+    """Return :func:`to_json` of *node* as JSON text (``json.dumps``'s default form), written
+    with an explicit stack, so a tree of any depth prints (json's encoder recurses, two levels
+    per node)."""
+    parts: list[str] = []
+    # stack items are nodes to write or literal text to emit
+    stack: list[Node | str] = [node]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, str):
+            parts.append(item)
+        elif isinstance(item, (Sensor, Const)):
+            parts.append(json.dumps(to_json(item)))
+        else:
+            parts.append(f'{{"op": {json.dumps(item.op.value)}, "children": [')
+            stack.append("]}")
+            for k, child in enumerate(reversed(item.children)):
+                stack.append(child)
+                if k < len(item.children) - 1:
+                    stack.append(", ")
+    return "".join(parts)
 
 
 __all__ = ["to_text", "to_pretty", "to_json", "to_json_text"]

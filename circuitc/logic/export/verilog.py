@@ -33,8 +33,10 @@ forms (``comparators=``):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Callable
 
 from circuitc.logic.atoms import SensorAbove
+from circuitc.logic.netlist import GateInfo, GateKind
 from circuitc.logic.theory import reading_bounds
 from circuitc.tree.interpret import RAW_MAX
 
@@ -79,29 +81,31 @@ def netlist_verilog(net, module: str = "circuit", header: str = "", comparators:
     return "\n".join(lines) + "\n"
 
 
+#: per logic gate kind, its Verilog expression over the wires named so far: (gate, names) -> text
+_OPERATOR_EXPR: dict[GateKind, Callable[[GateInfo, dict[int, str]], str]] = {
+    GateKind.CONST: lambda g, name: ONE if g.value else ZERO,
+    GateKind.NOT: lambda g, name: f"~{name[g.fanins[0]]}",
+    GateKind.AND: lambda g, name: " & ".join(name[f] for f in g.fanins),
+    GateKind.OR: lambda g, name: " | ".join(name[f] for f in g.fanins),
+}
+
+
 def _operator_lines(net) -> tuple[list[str], list[str], list[str]]:
     """Wire lines with the comparators as Verilog operators, the outputs, the next states."""
     lines: list[str] = []
     name: dict[int, str] = {}
     for g in net.topological():
-        if g.kind == "delay":
+        if g.kind is GateKind.DELAY:
             name[g.id] = f"q[{g.slot}]"
             continue
         w = f"n{g.id}"
         name[g.id] = w
-        if g.kind == "const":
-            expr = ONE if g.value else ZERO
-        elif g.kind == "cmp":
-            a = g.atom
-            rhs = f"10'd{a.threshold}" if g.threshold is not None else f"s{a.col2}"
+        if g.kind is GateKind.CMP:
+            a = g.cmp_atom
+            rhs = f"10'd{g.threshold}" if g.threshold is not None else f"s{g.col2}"
             lines.append(f"  wire {w} = s{a.col} > {rhs};  // {a.label(net.layout)}")
-            continue
-        elif g.kind == "not":
-            expr = f"~{name[g.fanins[0]]}"
         else:
-            op = " & " if g.kind == "and" else " | "
-            expr = op.join(name[f] for f in g.fanins)
-        lines.append(f"  wire {w} = {expr};")
+            lines.append(f"  wire {w} = {_OPERATOR_EXPR[g.kind](g, name)};")
     return lines, [name[o] for o in net.outputs], [name[d] for d in net.next_state()]
 
 
@@ -130,7 +134,7 @@ class _Writer:
     """Hashed two-input gates over literals (``s3[4]``, ``~b7``, ``n12``, constants), written
     as Verilog wires; ``a | b`` is the complement of ``~a & ~b`` and hashed as that."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.lines: list[str] = []
         self.nodes: dict[tuple[str, str], str] = {}
         self.wide = 0          # two-input gates of the netlist's wide AND/OR gates beyond one
@@ -233,9 +237,9 @@ class _BitBuilder:
     def _atom_literal(self, gid: int):
         """``(comparator gate, value)`` when gate *gid* is a comparator or the NOT of one."""
         g = self.gates[gid]
-        if g.kind == "cmp":
+        if g.kind is GateKind.CMP:
             return gid, True
-        if g.kind == "not" and self.gates[g.fanins[0]].kind == "cmp":
+        if g.kind is GateKind.NOT and self.gates[g.fanins[0]].kind is GateKind.CMP:
             return g.fanins[0], False
         return None
 
@@ -299,17 +303,17 @@ class _BitBuilder:
         every use, so with none.
         """
         g = self.gates[gid]
-        if g.kind == "cmp":
+        if g.kind is GateKind.CMP:
             return self.comparator(gid, bounds)
-        if g.kind == "const":
+        if g.kind is GateKind.CONST:
             return ONE if g.value else ZERO
-        if g.kind == "delay":
+        if g.kind is GateKind.DELAY:
             return f"q[{g.slot}]"
         if gid in self.built:
             return self.built[gid]
         if self.uses.get(gid, 0) > 1:
             bounds = None
-        if g.kind == "not":
+        if g.kind is GateKind.NOT:
             inner = self.build(g.fanins[0], bounds)
             lit = self.w.wire(f"n{gid}", _neg(inner))
         else:
@@ -325,19 +329,15 @@ class _BitBuilder:
         order; one already specialised bounds nothing for the later ones (its copy is only
         exact within its own bounds), so the whole stays exact (as in dc_resynthesis).
         """
-        is_or = g.kind == "or"
+        is_or = g.kind is GateKind.OR
         lits = [self._atom_literal(f) for f in g.fanins]
-        holds = [None if l is None else (self.gates[l[0]].atom, l[1] ^ is_or) for l in lits]
+        holds = [None if l is None else (self.gates[l[0]].cmp_atom, l[1] ^ is_or) for l in lits]
         operands = []
         for i, f in enumerate(g.fanins):
-            inner = None
-            if self.specialise:
-                others = [h for j, h in enumerate(holds) if j != i and h is not None]
-                inner = reading_bounds(others, bounds) if (others or bounds) else None
-                if inner is None:
-                    inner = bounds   # the others clash: this input never matters; keep it
-            if lits[i] is not None:
-                cmp_gid, positive = lits[i]
+            inner = self._input_bounds(i, holds, bounds) if self.specialise else None
+            lit_i = lits[i]
+            if lit_i is not None:
+                cmp_gid, positive = lit_i
                 sig = self._signature(cmp_gid, inner)
                 if sig:
                     holds[i] = None
@@ -345,18 +345,31 @@ class _BitBuilder:
                 operands.append(lit if positive else _neg(lit))
             else:
                 operands.append(self.build(f, inner))
+        return self._join(g.id, operands, is_or)
+
+    @staticmethod
+    def _input_bounds(i: int, holds: list, bounds):
+        """The bounds for input *i* of a gate: those the other inputs' held comparators imply
+        within *bounds* (just *bounds* when they clash: this input then never matters)."""
+        others = [h for j, h in enumerate(holds) if j != i and h is not None]
+        inner = reading_bounds(others, bounds) if (others or bounds) else None
+        return bounds if inner is None else inner
+
+    def _join(self, gid: int, operands: list[str], is_or: bool) -> str:
+        """The wire of gate *gid* joining *operands* with ``|`` or ``&``: constants folded,
+        repeats dropped, a literal beside its complement absorbing."""
         absorbing, neutral = (ONE, ZERO) if is_or else (ZERO, ONE)
         kept: list[str] = []
         for o in operands:
             if o == absorbing or _neg(o) in kept:
-                return self.w.wire(f"n{g.id}", absorbing)
+                return self.w.wire(f"n{gid}", absorbing)
             if o != neutral and o not in kept:
                 kept.append(o)
         if not kept:
-            return self.w.wire(f"n{g.id}", neutral)
+            return self.w.wire(f"n{gid}", neutral)
         self.w.wide += len(kept) - 1
         op = " | " if is_or else " & "
-        return self.w.wire(f"n{g.id}", op.join(kept))
+        return self.w.wire(f"n{gid}", op.join(kept))
 
     def run(self) -> BitGates:
         outs = [self.build(o) for o in self.net.outputs]
