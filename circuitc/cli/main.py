@@ -23,6 +23,7 @@ COMMAND_MODULES = [
     "circuitc.cli.cmd_logic",
     "circuitc.cli.cmd_firmware",
     "circuitc.cli.cmd_sim",
+    "circuitc.cli.cmd_transfer",
     "circuitc.cli.cmd_evolve",
     "circuitc.cli.cmd_build",
     "circuitc.cli.cmd_run",

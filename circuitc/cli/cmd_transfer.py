@@ -1,0 +1,68 @@
+"""``circuitc transfer``: a robot's compiled circuit in another simulator (Enki) beside circuitc's."""
+
+from __future__ import annotations
+
+import json
+
+from circuitc.cli import options
+from circuitc.errors import CircuitcError
+
+
+def register(subparsers) -> None:
+    """Add the ``transfer`` command to *subparsers*."""
+    p = subparsers.add_parser(
+        "transfer", help="run a robot's compiled circuit in Enki beside circuitc's simulator",
+        description="Build a small C++ program that links the robot's circuit.c (the code its firmware holds) "
+                    "with Enki (libenki-dev), set up the task's world in Enki, convert Enki's readings and the "
+                    "motor table exactly as the khepera firmware does, and report the task's figures of both "
+                    "simulators on the same starts.")
+    p.add_argument("file", help="an individual .json (its task and body), or a tree file")
+    p.add_argument("--sim", choices=("enki",), default="enki", help="the other simulator (default: enki)")
+    p.add_argument("--task", help="the task (default: the individual's)")
+    p.add_argument("--trials", type=int, default=100, metavar="N", help="trials (default: 100)")
+    p.add_argument("--steps", type=int, metavar="N", help="steps per trial (default: the task's)")
+    p.add_argument("--seed", type=options.seed, default=1, metavar="S", help="seed of the trials (default: 1)")
+    p.add_argument("--plot", metavar="OUT.png", type=options.picture_file,
+                   help="draw the first four trials in both simulators (PNG or SVG)")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    """Run the transfer check and print both simulators' figures (or JSON); return 0."""
+    from circuitc.cli.inputs import load_controller
+    from circuitc.tasks.config import load_task
+    from circuitc.transfer.compare import plot_transfer, transfer
+    from circuitc.transfer.enki import require_enki
+
+    require_enki()
+    if args.trials < 1:
+        raise CircuitcError("--trials", f"must be a whole number >= 1, got {args.trials}")
+    if args.steps is not None and args.steps < 1:
+        raise CircuitcError("--steps", f"must be a whole number >= 1, got {args.steps}")
+    ctl = load_controller(args.file)
+    name = args.task or (ctl.individual.task if ctl.individual is not None else None)
+    if name is None:
+        raise CircuitcError("--task", "give the task to run (the file names none)")
+    task = load_task(name)
+    if ctl.individual is not None:
+        task = task.for_individual(ctl.individual.extra, where=ctl.source)
+    report = transfer(ctl, task, trials=args.trials, seed=args.seed, steps=args.steps, poses=bool(args.plot))
+    if args.plot:
+        plot_transfer(report, args.plot)
+    data = report.as_dict()
+    if args.json:
+        print(json.dumps(data, indent=2))
+        return 0
+    print(f"{ctl.source}: task {report.task}, {report.trials} trials x {report.steps} steps, seed {report.seed}; "
+          f"{data['conversion']}")
+    print(f"{'simulator':<10} {'bump-free':>9} {'bumps':>7} {'distance/m':>10} {'coverage':>8} {'>=80%':>5} "
+          f"{'box/m':>6}")
+    for s in (data["circuitc"], data["enki"]):
+        print(f"{s['simulator']:<10} {s['bump_free']:>9} {s['mean_bumps']:>7.2f} {s['mean_distance']:>10.3f} "
+              f"{s['mean_coverage']:>8.1%} {s['coverage_at_least_80']:>5} {s['mean_box_distance']:>6.3f}")
+    if data["distance_ratio"] is not None:
+        print(f"Enki's distance is {data['distance_ratio']:.1%} of circuitc's")
+    if args.plot:
+        print(f"trajectories: {args.plot}")
+    return 0
