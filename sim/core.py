@@ -25,8 +25,9 @@ from sim.errors import SimConfigError
 from sim.geometry import rect_edges, segment_params
 from sim.lut import load_table
 from sim.noise import NOISE_LEVEL, VIRTUAL_CHANNEL_BASE, WHEEL_CHANNELS, robot_key
-from sim.sensors import RAY_OFFSETS, RAY_WEIGHTS, RAYS_PER_SENSOR
+from sim.sensors import RAY_OFFSETS, RAYS_PER_SENSOR
 from sim.policy import TablePolicy
+from sim.robust import OFF, RobustModel, draw, plain_variation, varied_robot
 from sim.world import Layout, WorldSpec, load_world, start_pose
 
 #: the control period, seconds (our choice: the Khepera's usual 100 ms sensing/motor cycle)
@@ -41,7 +42,6 @@ _FAR = 1.0e6  # where inert padding geometry lives
 _EPS = 1e-9
 _INERT = (_FAR, _FAR, 1.0, 0.0, 0.0, 0.0)  # a padding segment: far away, of length 0
 _CULL = (1.0 + 1e-9) ** 2  # squared-distance culling margin of IR sensors, far above rounding error
-_WEIGHTS = np.asarray(RAY_WEIGHTS)
 _WHEEL_CHANNELS = np.asarray(WHEEL_CHANNELS, dtype=np.int64)
 _BOX_FRACTIONS = np.asarray(physics.BOX_FRACTIONS)
 _NO_TABLE = np.zeros(4)
@@ -117,11 +117,13 @@ class Batch:
     ``front`` record; indices a robot lacks are skipped. *ir_table*: path of an IR look-up table
     (default: the shipped Khepera table). *noise*: the relative amplitude of the uniform noise on
     every reading and wheel speed (default 0.05, i.e. +-5 %; 0 turns it off, for diagnostics).
+    *robust*: a :class:`sim.robust.RobustModel` (noise floor and per-trial variation of the sensor
+    and motor models, drawn from each robot's seed), or None for the plain model.
     """
 
     def __init__(self, robots, worlds, seeds, *, motor_table=None, dt: float = DEFAULT_DT,
                  start_poses=None, front_sensors: Sequence[int] = DEFAULT_FRONT, ir_table=None,
-                 noise: float = NOISE_LEVEL):
+                 noise: float = NOISE_LEVEL, robust: RobustModel | None = None):
         seeds = list(seeds)
         n = len(seeds)
         if n == 0:
@@ -151,6 +153,8 @@ class Batch:
             layouts.append(specs[key].layout(seed))
         robots = [r.with_virtual_ir(lay.virtual_ir) if lay.virtual_ir and not r.virtual_sensors else r
                   for r, lay in zip(robots, layouts)]
+        self.robust = robust if robust is not None else OFF
+        robots, self.variations = _vary(robots, seeds, self.robust)
         self.robots, self.layouts = robots, layouts
         self._pack_bodies()
         self._pack_sensors(front_sensors)
@@ -196,6 +200,8 @@ class Batch:
         self.max_wheel_speed = np.array([r.max_wheel_speed for r in rs])
         self.max_speed = self.wheel_radius * self.max_wheel_speed
         self.max_turn = 2.0 * self.max_speed / self.wheel_base
+        self.wheel_gain = np.array([v.wheel_gain for v in self.variations], dtype=np.float64).reshape(self.n, 2)
+        gmax = self.robust.max_wheel_gain if self.robust is not OFF else 1.0
         # sub-steps and motor lag per distinct (body, box size): batches share both
         box_half = [0.5 * min(lay.box[2], lay.box[3]) if lay.box is not None else None for lay in self.layouts]
         per_kind: dict[tuple[int, float | None], tuple[int, float, float]] = {}
@@ -203,7 +209,7 @@ class Batch:
         for r, bh in zip(rs, box_half):
             key = (id(r), bh)
             if key not in per_kind:
-                ki = physics.substeps_for(r.max_speed, dt, r.radius, bh, self.noise)
+                ki = physics.substeps_for(r.max_speed * gmax, dt, r.radius, bh, self.noise)
                 per_kind[key] = (ki, *physics.lag_constants(dt / ki, r.motor_time_constant))
             ki, a, c = per_kind[key]
             k.append(ki)
@@ -214,7 +220,7 @@ class Batch:
         self.lag_end = np.array(lag_end)
         self.lag_mean = np.array(lag_mean)
         # a body moves at most D = (1 + noise) * max_speed * dt per step, plus push-outs no larger
-        self.step_reach = (1.0 + self.noise) * self.max_speed * dt
+        self.step_reach = (1.0 + self.noise) * self.max_speed * gmax * dt
         # within this of a surface at the start of a step, a body may touch it during the step
         self._near_margin = 2.0 * self.step_reach + _EPS
 
@@ -238,8 +244,13 @@ class Batch:
         self.n_ir = np.zeros(n, dtype=np.int64)
         self.ir_slot = np.zeros((n, mi), dtype=np.int64)
         # (mx, my, squared culling range, range) of each IR sensor, body frame; its rays' directions
-        self.ir_mount = np.zeros((n, mi, 4))
+        # then the reading's (gain, offset, curve) (sim.robust; 1, 0, 1 for virtual sensors)
+        self.ir_mount = np.zeros((n, mi, 7))
         self.ir_mount[:, :, 3] = 1.0
+        self.ir_mount[:, :, 4] = 1.0
+        self.ir_mount[:, :, 6] = 1.0
+        self.ir_weights = np.array([v.weights for v in self.variations], dtype=np.float64).reshape(n, K)
+        self.floor = np.zeros((n, m + mv))
         self.ir_rays = np.zeros((n, mi, K, 2))
         self.ir_lut = np.zeros((n, mi), dtype=bool)
         self.reach = np.zeros(n)
@@ -255,7 +266,7 @@ class Batch:
             self.n_ir[idx] = len(ir)
             if ir:
                 self.ir_slot[idx, :len(ir)] = [slot for slot, _ in ir]
-                self.ir_mount[idx, :len(ir)] = [(s.x, s.y, s.range * s.range * _CULL, s.range) for _, s in ir]
+                self.ir_mount[idx, :len(ir), :4] = [(s.x, s.y, s.range * s.range * _CULL, s.range) for _, s in ir]
                 self.ir_rays[idx, :len(ir)] = [[(math.cos(s.direction + off * s.aperture), math.sin(s.direction + off * s.aperture))
                                                 for off in RAY_OFFSETS] for _, s in ir]
                 self.ir_lut[idx, :len(ir)] = [s.model == "lut" for _, s in ir]
@@ -267,6 +278,13 @@ class Batch:
             valid = [f for f in front if 0 <= f < len(r.sensors)]
             self.front_idx[idx, :len(valid)] = valid
             self.front_count[idx] = len(valid)
+        for i, (r, v) in enumerate(zip(rs, self.variations)):
+            q = 0
+            for j, s in enumerate(r.sensors):
+                if s.kind == "ir":
+                    self.ir_mount[i, q, 4:7] = (v.gain[j], v.offset[j], v.curve)
+                    self.floor[i, j] = v.floor
+                    q += 1
         # the same mounts and rays, laid out for sense_ir's vectorised segment loop
         self._mount_x = np.ascontiguousarray(self.ir_mount[:, :, 0])
         self._mount_y = np.ascontiguousarray(self.ir_mount[:, :, 1])
@@ -364,16 +382,16 @@ class Batch:
         table, nd, na, scale, bounds = self._lut_arguments()
         kernels.sense_ir(0, self.n, self.x, self.y, self.th, self._seg, self._cand_seg, self._n_cand_seg, self._circ,
                          self._cand_circ, self._n_cand_circ, self.radius, self.reach, self._near_margin, self.n_ir,
-                         self.ir_mount, self.ir_rays, self.ir_lut, _WEIGHTS, self._near, self._resp, table, nd, na,
+                         self.ir_mount, self.ir_rays, self.ir_lut, self.ir_weights, self._near, self._resp, table, nd, na,
                          scale, bounds, self._mount_x, self._mount_y, self._mount_r2, self._ray_x, self._ray_y)
-        kernels.ir_values(0, self.n, self._resp, self.n_ir, self.ir_slot, values)
+        kernels.ir_values(0, self.n, self._resp, self.n_ir, self.ir_slot, self.ir_mount, values)
         if self._any_light:
             kernels.light_readings(0, self.n, self.x, self.y, self.th, self._light_on, self.n_light, self.light_body,
                                    self.light_slot, self.lights, self.n_lights, self._seg, self._seg_lo, self._seg_hi,
                                    self._circ, self._n_circ, values)
         obs = np.empty((self.n, self.m), dtype=np.int32)
         virtual = np.empty((self.n, self.mv), dtype=np.int32)
-        kernels.readings(0, self.n, values, self.keys, self.steps, self.channels, self.noise, obs, virtual)
+        kernels.readings(0, self.n, values, self.keys, self.steps, self.channels, self.noise, self.floor, obs, virtual)
         self._obs, self._virtual = obs, virtual
         self._obs_step = self.steps
         return obs
@@ -438,7 +456,7 @@ class Batch:
         cmd, idx = self.commands_for(action)
         n = self.n
         flags = np.empty((2, n), dtype=bool)
-        kernels.move(0, self.n, cmd, self.keys, self.steps, _WHEEL_CHANNELS, self.noise, self.max_wheel_speed, self.substeps,
+        kernels.move(0, self.n, cmd, self.keys, self.steps, _WHEEL_CHANNELS, self.noise, self.max_wheel_speed, self.wheel_gain, self.substeps,
                      self.h, self.lag_end, self.lag_mean, self.wheel_radius, self.wheel_base, self.radius, self.x,
                      self.y, self.th, self.wl, self.wr, self._near, self._seg, self._cand_seg, self._n_cand_seg,
                      self._circ, self._cand_circ, self._n_cand_circ, self.has_box, self.nbox, self._seg_hi,
@@ -539,13 +557,13 @@ class Batch:
             self.x, self.y, self.th, self.wl, self.wr, self._seg, self._seg_lo, self._seg_hi, self._circ,
             self._n_circ, self._broad_reach, self._cand_seg, self._n_cand_seg, self._cand_circ, self._n_cand_circ,
             self.radius, self.reach, self._near_margin, self.n_ir, self.ir_mount, self.ir_rays, self.ir_lut,
-            _WEIGHTS, self._near, self._resp, lut, nd, na, scale, bounds, self._mount_x, self._mount_y, self._mount_r2,
+            self.ir_weights, self._near, self._resp, lut, nd, na, scale, bounds, self._mount_x, self._mount_y, self._mount_r2,
             self._ray_x, self._ray_y, self.ir_slot, self._values, self._light_on, self.n_light, self.light_body,
-            self.light_slot, self.lights, self.n_lights, self.keys, self.channels, self.noise, self._obs,
+            self.light_slot, self.lights, self.n_lights, self.keys, self.channels, self.noise, self.floor, self._obs,
             self._virtual, P.pair_start, P.unit, P.bit, P.state, P.n_atoms, P.lcol, P.lval, P.rcol, P.rval,
             P.shift, P.offset, P.table, P.block_start, P.block_nodes, P.block_delays, P.block_root, P.block_bit,
             P.node_kind, P.node_a, P.node_b, P.node_orf, P.node_inv, P.node_lcol, P.node_lval, P.node_rcol,
-            P.node_rval, P.node_slot, P.delay_src, P.gate_state, self.table, self.table_len, cmd, _WHEEL_CHANNELS, self.max_wheel_speed,
+            P.node_rval, P.node_slot, P.delay_src, P.gate_state, self.table, self.table_len, cmd, _WHEEL_CHANNELS, self.max_wheel_speed, self.wheel_gain,
             self.substeps, self.h, self.lag_end, self.lag_mean, self.wheel_radius, self.wheel_base, self.has_box,
             self.nbox, self.bcx, self.bcy, self.bcos, self.bsin, self.bhx, self.bhy, self._box_off, _BOX_FRACTIONS,
             physics.CONTACT_ITERATIONS, physics.BUMP_DEPTH, self._motion, self.is_ir, self.n_virtual,
@@ -570,3 +588,20 @@ class Batch:
     def boxes(self) -> np.ndarray:
         """Return the current box centres [n, 2] (far away for robots whose world has no box)."""
         return np.stack([self.bcx, self.bcy], axis=1)
+
+
+def _vary(robots, seeds, model: RobustModel):
+    """Return the robots with each trial's variation applied, and the variations; robots of one body
+    and one seed object share their varied body (so batches still pack each once)."""
+    if model is OFF:
+        return robots, [plain_variation(len(r.sensors)) for r in robots]
+    cache: dict[tuple[int, int], tuple] = {}
+    out, variations = [], []
+    for r, seed in zip(robots, seeds):
+        key = (id(r), id(seed))
+        if key not in cache:
+            v = draw(model, seed, len(r.sensors))
+            cache[key] = (varied_robot(r, v), v)
+        out.append(cache[key][0])
+        variations.append(cache[key][1])
+    return out, variations

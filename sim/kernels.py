@@ -39,6 +39,8 @@ _inline = njit(cache=True, nogil=True, inline="always")
 _PARALLEL = 1e-12  # |den| at or below this: a ray runs parallel to a segment
 _SIDE = 1.0 + 1e-6  # back-face slack, in body radii
 _INF = math.inf
+#: additive-noise (noise floor) channels: channel c of a reading draws its floor noise on this + c
+FLOOR_CHANNEL_BASE = 3000
 _CLEAR = 1.0 + 1e-9  # squared-distance slack of the contact loop's quick rejection
 
 # splitmix64 (see sim.noise)
@@ -244,7 +246,7 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
     loops write out the same nearest-hit update: a shared helper, even inlined, measured about
     25 % slower here (the loops no longer vectorise as well).
 
-    A ray that sees something (x = distance / range < 1) adds ``weights[t]`` times its response
+    A ray that sees something (x = distance / range < 1) adds ``weights[i, t]`` times its response
     to the sensor's (the largest of its rays', 0 for none): :func:`analytic_ir` at x, or for a
     look-up-table sensor (``is_lut[i, q]``) :func:`lut_ir` of the flattened [nd, na] *table* at
     x and the arccos of the incidence cosine clipped to [0, 1]. ``cell_bound[k]`` bounds every
@@ -382,24 +384,29 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
                 if lut:
                     # no arccos where the cell's largest entry cannot raise v (max is exact)
                     fd = fmin(fmax(xt, 0.0), 1.0) * (nd - 1)
-                    if cell_bound[min(int(fd), nd - 2)] * weights[t] <= v:
+                    if cell_bound[min(int(fd), nd - 2)] * weights[i, t] <= v:
                         continue
                     angle = math.acos(fmin(fmax(best_c[lane], 0.0), 1.0))
-                    v = fmax(v, lut_ir(table, nd, na, xt, angle, angle_scale) * weights[t])
+                    v = fmax(v, lut_ir(table, nd, na, xt, angle, angle_scale) * weights[i, t])
                 else:
-                    v = fmax(v, analytic_ir(xt) * weights[t])
+                    v = fmax(v, analytic_ir(xt) * weights[i, t])
             resp[i, q] = v
 
 
 @_jit
-def ir_values(lo, hi, resp, n_ir, ir_slot, values):
-    """Write the IR responses of robots lo ... hi - 1 into their rows of *values* [n, slots]
-    (zeroed first) at the sensors' slots."""
+def ir_values(lo, hi, resp, n_ir, ir_slot, mount, values):
+    """Write the IR readings of robots lo ... hi - 1 into their rows of *values* [n, slots]
+    (zeroed first) at the sensors' slots: ``offset + gain * resp ** curve`` with a sensor's
+    ``(gain, offset, curve)`` in ``mount[i, q, 4:7]`` (1, 0, 1: the response itself)."""
     for i in range(lo, hi):
         for j in range(values.shape[1]):
             values[i, j] = 0.0
         for q in range(n_ir[i]):
-            values[i, ir_slot[i, q]] = resp[i, q]
+            r = resp[i, q]
+            curve = mount[i, q, 6]
+            if curve != 1.0:
+                r = r ** curve
+            values[i, ir_slot[i, q]] = mount[i, q, 5] + mount[i, q, 4] * r
 
 
 # ----------------------------------------------------------------------------- light sensing
@@ -473,19 +480,27 @@ def _blocked(ox, oy, tx, ty, seg, lo, hi, circ, nc):
 # ----------------------------------------------------------------------------- noise and quantisation
 
 @_jit
-def readings(lo, hi, values, keys, step, channels, level, obs, virtual):
+def readings(lo, hi, values, keys, step, channels, level, floor, obs, virtual):
     """Quantise every robot's readings (*values* [n, m + mv], before noise) under its noise into
-    *obs* [n, m] and *virtual* [n, mv] (int32). A zero reading stays 0 (no noise is drawn)."""
+    *obs* [n, m] and *virtual* [n, mv] (int32). ``floor[i, j]`` is the amplitude of an additive
+    uniform noise on reading j (on channel ``FLOOR_CHANNEL_BASE + channels[j]``), added before the
+    multiplicative noise; a zero reading without it stays 0 (no noise is drawn)."""
     m = obs.shape[1]
     inner = np.empty(channels.size, dtype=np.uint64)
+    inner_floor = np.empty(channels.size, dtype=np.uint64)
     for j in range(channels.size):
         inner[j] = channel_hash(step, channels[j])
+        inner_floor[j] = channel_hash(step, FLOOR_CHANNEL_BASE + channels[j])
     for i in range(lo, hi):
         key = keys[i]
         for j in range(channels.size):
             v = values[i, j]
+            a = floor[i, j]
             raw = np.int32(0)
-            if v != 0.0:
+            if a != 0.0:
+                v = v + a * keyed_noise(key, inner_floor[j])
+                raw = quantize(v, keyed_noise(key, inner[j]), level)
+            elif v != 0.0:
                 raw = quantize(v, keyed_noise(key, inner[j]), level)
             if j < m:
                 obs[i, j] = raw
@@ -608,13 +623,13 @@ def _rect_hits_segment(l1x, l1y, l2x, l2y, hx, hy):
 
 
 @_jit
-def move(lo, hi, cmd, keys, step, wheel_channels, level, max_wheel_speed, substeps, h, lag_end, lag_mean, wheel_radius,
+def move(lo, hi, cmd, keys, step, wheel_channels, level, max_wheel_speed, wheel_gain, substeps, h, lag_end, lag_mean, wheel_radius,
          wheel_base, radius, x, y, th, wl, wr, near, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ,
          has_box, nbox, seg_hi, n_circ, bcx, bcy, bcos, bsin, bhx, bhy, box_off, fractions, iterations, bump_depth,
          out, bump, touched):
     """Advance every robot by one control period under normalized wheel commands *cmd* [n, 2].
 
-    Per robot: noisy wheel targets, then ``substeps[i]`` sub-steps of length ``h[i]`` of motor
+    Per robot: noisy wheel targets (times the wheel's gain ``wheel_gain[i]``), then ``substeps[i]`` sub-steps of length ``h[i]`` of motor
     lag (end and mean factors ``lag_end``, ``lag_mean``), exact-arc kinematics and, for robots
     that are ``near`` a surface, box pushing and contact resolution (up to *iterations* push-outs
     along the deepest overlap's normal, else back to the sub-step's start). Updates the state
@@ -627,8 +642,8 @@ def move(lo, hi, cmd, keys, step, wheel_channels, level, max_wheel_speed, subste
     for i in range(lo, hi):
         wmax = max_wheel_speed[i]
         key = keys[i]
-        tl = cmd[i, 0] * wmax * (1.0 + level * keyed_noise(key, inner_l))
-        tr = cmd[i, 1] * wmax * (1.0 + level * keyed_noise(key, inner_r))
+        tl = cmd[i, 0] * wmax * wheel_gain[i, 0] * (1.0 + level * keyed_noise(key, inner_l))
+        tr = cmd[i, 1] * wmax * wheel_gain[i, 1] * (1.0 + level * keyed_noise(key, inner_r))
         out[TH0, i] = th[i]
         out[BX0, i] = bcx[i]
         out[BY0, i] = bcy[i]
@@ -866,12 +881,12 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
                    x, y, th, wl, wr, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg, n_cand_seg,
                    cand_circ, n_cand_circ, radius, reach, near_margin, n_ir, mount, rays, is_lut, weights, near,
                    resp, lut, nd, na, angle_scale, cell_bound, mount_x, mount_y, mount_r2, ray_x, ray_y, ir_slot, values,
-                   light_on, n_light, light_body, light_slot, lights, n_lights, keys, channels, level, obs, virtual,
-                   pair_start, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table,
+                   light_on, n_light, light_body, light_slot, lights, n_lights, keys, channels, level, floor, obs,
+                   virtual, pair_start, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset, table,
                    block_start, block_nodes, block_delays, block_root, block_bit, node_kind, node_a, node_b,
                    node_orf, node_inv, node_lcol, node_lval, node_rcol, node_rval, node_slot, delay_src, gate_state,
-                   motor, motor_len, cmd, wheel_channels, max_wheel_speed, substeps, h, lag_end, lag_mean,
-                   wheel_radius, wheel_base, has_box, nbox, bcx, bcy, bcos, bsin, bhx, bhy, box_off, fractions,
+                   motor, motor_len, cmd, wheel_channels, max_wheel_speed, wheel_gain, substeps, h, lag_end,
+                   lag_mean, wheel_radius, wheel_base, has_box, nbox, bcx, bcy, bcos, bsin, bhx, bhy, box_off, fractions,
                    iterations, bump_depth, motion, is_ir, n_virtual, front_idx, front_count, dt, max_turn, box_start,
                    grid, grid_n, visited, n_visited, rec, bump, touched, index, bad, n_terms, term_row, term_weight,
                    term_complement, v_row, sums):
@@ -908,11 +923,11 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
             sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, radius, reach,
                      near_margin, n_ir, mount, rays, is_lut, weights, near, resp, lut, nd, na, angle_scale,
                      cell_bound, mount_x, mount_y, mount_r2, ray_x, ray_y)
-            ir_values(lo, hi, resp, n_ir, ir_slot, values)
+            ir_values(lo, hi, resp, n_ir, ir_slot, mount, values)
             if any_light:
                 light_readings(lo, hi, x, y, th, light_on, n_light, light_body, light_slot, lights, n_lights, seg,
                                seg_lo, seg_hi, circ, n_circ, values)
-            readings(lo, hi, values, keys, st, channels, level, obs, virtual)
+            readings(lo, hi, values, keys, st, channels, level, floor, obs, virtual)
             table_indices(lo, hi, obs, pair_start, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shift, offset,
                           table, block_start, block_nodes, block_delays, block_root, block_bit, node_kind, node_a,
                           node_b, node_orf, node_inv, node_lcol, node_lval, node_rcol, node_rval, node_slot, delay_src,
@@ -921,8 +936,8 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
             if wrong >= 0:
                 bad[b] = wrong
                 break
-            move(lo, hi, cmd, keys, st, wheel_channels, level, max_wheel_speed, substeps, h, lag_end, lag_mean,
-                 wheel_radius, wheel_base, radius, x, y, th, wl, wr, near, seg, cand_seg, n_cand_seg, circ, cand_circ,
+            move(lo, hi, cmd, keys, st, wheel_channels, level, max_wheel_speed, wheel_gain, substeps, h, lag_end,
+                 lag_mean, wheel_radius, wheel_base, radius, x, y, th, wl, wr, near, seg, cand_seg, n_cand_seg, circ, cand_circ,
                  n_cand_circ, has_box, nbox, seg_hi, n_circ, bcx, bcy, bcos, bsin, bhx, bhy, box_off, fractions,
                  iterations, bump_depth, motion, bump[k], touched[k])
             records(lo, hi, obs, virtual, is_ir, n_virtual, front_idx, front_count, motion, dt, max_wheel_speed,

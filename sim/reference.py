@@ -21,7 +21,10 @@ from sim.geometry import rect_edges, segment_params
 from sim.lut import load_table
 from sim.noise import NOISE_LEVEL, VIRTUAL_CHANNEL_BASE, WHEEL_CHANNELS, robot_key, uniform_scalar
 from sim.physics import BOX_FRACTIONS, BUMP_DEPTH, CONTACT_ITERATIONS, lag_constants, substeps_for
-from sim.sensors import RAY_OFFSETS, RAY_WEIGHTS, analytic_response_scalar, quantize_scalar
+from sim.kernels import FLOOR_CHANNEL_BASE
+from sim.robust import OFF, RobustModel, draw, plain_variation, varied_robot
+from sim.robust import reading as robust_reading
+from sim.sensors import RAY_OFFSETS, analytic_response_scalar, quantize_scalar
 from sim.world import Layout, start_pose
 
 _PARALLEL = 1e-12
@@ -102,9 +105,16 @@ class ReferenceRobot:
 
     def __init__(self, robot: RobotSpec, layout: Layout, seed, *, motor_table=None, dt: float = DEFAULT_DT,
                  start=None, front_sensors: Sequence[int] = DEFAULT_FRONT, ir_table=None,
-                 noise: float = NOISE_LEVEL):
+                 noise: float = NOISE_LEVEL, robust: RobustModel | None = None):
         if layout.virtual_ir and not robot.virtual_sensors:
             robot = robot.with_virtual_ir(layout.virtual_ir)
+        self.robust = robust if robust is not None else OFF
+        if self.robust is OFF:
+            self.var = plain_variation(len(robot.sensors))
+        else:
+            self.var = draw(self.robust, seed, len(robot.sensors))
+            robot = varied_robot(robot, self.var)
+        gmax = self.robust.max_wheel_gain if self.robust is not OFF else 1.0
         self.robot, self.layout, self.dt, self.noise = robot, layout, float(dt), float(noise)
         self.key = int(robot_key(seed))
         self.table = None if motor_table is None else [tuple(float(v) for v in row) for row in np.asarray(motor_table)]
@@ -124,7 +134,7 @@ class ReferenceRobot:
             self.bx = self.by = 0.0
         self.box_start = (self.bx, self.by)
         box_half = 0.5 * min(layout.box[2], layout.box[3]) if layout.box is not None else None
-        self.k = substeps_for(robot.max_speed, self.dt, robot.radius, box_half, self.noise)
+        self.k = substeps_for(robot.max_speed * gmax, self.dt, robot.radius, box_half, self.noise)
         self.h = self.dt / self.k
         self.lag_a, self.lag_c = lag_constants(self.h, robot.motor_time_constant)
         self.x, self.y, self.th = start if start is not None else start_pose(layout, robot.radius, seed)
@@ -136,7 +146,7 @@ class ReferenceRobot:
         self.visited = set()
         self._visit()
         self._rays = [[[(s.x, s.y, math.cos(s.direction + off * s.aperture), math.sin(s.direction + off * s.aperture), w)
-                        for off, w in zip(RAY_OFFSETS, RAY_WEIGHTS)] for s in group]
+                        for off, w in zip(RAY_OFFSETS, self.var.weights)] for s in group]
                       for group in (robot.sensors, robot.virtual_sensors)]
         self._seen = (-1, None)
 
@@ -210,11 +220,19 @@ class ReferenceRobot:
                                   (self.robot.virtual_sensors, self._rays[1], VIRTUAL_CHANNEL_BASE)):
             raw = []
             for j, (sensor, sensor_rays) in enumerate(zip(group, rays)):
+                floor = 0.0
                 if sensor.kind == "ir":
                     value = self._ir_value(sensor, sensor_rays, segs, circles)
+                    if base == 0:  # a real sensor: its reading under the trial's variation
+                        value = robust_reading(self.var, j, value)
+                        floor = self.var.floor
                 else:
                     value = self._light_value(sensor, c, s)
-                noise = uniform_scalar(self.key, self.steps, base + j) if value != 0.0 else 0.0
+                if floor != 0.0:
+                    value = value + floor * uniform_scalar(self.key, self.steps, FLOOR_CHANNEL_BASE + base + j)
+                    noise = uniform_scalar(self.key, self.steps, base + j)
+                else:
+                    noise = uniform_scalar(self.key, self.steps, base + j) if value != 0.0 else 0.0
                 raw.append(quantize_scalar(value, noise, self.noise))
             out.append(raw)
         self._seen = (self.steps, (out[0], out[1]))
@@ -312,8 +330,9 @@ class ReferenceRobot:
             index = -1
             left, right = (min(max(float(v), -1.0), 1.0) for v in action)
         wmax = robot.max_wheel_speed
-        tl = left * wmax * (1.0 + self.noise * uniform_scalar(self.key, self.steps, WHEEL_CHANNELS[0]))
-        tr = right * wmax * (1.0 + self.noise * uniform_scalar(self.key, self.steps, WHEEL_CHANNELS[1]))
+        gain_l, gain_r = self.var.wheel_gain
+        tl = left * wmax * gain_l * (1.0 + self.noise * uniform_scalar(self.key, self.steps, WHEEL_CHANNELS[0]))
+        tr = right * wmax * gain_r * (1.0 + self.noise * uniform_scalar(self.key, self.steps, WHEEL_CHANNELS[1]))
         th0, bx0, by0 = self.th, self.bx, self.by
         sum_l = sum_r = 0.0
         bump = touched = False

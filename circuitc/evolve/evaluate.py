@@ -265,7 +265,8 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
         world_layouts, starts = _layouts_and_starts(world_spec, robots, tseeds, [r % trials for r in order])
     except ValueError as err:  # SimConfigError: no room for the robot
         raise world_error(task, "world", err) from None
-    batch = Batch(robots, world_layouts, robot_seeds, motor_table=table, dt=task.dt, start_poses=starts)
+    batch = Batch(robots, world_layouts, robot_seeds, motor_table=table, dt=task.dt, start_poses=starts,
+                  robust=task.robust)
 
     pop = None
     if tree_ids:

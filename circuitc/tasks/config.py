@@ -101,6 +101,8 @@ class Task:
     config: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
     #: where the config came from (a TOML path, ``task NAME``, ``command line``), for errors
     source: str = field(default="", compare=False, repr=False)
+    #: the robust sensor and motor model (``[robust]``, :class:`sim.robust.RobustModel`); None: plain
+    robust: Any = None
 
     @property
     def coevolve(self) -> bool:
@@ -216,7 +218,7 @@ def _tname(value: Any) -> str:
     return type(value).__name__
 
 
-SECTIONS = ("robot", "brain", "motors", "world", "evaluation", "fitness", "evolution", "test")
+SECTIONS = ("robot", "brain", "motors", "world", "evaluation", "fitness", "evolution", "test", "robust")
 TOP_KEYS = ("base", "name", "description") + SECTIONS
 
 
@@ -338,11 +340,12 @@ def task_from_config(config: Mapping[str, Any], where: str = "") -> Task:
     test = _Reader(top.get("test", {}), "test", where)
     test_trials = test.integer("trials", 100, lo=1, hi=100000)
     test.finish()
+    robust = _robust_model(top.get("robust", None), where)
     top.finish()
     return Task(name=name, description=description, body=body, rules=rules, motor_table=tuple(rows),
                 world=world, test_world=test_world, steps=steps, trials=trials, final_trials=final_trials,
                 dt=dt, fitness=fitness, evolution=evolution, test_trials=test_trials,
-                config=copy.deepcopy(dict(config)), source=where)
+                config=copy.deepcopy(dict(config)), source=where, robust=robust)
 
 
 def _world_source(reader: _Reader, name: str, inline: str, where: str, default: Any = ...) -> Any:
@@ -471,3 +474,40 @@ def task_from_dict(config: Mapping[str, Any], where: str = "config") -> Task:
     return task_from_config(config, where=where)
 
 
+
+
+#: the [robust] keys that are [low, high] ranges, and those that are single numbers (docs/task-toml.md)
+ROBUST_RANGES = ("ir_offset", "ir_gain", "ir_range", "ir_curve", "ir_aperture", "ray_side_weight",
+                 "ray_centre_weight", "motor_time_constant", "speed_gain")
+ROBUST_NUMBERS = ("ir_floor", "wheel_imbalance")
+
+
+def _robust_model(table, where: str):
+    """Return the :class:`sim.robust.RobustModel` of a ``[robust]`` table (None without one, or
+    with ``enabled = false``); a key left out keeps its plain value (no variation)."""
+    from sim.errors import SimConfigError
+    from sim.robust import RobustModel
+
+    if table is None:
+        return None
+    sec = _Reader(table, "robust", where)
+    enabled = sec.get("enabled", True)
+    if not isinstance(enabled, bool):
+        raise sec.fail("enabled", f"must be true or false, got {enabled!r}")
+    values = {}
+    for name in ROBUST_RANGES:
+        if name in table:
+            pair = sec.get(name)
+            if (not isinstance(pair, list) or len(pair) != 2
+                    or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in pair)):
+                raise sec.fail(name, f"must be [low, high], got {pair!r}")
+            values[name] = (float(pair[0]), float(pair[1]))
+    for name in ROBUST_NUMBERS:
+        if name in table:
+            values[name] = sec.number(name, lo=0.0)
+    sec.finish()
+    try:
+        model = RobustModel(**values)
+    except SimConfigError as err:
+        raise _key_error(where, err.where, err.what) from None
+    return model if enabled else None
