@@ -19,6 +19,7 @@ BENCHMARKS: dict[str, str] = {
     "compile": "circuitc.bench.compile",
     "firmware": "circuitc.bench.firmware",
     "evolve": "circuitc.bench.evolve",
+    "enki": "circuitc.bench.enki",
 }
 
 

@@ -51,6 +51,8 @@ def render_report(out: Path, summaries: dict[str, dict]) -> str:
         "tree": inline_svg(out / pictures["tree"]) if pictures.get("tree") else None,
         "netlist": inline_svg(out / pictures["netlist"]) if pictures.get("netlist") else None,
         "drawing": inline_svg(out / build["drawing"]) if build.get("built") else None,
+        "transfer": png_data_uri(out / summaries["transfer"]["picture"])
+        if summaries.get("transfer", {}).get("picture") else None,
     }
     return env.get_template("report/report.html.j2").render(
         version=__version__, s=summaries, images=images, out=out.name)

@@ -32,6 +32,7 @@ STAGES: list[tuple[str, str, Callable[[RunContext], dict]]] = [
     ("circuit", "circuit", stages.stage_simplify),
     ("trajectory", "trajectory", stages.stage_trajectory),
     ("verify", "verify", stages.stage_verify),
+    ("transfer", "transfer", stages.stage_transfer),
     ("firmware", "firmware", stages.stage_firmware),
     ("build", "build", stages.stage_build),
     ("report", "report", stages.stage_report),

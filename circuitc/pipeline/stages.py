@@ -212,6 +212,32 @@ def stage_verify(ctx: RunContext) -> dict[str, Any]:
     return summary
 
 
+def stage_transfer(ctx: RunContext) -> dict[str, Any]:
+    """Run the compiled circuit in Enki beside circuitc's simulator, on the same test starts.
+
+    Skipped, not failed, where g++ or libenki-dev is missing (the run says so): it is a check of
+    the robot, not a step that firmware depends on.
+    """
+    from circuitc.transfer.compare import plot_transfer, transfer
+    from circuitc.transfer.enki import ENKI_PACKAGE, enki_available
+
+    if not enki_available():
+        return {"skipped": f"{ENKI_PACKAGE} or g++ is not installed",
+                "line": f"skipped: {ENKI_PACKAGE} or g++ is not installed"}
+    best = ctx.best()
+    trials = max(1, ctx.verify_trials)
+    report = transfer(best.brain, best.body, ctx.task(), source="best.json", trials=trials, seed=ctx.seed + 1)
+    folder = ctx.stage_dir("transfer")
+    plot_transfer(report, folder / "trajectories.png")
+    data = report.as_dict()
+    atomic.write_text(folder / "transfer.json", json.dumps(data, indent=2) + "\n")
+    c, e = data["circuitc"], data["enki"]
+    return {"picture": "transfer/trajectories.png", "trials": trials, "steps": report.steps, "seed": ctx.seed + 1,
+            "circuitc": c, "enki": e, "distance_ratio": data["distance_ratio"], "conversion": data["conversion"],
+            "line": f"Enki: {e['bump_free']} of {trials} trials without a bump (circuitc {c['bump_free']}), "
+                    f"{e['mean_distance']:.2f} m a trial (circuitc {c['mean_distance']:.2f} m)"}
+
+
 def stage_firmware(ctx: RunContext) -> dict[str, Any]:
     """Emit firmware for every target and compile each circuit core where its compiler is installed.
 

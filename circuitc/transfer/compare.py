@@ -100,20 +100,19 @@ def enki_seed(trial_seed) -> int:
     return int(robot_key(trial_seed)) & 0xFFFFFFFF
 
 
-def transfer(ctl, task, *, trials: int = 100, seed: int = 1, steps: int | None = None, poses: bool = True,
-             stale: bool = False) -> TransferReport:
-    """Run controller input *ctl* (:class:`circuitc.cli.inputs.ControllerInput`) on *task* in circuitc's
-    simulator and in Enki; return the :class:`TransferReport`. *stale* keeps libenki's stale rays."""
+def transfer(tree, body, task, *, source: str = "robot", trials: int = 100, seed: int = 1, steps: int | None = None,
+             poses: bool = True, stale: bool = False) -> TransferReport:
+    """Run brain *tree* on *body* for *task* in circuitc's simulator and in Enki; return the
+    :class:`TransferReport` (*source* names the robot in errors). *stale* keeps libenki's stale rays."""
     enki.require_enki()
-    body = ctl.body
     if body is None:
-        raise CircuitcError(ctl.source, "positioned sensors need a body: give an individual file")
+        raise CircuitcError(source, "positioned sensors need a body: give an individual file")
     steps = task.steps if steps is None else int(steps)
-    compiled = compile_for_firmware(ctl.tree)
+    compiled = compile_for_firmware(tree)
     ir, layout = compiled.ir, compiled.layout
     robot, cols = robot_for(body, layout)
     if any(robot.sensors[cols[i]].kind != "ir" for i in ir.sensors_read):
-        raise CircuitcError(ctl.source, "the brain reads a light sensor; the Enki check models IR sensors only")
+        raise CircuitcError(source, "the brain reads a light sensor; the Enki check models IR sensors only")
     host = HostCircuit.build(emit_core(ir), layout=layout)
     res = evaluate_controllers(task, [host], body, trials=trials, seed=seed, steps=steps, record_poses=poses)
     ours = SimFigures("circuitc", res.bumps[0], res.distance[0], res.coverage[0], res.box_distance[0],
@@ -128,7 +127,7 @@ def transfer(ctl, task, *, trials: int = 100, seed: int = 1, steps: int | None =
     got = enki.parse_trials(text, trials, steps, poses)
     theirs = SimFigures("enki", got.bump_steps, got.distance, got.coverage, got.box_distance, got.poses)
     rate = got.robot_steps / got.seconds if got.seconds > 0 else float("inf")
-    return TransferReport(ctl.source, task.name, trials, steps, int(seed), ours, theirs, layouts,
+    return TransferReport(source, task.name, trials, steps, int(seed), ours, theirs, layouts,
                           (robot.radius, erobot.radius / 100.0), rate)
 
 

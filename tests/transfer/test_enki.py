@@ -78,14 +78,14 @@ def test_transfer_runs_are_deterministic_and_match_circuitcs_starts():
     require_enki()
     ctl = load_controller(AVOIDER)
     task = load_task("obstacle-avoidance").for_individual(ctl.individual.extra)
-    a = transfer(ctl, task, trials=3, seed=5, steps=60)
-    b = transfer(ctl, task, trials=3, seed=5, steps=60)
+    a = transfer(ctl.tree, ctl.body, task, trials=3, seed=5, steps=60)
+    b = transfer(ctl.tree, ctl.body, task, trials=3, seed=5, steps=60)
     for x, y in ((a.circuitc, b.circuitc), (a.enki, b.enki)):
         np.testing.assert_array_equal(x.poses, y.poses)
         np.testing.assert_array_equal(x.bumps, y.bumps)
     # both start every trial from the same pose
     np.testing.assert_allclose(a.enki.poses[:, 0], a.circuitc.poses[:, 0], atol=1e-8)
-    c = transfer(ctl, task, trials=3, seed=6, steps=60)
+    c = transfer(ctl.tree, ctl.body, task, trials=3, seed=6, steps=60)
     assert not np.array_equal(c.enki.poses, a.enki.poses)
 
 
