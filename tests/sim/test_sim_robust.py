@@ -133,3 +133,19 @@ def test_core_equals_reference_bit_for_bit_with_the_robust_model(world):
             mine = ref.step(int(actions[i]))
             assert rec["bump"][i] == mine["bump"] and rec["v"][i] == mine["v"]
             assert (batch.x[i], batch.y[i], batch.th[i]) == (ref.x, ref.y, ref.th)
+
+
+def test_whole_trial_rollout_equals_stepping_with_the_robust_model():
+    from tests.sim.test_sim_determinism import MIX
+    from tests.sim.test_sim_rollout_tables import MOTORS, final_state, random_policy, step_by_step
+
+    def make():
+        robots, worlds, seeds = zip(*MIX)
+        return Batch(list(robots), list(worlds), list(seeds), motor_table=MOTORS, robust=FULL)
+
+    a, b = make(), make()
+    got = a.rollout_tables(random_policy(a, 3), 120)
+    want = step_by_step(b, random_policy(b, 3), 120)
+    for k, v in got.items():
+        np.testing.assert_array_equal(v, want[k], err_msg=k)
+    np.testing.assert_array_equal(final_state(a), final_state(b))
