@@ -22,6 +22,8 @@ def register(subparsers) -> None:
     p.add_argument("--trials", type=int, default=100, metavar="N", help="trials (default: 100)")
     p.add_argument("--steps", type=int, metavar="N", help="steps per trial (default: the task's)")
     p.add_argument("--seed", type=options.seed, default=1, metavar="S", help="seed of the trials (default: 1)")
+    p.add_argument("--test", action="store_true", help="use the task's test world (the coupling test's changed "
+                                                       "environments) instead of its training world")
     p.add_argument("--plot", metavar="OUT.png", type=options.picture_file,
                    help="draw the first four trials in both simulators (PNG or SVG)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -47,7 +49,8 @@ def run(args) -> int:
     task = load_task(name)
     if ctl.individual is not None:
         task = task.for_individual(ctl.individual.extra, where=ctl.source)
-    report = transfer(ctl.tree, ctl.body, task, source=ctl.source, trials=args.trials, seed=args.seed, steps=args.steps, poses=bool(args.plot))
+    report = transfer(ctl.tree, ctl.body, task, source=ctl.source, trials=args.trials, seed=args.seed, steps=args.steps, poses=bool(args.plot),
+                      world=task.test_world if args.test else None)
     if args.plot:
         plot_transfer(report, args.plot)
     data = report.as_dict()

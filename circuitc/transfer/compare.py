@@ -101,9 +101,10 @@ def enki_seed(trial_seed) -> int:
 
 
 def transfer(tree, body, task, *, source: str = "robot", trials: int = 100, seed: int = 1, steps: int | None = None,
-             poses: bool = True, stale: bool = False) -> TransferReport:
+             poses: bool = True, stale: bool = False, world=None) -> TransferReport:
     """Run brain *tree* on *body* for *task* in circuitc's simulator and in Enki; return the
-    :class:`TransferReport` (*source* names the robot in errors). *stale* keeps libenki's stale rays."""
+    :class:`TransferReport` (*source* names the robot in errors). *stale* keeps libenki's stale rays;
+    *world* replaces the task's (e.g. ``task.test_world``)."""
     enki.require_enki()
     if body is None:
         raise CircuitcError(source, "positioned sensors need a body: give an individual file")
@@ -114,11 +115,12 @@ def transfer(tree, body, task, *, source: str = "robot", trials: int = 100, seed
     if any(robot.sensors[cols[i]].kind != "ir" for i in ir.sensors_read):
         raise CircuitcError(source, "the brain reads a light sensor; the Enki check models IR sensors only")
     host = HostCircuit.build(emit_core(ir), layout=layout)
-    res = evaluate_controllers(task, [host], body, trials=trials, seed=seed, steps=steps, record_poses=poses)
+    res = evaluate_controllers(task, [host], body, trials=trials, seed=seed, steps=steps, record_poses=poses,
+                               world=world)
     ours = SimFigures("circuitc", res.bumps[0], res.distance[0], res.coverage[0], res.box_distance[0],
                       np.asarray(res.poses[0]) if poses else None)
 
-    tseeds, layouts, starts = trial_starts(task, robot, trials, seed)
+    tseeds, layouts, starts = trial_starts(task, robot, trials, seed, world)
     erobot = enki_robot_for(body, robot)
     wiring = [enki.Wiring(i, cols[i]) for i in ir.sensors_read]
     prog = enki.build_program(ir, wiring, task.motor_table, top_speed_cm_s=100.0 * robot.max_speed)
