@@ -67,7 +67,7 @@ def test_each_ir_variation_moves_readings_the_stated_way(pose, which):
     base = _ir(WALLED, None, pose, noise=0.0)
     up = {"curve": RobustModel(ir_curve=(0.5, 0.5)),       # response ** 0.5 >= response
           "range": RobustModel(ir_range=(1.5, 1.5)),        # a longer range reads more
-          "aperture": RobustModel(ir_aperture=(1.0, 1.0), ray_side_weight=(1.0, 1.0)),  # heavier side rays
+          "aperture": RobustModel(ray_side_weight=(1.0, 1.0)),  # heavier side rays
           "weights": RobustModel(ray_centre_weight=(1.0, 1.0), ray_side_weight=(1.0, 1.0))}[which]
     got = _ir(WALLED, up, pose, noise=0.0)
     assert np.all(got >= base)
@@ -149,3 +149,21 @@ def test_whole_trial_rollout_equals_stepping_with_the_robust_model():
     for k, v in got.items():
         np.testing.assert_array_equal(v, want[k], err_msg=k)
     np.testing.assert_array_equal(final_state(a), final_state(b))
+
+
+@settings(max_examples=25, deadline=None)
+@given(poses)
+def test_the_aperture_moves_only_the_side_rays(pose):
+    only_centre = RobustModel(ray_side_weight=(0.0, 0.0))
+    wide = RobustModel(ray_side_weight=(0.0, 0.0), ir_aperture=(1.4, 1.4))
+    np.testing.assert_array_equal(_ir(WALLED, only_centre, pose, noise=0.0), _ir(WALLED, wide, pose, noise=0.0))
+
+
+def test_the_aperture_changes_what_the_side_rays_see():
+    rng = np.random.default_rng(0)
+    narrow, wide = RobustModel(ir_aperture=(0.6, 0.6)), RobustModel(ir_aperture=(1.4, 1.4))
+    changed = 0
+    for _ in range(40):
+        pose = (rng.uniform(0.05, 0.25), rng.uniform(0.05, 0.25), rng.uniform(-3.1, 3.1))
+        changed += not np.array_equal(_ir(WALLED, narrow, pose, noise=0.0), _ir(WALLED, wide, pose, noise=0.0))
+    assert changed >= 10

@@ -112,3 +112,10 @@ def test_parametric_sensors_scale_the_khepera_response_to_their_range():
     # twice the range: the reading at 2d equals the Khepera sensor's at d
     for d in (0.5, 2.0, 7.0):
         assert scenario.ir_response(2 * d, m=m, x0=x0, c=c, range_cm=rng) == pytest.approx(scenario.ir_response(d))
+
+
+def test_bench_enki_quick_row(capsys):
+    require_enki()
+    assert main(["bench", "enki", "--quick", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert len(rows) == 1 and rows[0]["unit"] == "robot-steps/s" and rows[0]["value"] > 0 and rows[0]["baseline"] > 0
