@@ -39,10 +39,14 @@ from circuitc.tasks.fitness import Penalty
 from circuitc.tasks.worlds import world_error
 from circuitc.tree.ast import Prog, SensorKind
 from circuitc.tree.interpret import BatchInterpreter, SensorLayout
+from circuitc.tree.validate import distinct_sensors
 
 #: compiled brains kept per process, by tree (reused across generations and calls)
 _BRAIN_CACHE: dict = {}
 _BRAIN_CACHE_SIZE = 4096
+
+
+_NO_SENSORS = SensorLayout(())
 
 
 def clear_caches() -> None:
@@ -232,6 +236,9 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
     # a tree's compiled brain (cached across calls) carries its layout
     brains = {i: _compiled(c) for i, c in enumerate(controllers) if isinstance(c, Prog)}
     layouts = [brains[i].layout if i in brains else c.layout for i, c in enumerate(controllers)]
+    # a tree that reads no sensor has the Khepera's layout; on an evolved body it reads nothing
+    layouts = [_NO_SENSORS if i in brains and not isinstance(b, FixedBody) and not distinct_sensors(controllers[i])
+               else lay for i, (lay, b) in enumerate(zip(layouts, bodies))]
     robots_of, cols_of = [], []
     spec_cache: dict = {}
     for ctrl_layout, body in zip(layouts, bodies):

@@ -164,3 +164,15 @@ def test_compiled_rollout_equals_stepping(name, monkeypatch):
     slow = evaluate_controllers(task, trees, bodies, trials=2, seed=4, steps=120, stats=True)
     assert len(rollouts) == 1 and rollouts[0] >= 2  # one rollout, the wide tree's output in gate blocks
     assert np.array_equal(fast.penalty, slow.penalty)
+
+
+def test_a_brain_reading_no_sensor_runs_on_an_evolved_body():
+    """Evolution can breed a tree of constants only; it drives an evolved body like any other."""
+    from circuitc.tree import parse
+
+    task = load_task("coevolve-obstacle-avoidance")
+    blind = parse("(PROG (> 0.3 0.2) (> 0.1 0.2) (NOT (> 0.1 0.2)))")
+    seeing = parse("(PROG (> IR 0.01 0.32) (> IR 0.01 IR 0.5) (NOT (> IR 0.01 IR 0.5)))")
+    alone = evaluate_controllers(task, [blind], PAPER_BODY, trials=2, seed=1, steps=30)
+    both = evaluate_controllers(task, [blind, seeing], PAPER_BODY, trials=2, seed=1, steps=30)
+    assert (alone.penalty[0] == both.penalty[0]).all()
