@@ -119,3 +119,18 @@ def test_bench_enki_quick_row(capsys):
     assert main(["bench", "enki", "--quick", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)["rows"]
     assert len(rows) == 1 and rows[0]["unit"] == "robot-steps/s" and rows[0]["value"] > 0 and rows[0]["baseline"] > 0
+
+
+@pytest.mark.slow
+def test_the_shipped_robots_in_enki():
+    """The figures docs/evolution.md gives for the shipped robots in Enki (100 trials, seed 1)."""
+    require_enki()
+    figures = {}
+    for name in ("obstacle-avoidance", "exploration", "coevolve-obstacle-avoidance"):
+        ctl = load_controller(f"examples/evolved-{name}.json")
+        task = load_task(name).for_individual(ctl.individual.extra)
+        figures[name] = transfer(ctl.tree, ctl.body, task, trials=100, seed=1, poses=False).as_dict()
+    oa = figures["obstacle-avoidance"]
+    assert oa["enki"]["bump_free"] >= 95
+    assert figures["exploration"]["enki"]["mean_coverage"] >= 0.65
+    assert figures["coevolve-obstacle-avoidance"]["enki"]["bump_free"] >= 90
