@@ -142,7 +142,8 @@ def run_deap(sizes: dict, generations: int) -> tuple[float, list[int], float]:
         func = tb.compile(expr=ind)
         tseeds = seeds.trial_seeds(seeds.eval_base(0, generation), task.trials)
         layouts, starts = _layouts_and_starts(world, [robot] * task.trials, tseeds, list(range(task.trials)))
-        batch = Batch([robot] * task.trials, layouts, tseeds, motor_table=table, dt=task.dt, start_poses=starts)
+        batch = Batch([robot] * task.trials, layouts, tseeds, motor_table=table, dt=task.dt, start_poses=starts,
+                      robust=task.robust)
         penalty = Penalty(task.fitness, task.trials)
         for _ in range(task.steps):
             raw = batch.observe() / 1023.0

@@ -74,7 +74,8 @@ def test_obstacle_avoidance_penalty_matches_the_formula():
     robot, _ = robot_for(KHEPERA, BatchInterpreter(tree).layout)
     seeds = trial_seeds(np.random.SeedSequence(4), 1)
     layouts, starts = _layouts_and_starts(load_world(task.world), [robot], seeds, [0])
-    batch = Batch([robot], layouts, seeds, motor_table=np.asarray(task.motor_table), dt=task.dt, start_poses=starts)
+    batch = Batch([robot], layouts, seeds, motor_table=np.asarray(task.motor_table), dt=task.dt, start_poses=starts,
+                  robust=task.robust)
     interp = BatchInterpreter(tree)
     state = None
 
@@ -97,7 +98,8 @@ def test_every_task_evaluates():
         res = evaluate_controllers(task, _trees(task.rules, 3), trials=2, seed=0)
         assert res.penalty.shape == (3, 2) and np.all(np.isfinite(res.penalty))
         if name == "exploration":
-            assert np.all(res.coverage > 0) and np.all(res.penalty <= task.fitness.alpha + 2 * task.fitness.beta)
+            assert np.all(res.coverage > 0) and np.all(res.penalty <= task.fitness.alpha + 2 * task.fitness.beta
+                                                                   + task.fitness.bump)
         if name == "box-pushing":
             assert np.all(res.coverage == 0)
     co = tiny("coevolve-obstacle-avoidance", evaluation__steps=40)

@@ -13,7 +13,7 @@ from circuitc.pipeline import run as pipeline
 from tests.toolchain import chromium, require_tool
 
 TINY = ["--generations", "2", "--pop", "6", "--trials", "1", "--steps", "60", "--verify-trials", "2", "--quiet"]
-STAGE_FOLDERS = ("evolve", "circuit", "trajectory", "verify", "firmware", "build", "report")
+STAGE_FOLDERS = ("evolve", "circuit", "trajectory", "verify", "transfer", "firmware", "build", "report")
 
 
 @pytest.fixture(scope="module")
@@ -42,6 +42,14 @@ def test_every_stage_leaves_its_summary_and_files(run_dir):
             assert (run_dir / "firmware" / t["target"] / "circuit.c").exists()
     assert (run_dir / "build" / "sheet.html").exists() and (run_dir / "build" / "model.ldr").exists()
     assert (run_dir / "report.html").exists()
+    transfer = json.loads((run_dir / "transfer" / "stage.json").read_text())
+    from circuitc.transfer.enki import enki_available
+    if enki_available():
+        assert transfer["trials"] == 2 and set(transfer["enki"]) >= {"bump_free", "mean_distance"}
+        assert (run_dir / "transfer" / "trajectories.png").exists()
+        assert json.loads((run_dir / "transfer" / "transfer.json").read_text())["enki"] == transfer["enki"]
+    else:
+        assert "libenki-dev" in transfer["skipped"]
 
 
 def test_report_in_chromium_shows_every_part(run_dir, tmp_path):
@@ -60,6 +68,9 @@ def test_report_in_chromium_shows_every_part(run_dir, tmp_path):
     assert len(re.findall(r"<tr>", firmware)) == 7 and "circuit.c" in firmware
     assert re.search(r'id="drawing"><svg', html) and 'href="build/sheet.html"' in html
     assert "proven equivalent" in html
+    transfer = re.search(r'<table id="transfer-table">(.*?)</table>', html, re.S)
+    assert transfer is None or len(re.findall(r"<tr>", transfer.group(1))) == 3
+    assert 'id="transfer"' in html
 
 
 def test_report_screenshot_is_not_blank(run_dir, tmp_path):
