@@ -22,7 +22,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from sim import kernels, physics
-from sim.core import _BOX_FRACTIONS, _WEIGHTS, _WHEEL_CHANNELS, BROADPHASE_EVERY, Batch
+from sim.core import _BOX_FRACTIONS, _WHEEL_CHANNELS, BROADPHASE_EVERY, Batch
 
 _jit = kernels._jit
 _inline = kernels._inline
@@ -34,7 +34,7 @@ _SLOTS = (
     ("_seg", "f", 3), ("_seg_lo", "i", 1), ("_seg_hi", "i", 1), ("_circ", "f", 3), ("_n_circ", "i", 1),
     ("_broad_reach", "f", 1), ("_cand_seg", "i", 2), ("_n_cand_seg", "i", 1), ("_cand_circ", "i", 2),
     ("_n_cand_circ", "i", 1), ("radius", "f", 1), ("reach", "f", 1), ("n_ir", "i", 1), ("ir_mount", "f", 3),
-    ("ir_rays", "f", 4), ("ir_lut", "b", 2), ("weights", "f", 1), ("_near", "b", 1), ("_resp", "f", 2),
+    ("ir_rays", "f", 4), ("ir_lut", "b", 2), ("ir_weights", "f", 2), ("_near", "b", 1), ("_resp", "f", 2),
     ("lut", "f", 1), ("bounds", "f", 1), ("_mount_x", "f", 2), ("_mount_y", "f", 2), ("_mount_r2", "f", 2),
     ("_ray_x", "f", 2), ("_ray_y", "f", 2), ("ir_slot", "i", 2), ("_values", "f", 2), ("_light_on", "b", 1),
     ("n_light", "i", 1), ("light_body", "f", 3), ("light_slot", "i", 2), ("lights", "f", 3), ("n_lights", "i", 1),
@@ -49,7 +49,7 @@ _SLOTS = (
     ("ctl", "i", 1),   # own: steps, broad phase due at, step of the readings held
     ("ipar", "i", 1),  # own: LUT rows, LUT columns, box edges, contact iterations, any light
     ("fpar", "f", 1),  # own: (unused), LUT angle scale, noise level, bump depth, dt
-    ("_near_margin", "f", 1),
+    ("_near_margin", "f", 1), ("floor", "f", 2), ("wheel_gain", "f", 2),
 )
 _DTYPES = {"f": np.float64, "i": np.int64, "b": np.bool_, "u": np.uint64, "o": np.int32}
 _K = {name: k for k, (name, _, _) in enumerate(_SLOTS)}
@@ -60,7 +60,7 @@ _K = {name: k for k, (name, _, _) in enumerate(_SLOTS)}
  VIRTUAL, TABLE, TABLE_LEN, CMD, INDEX, WHEEL_CHANNELS, MAX_WHEEL_SPEED, SUBSTEPS, H, LAG_END, LAG_MEAN,
  WHEEL_RADIUS, WHEEL_BASE, HAS_BOX, BCX, BCY, BCOS, BSIN, BHX, BHY, BOX_OFF, FRACTIONS, MOTION, FLAGS, IS_IR,
  N_VIRTUAL, FRONT_IDX, FRONT_COUNT, MAX_TURN, BOX_START, GRID, GRID_N, VISITED, N_VISITED, REC, CTL, IPAR,
- FPAR, NEAR_MARGIN) = range(len(_SLOTS))
+ FPAR, NEAR_MARGIN, FLOOR, WHEEL_GAIN) = range(len(_SLOTS))
 
 #: what :func:`step_one` returns: done, an index outside the motor table, a non-finite command
 OK, BAD_INDEX, NOT_FINITE = 0, -1, -2
@@ -137,7 +137,7 @@ def _o2(base, lay, k):
 def _observe(step, ctl, ipar, fpar, x, y, th, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg, n_cand_seg,
              cand_circ, n_cand_circ, radius, reach, near_margin, n_ir, ir_mount, ir_rays, ir_lut, weights, near, resp,
              lut, bounds, mount_x, mount_y, mount_r2, ray_x, ray_y, ir_slot, values, light_on, n_light, light_body,
-             light_slot, lights, n_lights, keys, channels, obs, virtual):
+             light_slot, lights, n_lights, keys, channels, floor, obs, virtual):
     """Read the sensors at *step* (the broad phase first when it is due), as Batch.observe does."""
     if step >= ctl[1]:
         kernels.broadphase(0, 1, x, y, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg, n_cand_seg,
@@ -146,11 +146,11 @@ def _observe(step, ctl, ipar, fpar, x, y, th, seg, seg_lo, seg_hi, circ, n_circ,
     kernels.sense_ir(0, 1, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, radius, reach,
                      near_margin, n_ir, ir_mount, ir_rays, ir_lut, weights, near, resp, lut, ipar[0], ipar[1], fpar[1],
                      bounds, mount_x, mount_y, mount_r2, ray_x, ray_y)
-    kernels.ir_values(0, 1, resp, n_ir, ir_slot, values)
+    kernels.ir_values(0, 1, resp, n_ir, ir_slot, ir_mount, values)
     if ipar[4] != 0:
         kernels.light_readings(0, 1, x, y, th, light_on, n_light, light_body, light_slot, lights, n_lights, seg,
                                seg_lo, seg_hi, circ, n_circ, values)
-    kernels.readings(0, 1, values, keys, step, channels, fpar[2], obs, virtual)
+    kernels.readings(0, 1, values, keys, step, channels, fpar[2], floor, obs, virtual)
     ctl[2] = step
 
 
@@ -170,19 +170,20 @@ def step_one(buf, lay, left, right, index):
     cand_circ, n_cand_circ = _i2(A, lay, CAND_CIRC), _i1(A, lay, N_CAND_CIRC)
     radius, reach, near_margin, n_ir = _f1(A, lay, RADIUS), _f1(A, lay, REACH), _f1(A, lay, NEAR_MARGIN), _i1(A, lay, N_IR)
     ir_mount, ir_rays, ir_lut = _f3(A, lay, IR_MOUNT), _f4(A, lay, IR_RAYS), _b2(A, lay, IR_LUT)
-    weights, near, resp = _f1(A, lay, WEIGHTS), _b1(A, lay, NEAR), _f2(A, lay, RESP)
+    weights, near, resp = _f2(A, lay, WEIGHTS), _b1(A, lay, NEAR), _f2(A, lay, RESP)
     lut, bounds = _f1(A, lay, LUT), _f1(A, lay, BOUNDS)
     mount_x, mount_y, mount_r2 = _f2(A, lay, MOUNT_X), _f2(A, lay, MOUNT_Y), _f2(A, lay, MOUNT_R2)
     ray_x, ray_y, ir_slot, values = _f2(A, lay, RAY_X), _f2(A, lay, RAY_Y), _i2(A, lay, IR_SLOT), _f2(A, lay, VALUES)
     light_on, n_light, light_body = _b1(A, lay, LIGHT_ON), _i1(A, lay, N_LIGHT), _f3(A, lay, LIGHT_BODY)
     light_slot, lights, n_lights = _i2(A, lay, LIGHT_SLOT), _f3(A, lay, LIGHTS), _i1(A, lay, N_LIGHTS)
     keys, channels, obs, virtual = _u1(A, lay, KEYS), _i1(A, lay, CHANNELS), _o2(A, lay, OBS), _o2(A, lay, VIRTUAL)
+    floor = _f2(A, lay, FLOOR)
     step = ctl[0]
     if ctl[2] != step:
         _observe(step, ctl, ipar, fpar, x, y, th, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg,
                  n_cand_seg, cand_circ, n_cand_circ, radius, reach, near_margin, n_ir, ir_mount, ir_rays, ir_lut,
                  weights, near, resp, lut, bounds, mount_x, mount_y, mount_r2, ray_x, ray_y, ir_slot, values,
-                 light_on, n_light, light_body, light_slot, lights, n_lights, keys, channels, obs, virtual)
+                 light_on, n_light, light_body, light_slot, lights, n_lights, keys, channels, floor, obs, virtual)
     if index == OBSERVE_ONLY:
         return OK
     cmd, idx = _f2(A, lay, CMD), _i1(A, lay, INDEX)
@@ -199,7 +200,8 @@ def step_one(buf, lay, left, right, index):
     motion, flags = _f2(A, lay, MOTION), _b2(A, lay, FLAGS)
     max_wheel_speed, has_box = _f1(A, lay, MAX_WHEEL_SPEED), _b1(A, lay, HAS_BOX)
     bcx, bcy = _f1(A, lay, BCX), _f1(A, lay, BCY)
-    kernels.move(0, 1, cmd, keys, step, _i1(A, lay, WHEEL_CHANNELS), fpar[2], max_wheel_speed, _i1(A, lay, SUBSTEPS),
+    kernels.move(0, 1, cmd, keys, step, _i1(A, lay, WHEEL_CHANNELS), fpar[2], max_wheel_speed, _f2(A, lay, WHEEL_GAIN),
+                 _i1(A, lay, SUBSTEPS),
                  _f1(A, lay, H), _f1(A, lay, LAG_END), _f1(A, lay, LAG_MEAN), _f1(A, lay, WHEEL_RADIUS),
                  _f1(A, lay, WHEEL_BASE), radius, x, y, th, wl, wr, near, seg, cand_seg, n_cand_seg, circ, cand_circ,
                  n_cand_circ, has_box, ipar[2], seg_hi, n_circ, bcx, bcy, _f1(A, lay, BCOS), _f1(A, lay, BSIN),
@@ -213,7 +215,7 @@ def step_one(buf, lay, left, right, index):
     _observe(step + 1, ctl, ipar, fpar, x, y, th, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg,
              n_cand_seg, cand_circ, n_cand_circ, radius, reach, near_margin, n_ir, ir_mount, ir_rays, ir_lut,
              weights, near, resp, lut, bounds, mount_x, mount_y, mount_r2, ray_x, ray_y, ir_slot, values,
-             light_on, n_light, light_body, light_slot, lights, n_lights, keys, channels, obs, virtual)
+             light_on, n_light, light_body, light_slot, lights, n_lights, keys, channels, floor, obs, virtual)
     return OK
 
 
@@ -237,7 +239,7 @@ class SingleRobot:
         table_len = b.table_len if b.table is not None else np.zeros(1, dtype=np.int64)
         obs_now = b._obs_step == b.steps
         own = {
-            "weights": _WEIGHTS, "lut": lut, "bounds": bounds, "table": table, "table_len": table_len,
+            "lut": lut, "bounds": bounds, "table": table, "table_len": table_len,
             "cmd": np.zeros((1, 2)), "index": np.full(1, -1, dtype=np.int64), "wheel_channels": _WHEEL_CHANNELS,
             "fractions": _BOX_FRACTIONS, "flags": np.zeros((2, 1), dtype=bool),
             "rec": np.zeros((len(kernels.RECORD_ROWS), 1)),
