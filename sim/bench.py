@@ -9,18 +9,31 @@ One more case times one robot in the obstacle arena stepped by :class:`sim.singl
 (one compiled call a step, what a Gymnasium user's loop runs) against ``Batch.step`` with n = 1,
 both under the same fixed sequence of wheel commands (no controller in the loop).
 Times are wall-clock, best of several rounds, measured side by side in one process.
+
+The bound rows (:func:`bound_rows`) time the compiled whole-trial rollout
+(:meth:`Batch.rollout_tables`, one thread) of an obstacle-avoiding table policy
+(:func:`avoider_policy`) against a bare compiled loop replaying exactly the ray tests of the
+same rollout (:mod:`sim.bound`), at n = 100 and 1000, with CPU time beside wall time and the
+machine's load; then the rollout's cost per stage (sensing, motion and contacts, controller,
+noise, records), and how its cost per robot-step grows with 4 ... 256 walls and 10 ... 10 000
+robots (:func:`scaling_rows`).
 """
 
 from __future__ import annotations
 
 import math
+import os
 import time
 from typing import Callable
 
+import numba
 import numpy as np
 
+from sim import kernels, physics
 from sim.bodies import khepera
-from sim.core import Batch
+from sim.bound import dump_ray_tests, replay
+from sim.core import _BOX_FRACTIONS, _WHEEL_CHANNELS, BROADPHASE_EVERY, Batch
+from sim.policy import TablePolicy
 from sim.reference import ReferenceRobot
 from sim.single import SingleRobot
 from sim.world import load_world
@@ -131,6 +144,207 @@ def batch_one_rate(world, steps: int, rounds: int, warmup: int = 20) -> float:
 
     return steps / _best(go, rounds)
 
+# ----------------------------------------------------------------------------- the bound rows
+
+NS_UNIT = "ns/robot-step"
+#: the avoider's motor table: index bit 0 = something on the left, bit 1 = on the right
+AVOIDER_MOTORS = np.array([[1.0, 1.0], [1.0, -0.6], [-0.6, 1.0], [-1.0, 1.0]])
+#: stages of a control step as the rollout runs them, in order (what each breakdown row times)
+STAGES = ("sensing", "noise", "controller", "motion and contacts", "records")
+
+
+def avoider_policy(n: int, threshold: int = 300) -> TablePolicy:
+    """Return a table policy for *n* Khepera robots: bit 0 of the index is ``IR0 | IR1 | IR2 >
+    threshold`` (left side), bit 1 the same of IR3 ... IR5 (:data:`AVOIDER_MOTORS`)."""
+    atoms = 3
+    units = 2 * n
+    lcol = np.tile(np.array([[0, 1, 2], [3, 4, 5]], np.int64), (n, 1))
+    table = np.tile((np.arange(1 << atoms) != 0).astype(np.int64), units)  # any atom: bit set, no state
+    return TablePolicy(pair_start=np.arange(0, units + 1, 2, dtype=np.int64), unit=np.arange(units, dtype=np.int64),
+                       bit=np.tile(np.arange(2, dtype=np.int64), n), state=np.zeros(units, np.int64),
+                       n_atoms=np.full(units, atoms, np.int64), lcol=lcol, lval=np.zeros((units, atoms), np.int64),
+                       rcol=np.full((units, atoms), -1, np.int64), rval=np.full((units, atoms), threshold, np.int64),
+                       shift=np.full(units, atoms, np.int64), offset=np.arange(units, dtype=np.int64) << atoms,
+                       table=table)
+
+
+def avoider_batch(world, n: int) -> Batch:
+    """Return the bound rows' batch: *n* Khepera robots (LUT IR, 5 % noise) in *world*, seeds 0 ... n - 1."""
+    return Batch(khepera(), world, range(n), motor_table=AVOIDER_MOTORS)
+
+
+class _Clock:
+    """Wall and CPU time (time.process_time) of the best of several rounds."""
+
+    def __init__(self):
+        self.wall = math.inf
+        self.cpu = math.inf
+
+    def time(self, fn: Callable[[], None]) -> None:
+        w, c = time.perf_counter(), time.process_time()
+        fn()
+        w, c = time.perf_counter() - w, time.process_time() - c
+        if w < self.wall:
+            self.wall, self.cpu = w, c
+
+
+def _one_thread(fn: Callable[[], None]) -> None:
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        fn()
+    finally:
+        numba.set_num_threads(threads)
+
+
+def rollout_time(world, n: int, steps: int, rounds: int, warmup: int = 20) -> _Clock:
+    """Return the best time of ``Batch.rollout_tables`` over *steps* steps of the avoider on one
+    thread (a fresh batch each round, after *warmup* steps, so every round runs the same steps)."""
+    clock = _Clock()
+    for _ in range(rounds):
+        batch = avoider_batch(world, n)
+        policy = avoider_policy(n)
+        _one_thread(lambda: batch.rollout_tables(policy, warmup))
+        clock.time(lambda: _one_thread(lambda: batch.rollout_tables(policy, steps)))
+    return clock
+
+
+def bound_time(world, n: int, steps: int, rounds: int, warmup: int = 20):
+    """Dump the ray tests of the same rollout as :func:`rollout_time` (steps *warmup* ... *warmup*
+    + *steps* - 1) and return ``(clock, tests, dump)``: the best time of :func:`sim.bound.replay`
+    over them and the number of tests it ran."""
+    batch = avoider_batch(world, n)
+    policy = avoider_policy(n)
+    batch.rollout_tables(policy, warmup)
+    dump = dump_ray_tests(batch, policy, steps)
+    best_d, best_c = np.empty(dump.rays.shape[1]), np.empty(dump.rays.shape[1])
+    tests = replay(dump, best_d, best_c)  # compile
+    clock = _Clock()
+    for _ in range(rounds):
+        clock.time(lambda: replay(dump, best_d, best_c))
+    return clock, tests, dump
+
+
+def stage_times(world, n: int, steps: int, warmup: int = 20) -> dict[str, float]:
+    """Return the seconds each stage of :data:`STAGES` took over *steps* control steps of the
+    avoider batch, its compiled stages called one by one for all robots (what one thread of
+    the rollout runs, with a Python call between stages)."""
+    b = avoider_batch(world, n)
+    P = avoider_policy(n)
+    b.rollout_tables(P, warmup)
+    table, nd, na, scale, bounds = b._lut_arguments()
+    obs = np.empty((n, b.m), np.int32)
+    virtual = np.empty((n, b.mv), np.int32)
+    index = np.zeros(n, np.int64)
+    value = np.zeros(len(P.node_kind), np.int64)
+    cmd = np.empty((n, 2))
+    bump = np.zeros(n, bool)
+    touched = np.zeros(n, bool)
+    rec = np.empty((len(kernels.RECORD_ROWS), n))
+    spent = dict.fromkeys(STAGES, 0.0)
+    clock = time.perf_counter
+    for _ in range(steps):
+        t0 = clock()
+        if b.steps >= b._broadphase_until:
+            kernels.broadphase(0, n, b.x, b.y, b._seg, b._seg_lo, b._seg_hi, b._circ, b._n_circ, b._broad_reach,
+                               b._cand_seg, b._n_cand_seg, b._cand_circ, b._n_cand_circ)
+            b._broadphase_until = b.steps + BROADPHASE_EVERY
+        kernels.sense_ir(0, n, b.x, b.y, b.th, b._seg, b._cand_seg, b._n_cand_seg, b._circ, b._cand_circ,
+                         b._n_cand_circ, b.radius, b.reach, b._near_margin, b.n_ir, b.ir_mount, b.ir_rays, b.ir_lut,
+                         b.ir_weights, b._near, b._resp, table, nd, na, scale, bounds, b._mount_x, b._mount_y,
+                         b._mount_r2, b._ray_x, b._ray_y)
+        kernels.ir_values(0, n, b._resp, b.n_ir, b.ir_slot, b.ir_mount, b._values)
+        if b._any_light:
+            kernels.light_readings(0, n, b.x, b.y, b.th, b._light_on, b.n_light, b.light_body, b.light_slot,
+                                   b.lights, b.n_lights, b._seg, b._seg_lo, b._seg_hi, b._circ, b._n_circ, b._values)
+        t1 = clock()
+        kernels.readings(0, n, b._values, b.keys, b.steps, b.channels, b.noise, b.floor, obs, virtual)
+        t2 = clock()
+        kernels.table_indices(0, n, obs, P.pair_start, P.unit, P.bit, P.state, P.n_atoms, P.lcol, P.lval, P.rcol,
+                              P.rval, P.shift, P.offset, P.table, P.block_start, P.block_nodes, P.block_delays,
+                              P.block_root, P.block_bit, P.node_kind, P.node_a, P.node_b, P.node_orf, P.node_inv,
+                              P.node_lcol, P.node_lval, P.node_rcol, P.node_rval, P.node_slot, P.delay_src,
+                              P.gate_state, value, index)
+        kernels.table_commands(0, n, index, b.table, b.table_len, cmd)
+        t3 = clock()
+        kernels.move(0, n, cmd, b.keys, b.steps, _WHEEL_CHANNELS, b.noise, b.max_wheel_speed, b.wheel_gain,
+                     b.substeps, b.h, b.lag_end, b.lag_mean, b.wheel_radius, b.wheel_base, b.radius, b.x, b.y, b.th,
+                     b.wl, b.wr, b._near, b._seg, b._cand_seg, b._n_cand_seg, b._circ, b._cand_circ, b._n_cand_circ,
+                     b.has_box, b.nbox, b._seg_hi, b._n_circ, b.bcx, b.bcy, b.bcos, b.bsin, b.bhx, b.bhy, b._box_off,
+                     _BOX_FRACTIONS, physics.CONTACT_ITERATIONS, physics.BUMP_DEPTH, b._motion, bump, touched)
+        t4 = clock()
+        kernels.records(0, n, obs, virtual, b.is_ir, b.n_virtual, b.front_idx, b.front_count, b._motion, b.dt,
+                        b.max_wheel_speed, b.max_turn, b.th, b.bcx, b.bcy, b.box_start, b.has_box, b.x, b.y, b.grid,
+                        b.grid_n, b.visited, b._n_visited, rec)
+        t5 = clock()
+        b.steps += 1
+        for name, a, z in zip(STAGES, (t0, t1, t2, t3, t4), (t1, t2, t3, t4, t5)):
+            spent[name] += z - a
+    return spent
+
+
+def _load() -> str:
+    try:
+        return f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs"
+    except OSError:
+        return "load unknown"
+
+
+def bound_rows(quick: bool = False) -> list[dict]:
+    """Return the rows of the rollout against its ray-test bound at n = 100 and 1000 (10 and 30
+    when *quick*), and the per-stage breakdown at the largest n; times in ns per robot-step."""
+    sizes = (10, 30) if quick else (100, 1000)
+    steps, rounds = (5, 1) if quick else (200, 5)
+    rows = []
+    world = "obstacle-avoidance"
+    bound_ns = 0.0
+    for n in sizes:
+        run_steps = steps if quick else 30_000 // n  # the dump: 30 000 robot-steps, about 25 MB
+        bound, tests, dump = bound_time(world, n, run_steps, rounds)
+        roll = rollout_time(world, n, run_steps, rounds)
+        per = 1e9 / (n * run_steps)
+        bound_ns, roll_ns = bound.wall * per, roll.wall * per
+        rows.append({"case": f"rollout vs its ray-test bound, n={n}", "value": roll_ns, "unit": NS_UNIT,
+                     "baseline": bound_ns, "baseline_name": "compiled loop of the rollout's ray tests",
+                     "higher_is_better": False,
+                     "note": (f"rollout {roll_ns / bound_ns:.2f}x the bound; CPU {roll.cpu * per:.0f} vs "
+                              f"{bound.cpu * per:.0f} ns; {tests / dump.robot_steps:.1f} ray tests a robot-step; "
+                              f"one thread; {_load()}")})
+    n = sizes[-1]
+    spent = stage_times(world, n, steps)
+    per = 1e9 / (n * steps)
+    for name in STAGES:
+        rows.append({"case": f"stage: {name}, n={n}", "value": spent[name] * per, "unit": NS_UNIT,
+                     "baseline": bound_ns, "baseline_name": "ray-test bound", "higher_is_better": False,
+                     "note": "stage by stage, a Python call between stages"})
+    return rows
+
+
+def scaling_rows(quick: bool = False) -> list[dict]:
+    """Return the rollout's ns per robot-step in 4/16/64/256-wall arenas (n = 1000) and in the
+    obstacle arena with 10 ... 10 000 robots, each against the series' first row (*quick*: two
+    small rows of each)."""
+    walls = (4, 16) if quick else (4, 16, 64, 256)
+    sizes = (10, 100) if quick else (10, 100, 1000, 10000)
+    budget, rounds = (200, 1) if quick else (200_000, 3)  # robot-steps per round
+    wide = 10 if quick else 1000
+    rows = []
+    first = None
+    for w in walls:
+        steps = max(5, budget // wide)
+        ns = rollout_time(polygon_world(w), wide, steps, rounds).wall * 1e9 / (wide * steps)
+        first = first or (ns, f"{w}-wall arena")
+        rows.append({"case": f"rollout, {w}-wall arena, n={wide}", "value": ns, "unit": NS_UNIT,
+                     "baseline": first[0], "baseline_name": first[1], "higher_is_better": False})
+    first = None
+    for n in sizes:
+        steps = max(5, min(2000, budget // n))
+        ns = rollout_time("obstacle-avoidance", n, steps, rounds).wall * 1e9 / (n * steps)
+        first = first or (ns, f"n={n}")
+        rows.append({"case": f"rollout, obstacle arena, n={n}", "value": ns, "unit": NS_UNIT,
+                     "baseline": first[0], "baseline_name": first[1], "higher_is_better": False})
+    return rows
+
 
 def run(quick: bool = False) -> list[dict]:
     """Run the benchmark and return its rows: ``{"case", "value", "unit", "baseline", "baseline_name"}``.
@@ -158,7 +372,7 @@ def run(quick: bool = False) -> list[dict]:
         value = batch_rate(world, wide, steps, rounds)
         rows.append({"case": f"{walls}-wall arena, n={wide}", "value": value, "unit": UNIT,
                      "baseline": base, "baseline_name": BASELINE})
-    return rows
+    return rows + bound_rows(quick) + scaling_rows(quick)
 
 
 def main() -> int:
@@ -169,7 +383,7 @@ def main() -> int:
     for row in run(quick=quick):
         ratio = row["value"] / row["baseline"]
         print(f"{row['case']:44s} {row['value']:>12,.0f} {row['unit']}   {row['baseline_name']} "
-              f"{row['baseline']:>8,.0f}   {ratio:7.1f}x")
+              f"{row['baseline']:>8,.0f}   {ratio:7.2f}x  {row.get('note', '')}")
     return 0
 
 

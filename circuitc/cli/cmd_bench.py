@@ -56,8 +56,8 @@ def run(args) -> int:
     table = [header]
     for r in rows:
         base = f"{r.baseline:.4g} {r.unit} ({r.baseline_name})" if r.baseline is not None else "-"
-        ratio = f"{r.ratio:.1f}x" if r.ratio is not None else "-"
-        table.append((r.benchmark, r.case, f"{r.value:.4g} {r.unit}", base, ratio))
+        ratio = f"{r.ratio:.2f}x" if r.ratio is not None else "-"
+        table.append((r.benchmark, r.case, f"{r.value:.4g} {r.unit}", base, ratio + (f"  {r.note}" if r.note else "")))
     widths = [max(len(row[i]) for row in table) for i in range(len(header))]
     for row in table:
         print("  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip())

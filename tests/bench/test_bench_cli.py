@@ -18,7 +18,10 @@ def test_bench_sim_quick_json(capsys):
     assert main(["bench", "sim", "--quick", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["rows"] and all(r["benchmark"] == "sim" and r["value"] > 0 and r["ratio"] > 0 for r in out["rows"])
-    assert {r["unit"] for r in out["rows"]} == {"robot-steps/s"}
+    assert {r["unit"] for r in out["rows"]} == {"robot-steps/s", "ns/robot-step"}
+    cases = {r["case"] for r in out["rows"]}
+    assert {"rollout vs its ray-test bound, n=10", "stage: sensing, n=30", "stage: records, n=30",
+            "rollout, 16-wall arena, n=10", "rollout, obstacle arena, n=100"} <= cases
 
 
 def test_unknown_benchmark_is_a_one_line_error(capsys):

@@ -1,0 +1,52 @@
+"""The simulator benchmark's bound: the ray tests dumped from a real rollout and replayed."""
+
+import numpy as np
+
+from sim import bench
+from sim.bound import dump_ray_tests, replay
+from sim.sensors import RAYS_PER_SENSOR
+
+
+def test_replay_runs_every_ray_test_the_rollout_casts():
+    n, steps = 6, 12
+    dumped, rolled = bench.avoider_batch("obstacle-avoidance", n), bench.avoider_batch("obstacle-avoidance", n)
+    pd, pr = bench.avoider_policy(n), bench.avoider_policy(n)
+    dump = dump_ray_tests(dumped, pd, steps)
+    cast = 0  # the rollout's own count: each step's rays times the surfaces its broad phase gave
+    for _ in range(steps):
+        rolled.rollout_tables(pr, 1)
+        cast += int((RAYS_PER_SENSOR * rolled.n_ir * (rolled._n_cand_seg + rolled._n_cand_circ)).sum())
+    assert dump.robot_steps == n * steps
+    assert replay(dump) == dump.tests == cast > 0
+    # the dump followed the rollout's trajectory exactly
+    np.testing.assert_array_equal(np.c_[dumped.x, dumped.y, dumped.th], np.c_[rolled.x, rolled.y, rolled.th])
+
+
+def test_replay_hits_lie_on_the_dumped_surfaces():
+    dump = dump_ray_tests(bench.avoider_batch("obstacle-avoidance", 4), bench.avoider_policy(4), 8)
+    R = dump.rays.shape[1]
+    best_d, best_c = np.empty(R), np.empty(R)
+    replay(dump, best_d, best_c)
+    hit = np.isfinite(best_d)
+    assert hit.any() and (best_d[hit] >= 0).all() and ((best_c[hit] >= 0) & (best_c[hit] <= 1 + 1e-12)).all()
+    ox, oy, dx, dy = dump.rays
+    owner = np.repeat(np.arange(dump.robot_steps), np.diff(dump.ray_start))
+    for r in np.flatnonzero(hit)[:50]:
+        px, py, k = ox[r] + best_d[r] * dx[r], oy[r] + best_d[r] * dy[r], owner[r]
+        gaps = []
+        for ax, ay, ux, uy, L in dump.seg[dump.seg_start[k]:dump.seg_start[k + 1]]:
+            t = min(max((px - ax) * ux + (py - ay) * uy, 0.0), L)
+            gaps.append(np.hypot(px - ax - t * ux, py - ay - t * uy))
+        for cx, cy, cr in dump.circ[dump.circ_start[k]:dump.circ_start[k + 1]]:
+            gaps.append(abs(np.hypot(px - cx, py - cy) - cr))
+        assert min(gaps) < 1e-9
+
+
+def test_bound_and_scaling_rows_exist_and_are_positive():
+    rows = bench.bound_rows(quick=True) + bench.scaling_rows(quick=True)
+    cases = [r["case"] for r in rows]
+    assert cases[:2] == ["rollout vs its ray-test bound, n=10", "rollout vs its ray-test bound, n=30"]
+    assert [c for c in cases if c.startswith("stage: ")] == [f"stage: {s}, n=30" for s in bench.STAGES]
+    assert sum(c.startswith("rollout, ") and "wall arena" in c for c in cases) == 2
+    assert sum(c.startswith("rollout, obstacle arena") for c in cases) == 2
+    assert all(r["value"] > 0 and r["baseline"] > 0 and r["unit"] == bench.NS_UNIT for r in rows)
