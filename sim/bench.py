@@ -226,12 +226,13 @@ def bound_time(world, n: int, steps: int, rounds: int, warmup: int = 20):
 
 
 def stage_times(world, n: int, steps: int, warmup: int = 20) -> dict[str, float]:
-    """Return the seconds each stage of :data:`STAGES` took over *steps* control steps of the
+    """Return the CPU seconds each stage of :data:`STAGES` took over *steps* control steps of the
     avoider batch, its compiled stages called one by one for all robots (what one thread of
-    the rollout runs, with a Python call between stages)."""
+    the rollout runs), less the time of the same calls on no robots (Python's call overhead,
+    which the rollout, one compiled call, does not pay)."""
     b = avoider_batch(world, n)
     P = avoider_policy(n)
-    b.rollout_tables(P, warmup)
+    _one_thread(lambda: b.rollout_tables(P, warmup))  # (no idle worker threads to count)
     table, nd, na, scale, bounds = b._lut_arguments()
     obs = np.empty((n, b.m), np.int32)
     virtual = np.empty((n, b.mv), np.int32)
@@ -242,44 +243,52 @@ def stage_times(world, n: int, steps: int, warmup: int = 20) -> dict[str, float]
     touched = np.zeros(n, bool)
     rec = np.empty((len(kernels.RECORD_ROWS), n))
     spent = dict.fromkeys(STAGES, 0.0)
-    clock = time.perf_counter
-    for _ in range(steps):
+    clock = time.process_time  # CPU time: the machine may be shared
+
+    def stages(hi: int, due: bool) -> tuple[float, ...]:
         t0 = clock()
-        if b.steps >= b._broadphase_until:
-            kernels.broadphase(0, n, b.x, b.y, b._seg, b._seg_lo, b._seg_hi, b._circ, b._n_circ, b._broad_reach,
+        if due:
+            kernels.broadphase(0, hi, b.x, b.y, b._seg, b._seg_lo, b._seg_hi, b._circ, b._n_circ, b._broad_reach,
                                b._cand_seg, b._n_cand_seg, b._cand_circ, b._n_cand_circ)
-            b._broadphase_until = b.steps + BROADPHASE_EVERY
-        kernels.sense_ir(0, n, b.x, b.y, b.th, b._seg, b._cand_seg, b._n_cand_seg, b._circ, b._cand_circ,
+        kernels.sense_ir(0, hi, b.x, b.y, b.th, b._seg, b._cand_seg, b._n_cand_seg, b._circ, b._cand_circ,
                          b._n_cand_circ, b.radius, b.reach, b._near_margin, b.n_ir, b.ir_mount, b.ir_rays, b.ir_lut,
                          b.ir_weights, b._near, b._resp, table, nd, na, scale, bounds, b._mount_x, b._mount_y,
                          b._mount_r2, b._ray_x, b._ray_y)
-        kernels.ir_values(0, n, b._resp, b.n_ir, b.ir_slot, b.ir_mount, b._values)
+        kernels.ir_values(0, hi, b._resp, b.n_ir, b.ir_slot, b.ir_mount, b._values)
         if b._any_light:
-            kernels.light_readings(0, n, b.x, b.y, b.th, b._light_on, b.n_light, b.light_body, b.light_slot,
+            kernels.light_readings(0, hi, b.x, b.y, b.th, b._light_on, b.n_light, b.light_body, b.light_slot,
                                    b.lights, b.n_lights, b._seg, b._seg_lo, b._seg_hi, b._circ, b._n_circ, b._values)
         t1 = clock()
-        kernels.readings(0, n, b._values, b.keys, b.steps, b.channels, b.noise, b.floor, obs, virtual)
+        kernels.readings(0, hi, b._values, b.keys, b.steps, b.channels, b.noise, b.floor, obs, virtual)
         t2 = clock()
-        kernels.table_indices(0, n, obs, P.pair_start, P.unit, P.bit, P.state, P.n_atoms, P.lcol, P.lval, P.rcol,
+        kernels.table_indices(0, hi, obs, P.pair_start, P.unit, P.bit, P.state, P.n_atoms, P.lcol, P.lval, P.rcol,
                               P.rval, P.shift, P.offset, P.table, P.block_start, P.block_nodes, P.block_delays,
                               P.block_root, P.block_bit, P.node_kind, P.node_a, P.node_b, P.node_orf, P.node_inv,
                               P.node_lcol, P.node_lval, P.node_rcol, P.node_rval, P.node_slot, P.delay_src,
                               P.gate_state, value, index)
-        kernels.table_commands(0, n, index, b.table, b.table_len, cmd)
+        kernels.table_commands(0, hi, index, b.table, b.table_len, cmd)
         t3 = clock()
-        kernels.move(0, n, cmd, b.keys, b.steps, _WHEEL_CHANNELS, b.noise, b.max_wheel_speed, b.wheel_gain,
+        kernels.move(0, hi, cmd, b.keys, b.steps, _WHEEL_CHANNELS, b.noise, b.max_wheel_speed, b.wheel_gain,
                      b.substeps, b.h, b.lag_end, b.lag_mean, b.wheel_radius, b.wheel_base, b.radius, b.x, b.y, b.th,
                      b.wl, b.wr, b._near, b._seg, b._cand_seg, b._n_cand_seg, b._circ, b._cand_circ, b._n_cand_circ,
                      b.has_box, b.nbox, b._seg_hi, b._n_circ, b.bcx, b.bcy, b.bcos, b.bsin, b.bhx, b.bhy, b._box_off,
                      _BOX_FRACTIONS, physics.CONTACT_ITERATIONS, physics.BUMP_DEPTH, b._motion, bump, touched)
         t4 = clock()
-        kernels.records(0, n, obs, virtual, b.is_ir, b.n_virtual, b.front_idx, b.front_count, b._motion, b.dt,
+        kernels.records(0, hi, obs, virtual, b.is_ir, b.n_virtual, b.front_idx, b.front_count, b._motion, b.dt,
                         b.max_wheel_speed, b.max_turn, b.th, b.bcx, b.bcy, b.box_start, b.has_box, b.x, b.y, b.grid,
                         b.grid_n, b.visited, b._n_visited, rec)
         t5 = clock()
+        return t0, t1, t2, t3, t4, t5
+
+    for _ in range(steps):
+        due = b.steps >= b._broadphase_until
+        full = stages(n, due)
+        if due:
+            b._broadphase_until = b.steps + BROADPHASE_EVERY
+        empty = stages(0, due)  # nothing moves: the loops over robots are empty
         b.steps += 1
-        for name, a, z in zip(STAGES, (t0, t1, t2, t3, t4), (t1, t2, t3, t4, t5)):
-            spent[name] += z - a
+        for k, name in enumerate(STAGES):
+            spent[name] += (full[k + 1] - full[k]) - (empty[k + 1] - empty[k])
     return spent
 
 
@@ -316,7 +325,7 @@ def bound_rows(quick: bool = False) -> list[dict]:
     for name in STAGES:
         rows.append({"case": f"stage: {name}, n={n}", "value": spent[name] * per, "unit": NS_UNIT,
                      "baseline": bound_ns, "baseline_name": "ray-test bound", "higher_is_better": False,
-                     "note": "stage by stage, a Python call between stages"})
+                     "note": "CPU time, stage by stage, less the call overhead"})
     return rows
 
 
