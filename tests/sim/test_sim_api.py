@@ -60,8 +60,11 @@ def test_bench_quick_smoke():
     rows = bench.run(quick=True)
     assert len(rows) >= 5
     for row in rows:
-        assert set(row) == {"case", "value", "unit", "baseline", "baseline_name"}
-        assert row["unit"] == "robot-steps/s" and row["baseline_name"] in (bench.BASELINE, bench.SINGLE_BASELINE)
+        assert {"case", "value", "unit", "baseline", "baseline_name"} <= set(row)
+        if row["unit"] == "robot-steps/s":
+            assert row["baseline_name"] in (bench.BASELINE, bench.SINGLE_BASELINE)
+        else:  # the bound, stage and scaling rows (tests/sim/test_sim_bench.py)
+            assert row["unit"] == bench.NS_UNIT and row["higher_is_better"] is False
         assert row["value"] > 0 and row["baseline"] > 0
     assert [r["baseline_name"] for r in rows].count(bench.SINGLE_BASELINE) == 1
 
