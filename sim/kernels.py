@@ -262,12 +262,13 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
     half = K // 2
     for i in range(lo, hi):
         px, py, r = x[i], y[i], radius[i]
-        c = math.cos(th[i])
-        s = math.sin(th[i])
         nq = n_ir[i]
-        for k in range(K * mi):
-            best_d[k] = _INF
-            best_c[k] = 0.0
+        # the heading's cosine and sine and the rays' nearest hits are set up for the first
+        # surface within reach; a robot with none reads 0 on every sensor (as its rays, all
+        # missing, would give)
+        seen = False
+        c = 0.0
+        s = 0.0
         close = False
         lim = reach[i]
         margin = near_margin[i]
@@ -282,6 +283,13 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
                 continue
             if one and not ((px - ax) * uy - (py - ay) * ux >= -r * _SIDE):
                 continue
+            if not seen:
+                seen = True
+                c = math.cos(th[i])
+                s = math.sin(th[i])
+                for lane in range(K * mi):
+                    best_d[lane] = _INF
+                    best_c[lane] = 0.0
             rx = ax - px
             ry = ay - py
             bax = c * rx + s * ry
@@ -333,6 +341,13 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
                 close = True
             if not d <= lim:
                 continue
+            if not seen:
+                seen = True
+                c = math.cos(th[i])
+                s = math.sin(th[i])
+                for lane in range(K * mi):
+                    best_d[lane] = _INF
+                    best_c[lane] = 0.0
             rx = cx - px
             ry = cy - py
             bcx = c * rx + s * ry
@@ -367,6 +382,10 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
                     best_c[lane] = cs if nearer else (fmax(bc, cs) if tie else bc)
                     best_d[lane] = sd if nearer else bd
         near[i] = close
+        if not seen:
+            for q in range(nq):
+                resp[i, q] = 0.0
+            continue
         for q in range(nq):
             rng = mount[i, q, 3]
             lut = is_lut[i, q]
