@@ -12,6 +12,9 @@ from circuitc.errors import CircuitcError
 from circuitc.pipeline import run as pipeline
 from tests.toolchain import chromium, require_tool
 
+#: the number of stages, as the run log counts them ("[2/N] circuit ...")
+N = len(pipeline.STAGES)
+
 TINY = ["--generations", "2", "--pop", "6", "--trials", "1", "--steps", "60", "--verify-trials", "2", "--quiet"]
 STAGE_FOLDERS = ("evolve", "circuit", "trajectory", "verify", "transfer", "firmware", "build", "report")
 
@@ -166,17 +169,17 @@ def test_resume_reruns_a_stage_whose_files_are_missing_changed_or_unreadable(run
     (out / "circuit" / "circuit.v").unlink()
     assert main(["run", "coevolve-obstacle-avoidance", "--out", str(out), *TINY[:-1], "--resume"]) == 0
     log = capsys.readouterr().err
-    assert "[1/7] evolve: finished earlier, kept" in log
-    assert "[2/7] circuit: finished earlier, but circuit/circuit.v: missing: running it again" in log
-    assert "[4/7] verify ..." in log and "finished earlier, kept" not in log.split("[2/7]", 1)[1]
+    assert f"[1/{N}] evolve: finished earlier, kept" in log
+    assert f"[2/{N}] circuit: finished earlier, but circuit/circuit.v: missing: running it again" in log
+    assert f"[4/{N}] verify ..." in log and "finished earlier, kept" not in log.split(f"[2/{N}]", 1)[1]
     assert (out / "circuit" / "circuit.v").read_text() == verilog
 
     (out / "verify" / "verify.json").write_text("{ not json")
     (out / "trajectory" / "trajectory.png").write_bytes(b"")
     assert main(["run", "coevolve-obstacle-avoidance", "--out", str(out), *TINY[:-1], "--resume"]) == 0
     log = capsys.readouterr().err
-    assert "[2/7] circuit: finished earlier, kept" in log
-    assert "[3/7] trajectory: finished earlier, but trajectory/trajectory.png: changed since the stage wrote it" in log
+    assert f"[2/{N}] circuit: finished earlier, kept" in log
+    assert f"[3/{N}] trajectory: finished earlier, but trajectory/trajectory.png: changed since the stage wrote it" in log
     assert json.loads((out / "verify" / "verify.json").read_text())["identical"]
 
 
