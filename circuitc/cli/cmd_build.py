@@ -29,6 +29,7 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=options.seed, metavar="S", help="re-simulation seed (default: the individual's, else 0)")
     p.add_argument("--no-resim", action="store_true", help="skip the re-simulation of the built body")
     p.set_defaults(func=run_build_sheet)
+    register_check(subparsers)
 
 
 def run_build_sheet(args) -> int:
@@ -58,3 +59,32 @@ def run_build_sheet(args) -> int:
         if resim.worse:
             print(f"  {resim.worse}")
     return 0
+
+
+def register_check(subparsers) -> None:
+    """Add the ``build-check`` command to *subparsers*."""
+    p = subparsers.add_parser(
+        "build-check", help="check that an LDraw model is a robot that can be built",
+        description="Load every part of MODEL from the LDraw library and report parts not connected to the rest, "
+                    "overlapping solids, the ground contact, footprint, wheel base and sensor bearings. Exit status "
+                    "0 when the model passes, 1 when it has problems, 2 for bad input.")
+    p.add_argument("model", help="LDraw model (.ldr or .mpd)")
+    p.add_argument("--ldraw", metavar="DIR", help="LDraw parts library (default: $LDRAWDIR)")
+    p.set_defaults(func=run_build_check)
+
+
+def run_build_check(args) -> int:
+    """Check ``args.model`` against the library; print the report; return 0, or 1 on problems."""
+    from circuitc.lego.catalog import load_catalog
+    from circuitc.lego.check import check_model
+    from circuitc.lego.library import resolve_library
+    from circuitc.lego.model import read_model
+
+    lib = str(resolve_library(args.ldraw))
+    parts = read_model(args.model)
+    if not parts:
+        raise CircuitcError(args.model, "holds no parts")
+    report = check_model(lib, parts, load_catalog().sensor_facings())
+    print(f"{args.model}: " + ("passes" if report.ok else f"{len(report.problems)} problems"))
+    print(report.summary())
+    return 0 if report.ok else 1

@@ -119,6 +119,7 @@ class SensorPart:
     part: Part
     reads: str
     outline_mm: tuple[float, float, float]
+    facing_ldraw: tuple[float, float, float] = (0.0, 0.0, -1.0)   # its sensing face, in the part's frame
 
 
 @dataclass(frozen=True)
@@ -172,6 +173,14 @@ class Catalog:
     sources: Mapping[str, str]
     assemblies: Mapping[str, str]
     attribution: str
+
+    def sensor_facings(self) -> dict[str, tuple[float, float, float]]:
+        """Return each sensor part's file mapped to the direction its face looks, in the part's frame."""
+        out = {}
+        for kit in self.kits.values():
+            for s in (kit.ir_sensor, kit.light_sensor):
+                out[s.part.file] = s.facing_ldraw
+        return out
 
     def kit(self, name: str) -> Kit:
         """Return the kit called *name* (``rcx``, ``nxt``, ``ev3``); raise a one-line error otherwise."""
@@ -229,7 +238,9 @@ def catalog_from_dict(data: dict) -> Catalog:
                        float(m["mass_g"]), float(m["output_inertia_kgm2"]), m["speed_source"], m["inertia_note"],
                        _tuple3(m["outline_mm"], k))
               for k, m in data["motors"].items()}
-    sensors = {k: SensorPart(k, part(s["part"]), s["reads"], _tuple3(s["outline_mm"], k)) for k, s in data["sensors"].items()}
+    sensors = {k: SensorPart(k, part(s["part"]), s["reads"], _tuple3(s["outline_mm"], k),
+                             _tuple3(s.get("facing_ldraw", [0, 0, -1]), k))
+               for k, s in data["sensors"].items()}
     muxes = {k: Multiplexer(k, m["name"], m["maker"], int(m["channels"]), m["source"], m["note"])
              for k, m in data["multiplexers"].items()}
     bricks = {k: Brick(k, part(b["part"]), int(b["input_ports"]), int(b["output_ports"]), float(b["mass_g"]),

@@ -1,0 +1,137 @@
+"""The build checker on real LDraw geometry: shipped chassis pass, each planted defect is found."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from circuitc.cli.main import main
+from circuitc.lego.chassis import WheelParts, nxt_chassis
+from circuitc.lego.check import BEARING_TOL_DEG, check_model
+from circuitc.lego.library import part_geometry
+from circuitc.lego.model import parse_model
+from tests.lego.ldraw_lib import ldraw_library
+
+AXLES = {3: "4519.dat", 4: "3705.dat", 5: "32073.dat", 6: "3706.dat", 7: "44294.dat", 8: "3707.dat",
+         10: "3737.dat", 12: "3708.dat"}
+WHEELS = [("2994.dat", "6578.dat"), ("55982.dat", "35578.dat"), ("56145c02.dat", None), ("22253c02.dat", None),
+          ("86652c01.dat", None)]
+
+
+@pytest.fixture(scope="module")
+def lib():
+    return ldraw_library()
+
+
+def wheel_parts(lib, rim, tyre):
+    lo, hi = part_geometry(lib, rim).bbox
+    zlo, zhi, r = lo[2], hi[2], (hi[1] - lo[1]) / 2
+    if tyre:
+        tlo, thi = part_geometry(lib, tyre).bbox
+        zlo, zhi, r = min(zlo, tlo[2]), max(zhi, thi[2]), (thi[1] - tlo[1]) / 2
+    return WheelParts(rim, tyre, float(zlo), float(zhi), float(r))
+
+
+def text_of(pieces):
+    lines = []
+    for p in pieces:
+        if p.role_line():
+            lines.append(p.role_line())
+        lines.append(p.line())
+    return "\n".join(lines) + "\n"
+
+
+def chassis(lib, wheel=WHEELS[0], spacers=1):
+    return nxt_chassis(wheel_parts(lib, *wheel), spacers, AXLES)
+
+
+@pytest.mark.parametrize("wheel", WHEELS, ids=[w[0] for w in WHEELS])
+def test_every_nxt_wheel_variant_passes(lib, wheel):
+    report = check_model(lib, parse_model(text_of(chassis(lib, wheel))), {})
+    assert report.ok, report.summary()
+    assert len(report.components) == 1
+    assert len(report.ground_parts) == 3
+    assert report.overlaps == []
+
+
+def moved(pieces, index, dx=0.0, dy=0.0, dz=0.0):
+    out = list(pieces)
+    p = out[index]
+    out[index] = type(p)(p.file, p.colour, (p.pos[0] + dx, p.pos[1] + dy, p.pos[2] + dz), p.matrix, p.step, p.role,
+                         p.attrs, p.comment)
+    return out
+
+
+def index_of(pieces, file):
+    return next(k for k, p in enumerate(pieces) if p.file == file)
+
+
+def test_a_part_one_mm_off_its_connection_is_not_connected(lib):
+    pieces = chassis(lib)
+    k = index_of(pieces, "39370c01.dat")                 # the castor, held by two pins
+    report = check_model(lib, parse_model(text_of(moved(pieces, k, dx=2.5))), {})   # 2.5 LDU = 1 mm
+    assert not report.ok
+    assert any("not connected" in p and "39370c01.dat" in p for p in report.problems), report.problems
+    k = index_of(pieces, "32525.dat")                    # a standing beam, moved 1 mm up
+    report = check_model(lib, parse_model(text_of(moved(pieces, k, dy=-2.5))), {})
+    assert any("not connected" in p and "32525.dat" in p for p in report.problems), report.problems
+
+
+def test_two_parts_overlapping_are_reported(lib):
+    pieces = chassis(lib)
+    k = index_of(pieces, "53788.dat")                    # the brick pressed 8 mm down into the motors
+    report = check_model(lib, parse_model(text_of(moved(pieces, k, dy=20))), {})
+    hits = [(i, j, v) for i, j, v in report.overlaps if "53788.dat" in (report.names[i] + report.names[j])]
+    assert hits and max(v for *_, v in hits) > 100, report.summary()
+
+
+def test_a_castor_below_the_wheel_plane_is_reported(lib):
+    pieces = chassis(lib)
+    ks = [k for k, p in enumerate(pieces) if p.step == "castor"]
+    for k in ks:                                         # castor and its pins 18.5 mm down, still joined
+        pieces = moved(pieces, k, dy=46.25)
+    pieces = moved(pieces, index_of(pieces, "41239.dat"), dy=0)
+    report = check_model(lib, parse_model(text_of(pieces)), {})
+    assert any(p.startswith("ground:") and "pitch" in p for p in report.problems), report.problems
+
+
+def test_a_mirrored_model_is_reported(lib):
+    pieces = chassis(lib)
+    flip = np.diag([-1.0, 1.0, 1.0])
+    mirrored = [type(p)(p.file, p.colour, (-p.pos[0], p.pos[1], p.pos[2]), flip @ p.matrix @ flip, p.step, p.role,
+                        p.attrs, p.comment) for p in pieces]
+    report = check_model(lib, parse_model(text_of(mirrored)), {})
+    assert any(p.startswith("mirrored") for p in report.problems), report.problems
+
+
+def test_sensor_bearing_is_measured_from_the_part(lib):
+    # an NXT light sensor alone, turned to face 30 degrees left of ahead (the robot's left is +X)
+    theta = np.radians(30)
+    turn = np.array([[np.cos(theta), 0, -np.sin(theta)], [0, 1, 0], [np.sin(theta), 0, np.cos(theta)]])
+    face = np.array([np.sin(theta), 0, -np.cos(theta)]) * 200
+    m = " ".join(f"{v:g}" for v in turn.reshape(-1))
+    text = (f"0 // circuitc role sensor name=IR0.08 bearing=30\n1 15 {face[0]:g} 0 {face[2]:g} {m} 55969.dat\n")
+    report = check_model(lib, parse_model(text), {"55969.dat": (0.0, 0.0, -1.0)})
+    (s,) = report.sensors
+    assert abs(s.facing_error) < 0.01
+    assert abs(s.bearing_error) < BEARING_TOL_DEG
+    report = check_model(lib, parse_model(text.replace("bearing=30", "bearing=-30")), {"55969.dat": (0.0, 0.0, -1.0)})
+    assert any("sensor IR0.08" in p for p in report.problems)
+
+
+def test_build_check_command(lib, tmp_path, capsys):
+    good = tmp_path / "good.ldr"
+    good.write_text(text_of(chassis(lib)))
+    assert main(["build-check", str(good), "--ldraw", lib]) == 0
+    assert "passes" in capsys.readouterr().out
+    bad = tmp_path / "bad.ldr"
+    pieces = chassis(lib)
+    bad.write_text(text_of(moved(pieces, index_of(pieces, "39370c01.dat"), dx=2.5)))
+    assert main(["build-check", str(bad), "--ldraw", lib]) == 1
+    assert "not connected" in capsys.readouterr().out
+    assert main(["build-check", str(tmp_path / "missing.ldr"), "--ldraw", lib]) == 2
+    assert main(["build-check", str(good), "--ldraw", str(tmp_path)]) == 2
+    assert "is not an LDraw library" in capsys.readouterr().err
+    (tmp_path / "broken.ldr").write_text("1 16 0 0 zero 1 0 0 0 1 0 0 0 1 3001.dat\n")
+    assert main(["build-check", str(tmp_path / "broken.ldr"), "--ldraw", lib]) == 2
+    assert "broken.ldr:1" in capsys.readouterr().err
