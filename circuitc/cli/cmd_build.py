@@ -48,8 +48,10 @@ def run_build_sheet(args) -> int:
                        plan=plan)
     paths = write_sheet(sheet, args.output)
     plan = sheet.plan
+    base = (f"wheel base {plan.check.wheel_base_mm / 10:.2f} cm (measured)" if plan.check is not None
+            else f"{plan.wheel_base_studs}-stud wheel base")
     print(f"{args.output}: {len(paths)} files for {plan.kit.name}: wheel {plan.wheel.lego_size or plan.wheel.id}, "
-          f"{plan.wheel_base_studs}-stud wheel base, {len(plan.sensors)} sensors"
+          f"{base}, {len(plan.sensors)} sensors"
           + (f" ({plan.multiplexers} multiplexer{'s' if plan.multiplexers > 1 else ''})" if plan.multiplexers else ""))
     for w in plan.warnings:
         print(f"  warning: {w}")

@@ -68,6 +68,23 @@ def bill_of_materials(plan: BuildPlan, catalog: Catalog | None = None) -> list[B
     return out
 
 
+def bom_from_model(model: str, lib: str, loose: list[tuple[str, int, str]]) -> list[BomRow]:
+    """Return the BOM counted from the type-1 lines of *model*, titled with the LDraw titles.
+
+    *loose* lists (name, quantity, reason) for what the model does not place (cables, a
+    multiplexer LDraw lacks); each becomes a row with an empty ``ldraw_file`` and the reason.
+    """
+    from circuitc.lego.library import part_geometry
+    from circuitc.lego.model import parse_model
+
+    counts: "OrderedDict[str, int]" = OrderedDict()
+    for p in parse_model(model):
+        counts[p.file] = counts.get(p.file, 0) + 1
+    rows = [BomRow(f[:-4] if f.endswith(".dat") else f, f, part_geometry(lib, f).title, n) for f, n in counts.items()]
+    rows += [BomRow("loose", "", f"{name} (loose: {reason})", n) for name, n, reason in loose]
+    return rows
+
+
 def bom_csv(rows: list[BomRow]) -> str:
     """Return the rows as CSV text with the header ``part,ldraw_file,name,quantity``."""
     buf = io.StringIO()

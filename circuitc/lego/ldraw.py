@@ -4,8 +4,8 @@ LDraw facts used (catalog source "ldraw-units"): 1 LDU = 0.4 mm, a stud is 20 LD
 24 LDU, a plate 8 LDU; -Y is up. A type-1 line reads ``1 <colour> x y z a b c d e f g h i
 <file>``: the part's position (LDU) and the rows of its rotation matrix.
 
-The robot's body frame (x ahead, y left, z up, mm) maps to LDraw as X = -y, Y = -z, Z = -x, so
-the robot faces -Z. Part orientations follow the library's conventions as far as they are known
+The robot's body frame (x ahead, y left, z up, mm) maps to LDraw as X = y, Y = -z, Z = -x, so
+the robot faces -Z and its left is +X. Part orientations follow the library's conventions as far as they are known
 here (axles along X, wheels and gears turning about Z, beams lying along Z with vertical holes);
 the model shows where every part goes, not a step-by-step assembly.
 """
@@ -46,7 +46,7 @@ class Placement:
 def yaw(theta: float) -> Matrix:
     """Return the LDraw rotation that turns a part facing -Z to face bearing *theta* (rad, CCW)."""
     c, s = math.cos(theta), math.sin(theta)
-    return (c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+    return (c, 0.0, -s, 0.0, 1.0, 0.0, s, 0.0, c)
 
 
 def _num(v: float) -> str:
@@ -57,7 +57,7 @@ def _num(v: float) -> str:
 
 def type1_line(p: Placement) -> str:
     """Return the LDraw type-1 line of *p* (position converted from mm to LDU)."""
-    X, Y, Z = -p.y / LDU_MM, -p.z / LDU_MM, -p.x / LDU_MM
+    X, Y, Z = p.y / LDU_MM, -p.z / LDU_MM, -p.x / LDU_MM
     fields = [_num(X), _num(Y), _num(Z)] + [_num(m) for m in p.matrix]
     return f"1 {p.colour} {' '.join(fields)} {p.file}"
 

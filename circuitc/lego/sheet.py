@@ -8,6 +8,7 @@ beside the target and moves them into place, so an error leaves nothing written.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import shutil
@@ -18,16 +19,21 @@ from pathlib import Path
 import jinja2
 
 from circuitc.body import BodyPlan
-from circuitc.lego.bom import BomRow, bill_of_materials, bom_csv
+from circuitc.lego.bom import BomRow, bill_of_materials, bom_csv, bom_from_model
 from circuitc.lego.catalog import Catalog, load_catalog
 from circuitc.lego.drawing import top_view_svg
 from circuitc.lego.ldraw import ldraw_model
+from circuitc.lego.library import default_library
+from circuitc.lego.nxt_model import build_checked_model
 from circuitc.lego.sensors import sensors_to_mount
 from circuitc.lego.snap import BuildPlan, snap_body
 from circuitc.errors import CircuitcError
 from circuitc.individual import Individual, individual_to_json
 from circuitc.resources import templates_dir
 from circuitc.tree.printer import to_text
+
+#: kits whose model is a designed chassis that the build checker passes
+CHECKED_KITS = ("nxt",)
 
 #: the files a sheet writes, in this order
 OUTPUT_FILES = ("sheet.html", "sheet.md", "bom.csv", "model.ldr", "built-body.json", "top-view.svg")
@@ -120,7 +126,27 @@ def _context(sheet_ind: Individual, plan: BuildPlan, bom: list[BomRow], svg: str
         "mass": f"{plan.mass_g:.0f}",
         "attribution": catalog.attribution,
         "resim": resim,
+        "check": plan.check.summary().splitlines() if plan.check is not None else None,
+        "steps": _steps(plan.model),
     }
+
+
+def _steps(model: str) -> list[dict]:
+    """Return each build step of *model*: its words and the parts it adds (file, count)."""
+    from circuitc.lego.model import parse_model
+
+    if not model:
+        return []
+    words = [line[len("0 // step: "):] for line in model.splitlines() if line.startswith("0 // step: ")]
+    parts = parse_model(model)
+    out = []
+    for k, text in enumerate(words):
+        counts: dict[str, int] = {}
+        for p in parts:
+            if p.step == k:
+                counts[p.file] = counts.get(p.file, 0) + 1
+        out.append({"number": k + 1, "text": text, "parts": [f"{n} x {f}" for f, n in counts.items()]})
+    return out
 
 
 def plan_build(ind: Individual, kit: str, *, source: str = "", multiplexer: bool = False,
@@ -135,7 +161,29 @@ def plan_build(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
     if not isinstance(ind.body, BodyPlan):
         raise CircuitcError(f"{source}: body" if source else "body",
                             f"a build sheet needs an evolved body plan, not the fixed body {ind.body.name!r}")
-    return snap_body(ind.body, sensors_to_mount(ind.brain), kit_obj, multiplexer=multiplexer, catalog=catalog)
+    plan = snap_body(ind.body, sensors_to_mount(ind.brain), kit_obj, multiplexer=multiplexer, catalog=catalog)
+    lib = default_library()
+    if kit_obj.key in CHECKED_KITS and lib is not None:
+        title = f"circuitc build of {Path(source).name or 'robot'} ({kit_obj.name})"
+        plan, model, report = build_checked_model(plan, catalog, str(lib), title, loose_parts(plan))
+        plan = dataclasses.replace(plan, model=model, check=report)
+    else:
+        why = "no LDraw library (give LDRAWDIR)" if lib is None else "no checked chassis design for this kit yet"
+        plan = dataclasses.replace(plan, warnings=plan.warnings + (
+            f"model.ldr is a parts layout, not a checked build ({why}): check it with circuitc build-check",))
+    return plan
+
+
+def loose_parts(plan: BuildPlan) -> list[tuple[str, int, str]]:
+    """Return (name, quantity, reason) of the parts the checked model does not place."""
+    out = [(f"{m.part.part.name} ({m.part.part.file}) for {m.terminal.name} on port {m.port}", 1,
+            f"mount at bearing {math.degrees(m.direction):.1f} deg, mount point ({m.mount_x:.0f}, {m.mount_y:.0f}) mm; "
+            f"its mounting is not designed in the model yet") for m in plan.sensors]
+    out.append(("connector cables", 2 + len(plan.sensors), "one per motor and per sensor; cables are not modelled"))
+    if plan.multiplexers:
+        mux = plan.kit.multiplexer
+        out.append((mux.name, plan.multiplexers, f"{mux.maker}; {mux.note}"))
+    return out
 
 
 def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool = False, resim=None,
@@ -150,7 +198,10 @@ def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
     kit_obj = catalog.kit(kit)
     if plan is None:
         plan = plan_build(ind, kit, source=source, multiplexer=multiplexer, catalog=catalog)
-    bom = bill_of_materials(plan, catalog)
+    if plan.model:
+        bom = bom_from_model(plan.model, str(default_library()), loose_parts(plan))
+    else:
+        bom = bill_of_materials(plan, catalog)
     svg = top_view_svg(plan)
     built = built_individual(ind, plan)
     env = _environment()
@@ -159,8 +210,8 @@ def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
         "sheet.html": env.get_template("lego/sheet.html.j2").render(**ctx),
         "sheet.md": env.get_template("lego/sheet.md.j2").render(**ctx),
         "bom.csv": bom_csv(bom),
-        "model.ldr": ldraw_model(plan, title=f"circuitc build of {Path(source).name or 'robot'} ({kit_obj.name})",
-                                 catalog=catalog),
+        "model.ldr": plan.model or ldraw_model(plan, title=f"circuitc build of {Path(source).name or 'robot'} "
+                                                          f"({kit_obj.name})", catalog=catalog),
         "built-body.json": individual_to_json(built),
         "top-view.svg": svg,
     }

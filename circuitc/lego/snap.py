@@ -199,6 +199,8 @@ class BuildPlan:
     mass_g: float
     deviations: tuple[Deviation, ...]
     warnings: tuple[str, ...] = field(default=())
+    model: str = ""             # the checked LDraw model, where the kit has a checked design
+    check: object = None        # its CheckReport
 
     # ---- geometry shared by the drawing and the LDraw model ----
     @property

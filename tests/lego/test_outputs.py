@@ -48,8 +48,10 @@ def test_ldraw_model_has_valid_type1_lines_with_real_parts(nxt_sheet):
         assert det == pytest.approx(1.0, abs=1e-3), line      # a rotation, never a mirror
         assert all(abs(v) < 2000 for v in pos)               # within 80 cm, in LDU
     assert files <= LDRAW_FILES
-    for needed in ("53788.dat", "53787.dat", "55969.dat", "2994.dat", "6578.dat"):
+    for needed in ("53788.dat", "53787.dat", "2994.dat", "6578.dat", "39370c01.dat"):
         assert needed in files
+    assert "0 STEP" in lines
+    assert "55969.dat" not in files and "55969.dat" in nxt_sheet.files["bom.csv"]   # loose, with its reason
     for line in lines:
         assert line.split()[0] in ("0", "1")
 
@@ -57,13 +59,29 @@ def test_ldraw_model_has_valid_type1_lines_with_real_parts(nxt_sheet):
 def test_bom_csv_lists_real_parts(nxt_sheet):
     rows = list(csv.DictReader(io.StringIO(nxt_sheet.files["bom.csv"])))
     assert list(rows[0]) == ["part", "ldraw_file", "name", "quantity"]
-    by_part = {r["part"]: r for r in rows}
-    assert by_part["55969"]["quantity"] == "8" and by_part["53787"]["quantity"] == "2"
-    assert by_part["NSX2020"]["ldraw_file"] == "" and by_part["NSX2020"]["quantity"] == "2"
+    by_part = {r["part"]: r for r in rows if r["ldraw_file"]}
+    assert by_part["53787"]["quantity"] == "2" and by_part["53788"]["quantity"] == "1"
+    loose = [r for r in rows if not r["ldraw_file"]]
+    assert sum("55969.dat" in r["name"] for r in loose) == 8
+    assert any("NSX2020" in r["name"] and r["quantity"] == "2" for r in loose)
+    titles = dict(line.split("\t")[:2] for line in TSV.read_text(encoding="utf-8").splitlines()[1:])
     for r in rows:
         if r["ldraw_file"]:
             assert r["ldraw_file"] in LDRAW_FILES and r["ldraw_file"] == r["part"] + ".dat"
+            assert r["name"] == titles[r["ldraw_file"]]          # exactly the LDraw title
         assert int(r["quantity"]) > 0
+
+
+def test_bom_counts_equal_the_model(nxt_sheet):
+    from collections import Counter
+
+    from circuitc.lego.model import parse_model
+
+    placed = Counter(p.file for p in parse_model(nxt_sheet.files["model.ldr"]))
+    rows = list(csv.DictReader(io.StringIO(nxt_sheet.files["bom.csv"])))
+    assert {r["ldraw_file"]: int(r["quantity"]) for r in rows if r["ldraw_file"]} == dict(placed)
+    assert nxt_sheet.plan.check.ok
+    assert nxt_sheet.plan.built.wheel_base == pytest.approx(nxt_sheet.plan.check.wheel_base_mm / 10, abs=1e-3)
 
 
 def test_svg_is_well_formed_and_to_scale(nxt_sheet):

@@ -1,0 +1,129 @@
+"""The checked LDraw model of an NXT build: the chassis of :mod:`circuitc.lego.chassis` chosen for a plan.
+
+:func:`build_checked_model` picks the wheel and the half-bush spacers for the plan's wheel and
+wheel base, writes the model in LDraw STEP order with each part's role and kit colour, runs the
+checker on it and returns the model text and the report; the plan's built body is then the
+measured one (wheel base, wheel radius, body size from the parts' real geometry).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from circuitc.body import BOUNDS, BodyPlan, check_body_plan
+from circuitc.errors import CircuitcError
+from circuitc.lego.catalog import Catalog, Wheel
+from circuitc.lego.chassis import HUB_FACE_X, Piece, WheelParts, nxt_chassis
+from circuitc.lego.check import CheckReport, check_model
+from circuitc.lego.library import part_geometry
+from circuitc.lego.model import parse_model
+from circuitc.lego.snap import BuildPlan, Deviation
+
+#: the NXT motor's hub reaches 11.6 mm below the axle: smaller wheels drag it (and miss the castor)
+MIN_NXT_WHEEL_RADIUS_MM = 15.0
+#: at most this many half bushes between hub and wheel
+MAX_SPACERS = 4
+#: the order the steps are built in, and what each adds
+STEPS = (("motors", "Join the two motors with the rear cross beam and four friction pins."),
+         ("castor", "Pin the ball castor behind the cross beam with two long pins."),
+         ("wheels", "Push an axle into each motor hub, then the half bushes and the wheel."),
+         ("brick", "Lay the NXT on top of the motors."),
+         ("towers", "Fasten the NXT on each side with two standing beams and long pins: one into the motor, the "
+                    "rest into the NXT's side holes."))
+
+
+def wheel_parts(lib: str, wheel: Wheel) -> WheelParts:
+    """Return the placed shape of catalog *wheel*, measured from its LDraw parts."""
+    rim = wheel.assembly or wheel.rim.file
+    lo, hi = part_geometry(lib, rim).bbox
+    zlo, zhi, r = float(lo[2]), float(hi[2]), float(hi[1] - lo[1]) / 2
+    tyre = None if wheel.assembly else wheel.tyre.file
+    if tyre:
+        tlo, thi = part_geometry(lib, tyre).bbox
+        zlo, zhi, r = min(zlo, float(tlo[2])), max(zhi, float(thi[2])), float(thi[1] - tlo[1]) / 2
+    return WheelParts(rim, tyre, zlo, zhi, r)
+
+
+def model_text(pieces: list[Piece], title: str, note: str, loose: list[tuple[str, int, str]]) -> str:
+    """Return the LDraw model of *pieces* in STEP order, with a header and the loose parts noted."""
+    lines = [f"0 {title}", "0 Name: model.ldr", "0 Author: circuitc build-sheet", f"0 // {note}",
+             "0 // Parts from the LDraw parts library, licensed CC BY 4.0 by LDraw.org",
+             "0 // Units: LDU (1 LDU = 0.4 mm); the robot faces -Z, -Y is up, its left is +X"]
+    for step, words in STEPS:
+        group = [p for p in pieces if p.step == step]
+        if not group:
+            continue
+        lines.append(f"0 // step: {words}")
+        for p in group:
+            if p.comment:
+                lines.append(f"0 // {p.comment}")
+            if p.role_line():
+                lines.append(p.role_line())
+            lines.append(p.line())
+        lines.append("0 STEP")
+    for name, n, reason in loose:
+        lines.append(f"0 // loose: {n} x {name}: {reason}")
+    return "\n".join(lines) + "\n"
+
+
+def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
+                        loose: list[tuple[str, int, str]]) -> tuple[BuildPlan, str, CheckReport]:
+    """Design, write and check the NXT model for *plan*; return (measured plan, model text, report).
+
+    Raises :class:`CircuitcError` when the checker finds a problem in the model.
+    """
+    warnings = list(plan.warnings)
+    wheel = plan.wheel
+    if wheel.diameter_mm / 2 < MIN_NXT_WHEEL_RADIUS_MM:
+        bigger = min((w for w in catalog.wheels if w.diameter_mm / 2 >= MIN_NXT_WHEEL_RADIUS_MM),
+                     key=lambda w: w.diameter_mm)
+        warnings.append(f"wheel radius: the {wheel.lego_size or wheel.id} wheel leaves the NXT motor's hub on the "
+                        f"floor; built with {bigger.lego_size} ({bigger.radius_cm:.2f} cm)")
+        wheel = bigger
+    shape = wheel_parts(lib, wheel)
+    want = plan.evolved.wheel_base * 25.0 / 2    # half the evolved wheel base in LDU
+    spacers = round((want - HUB_FACE_X - shape.width / 2) / 10)
+    if spacers < 0 or spacers > MAX_SPACERS:
+        clipped = min(max(spacers, 0), MAX_SPACERS)
+        base = 2 * (HUB_FACE_X + 10 * clipped) + shape.width
+        warnings.append(f"wheel base: the NXT chassis holds {base * 0.04:.2f} cm at the "
+                        f"{'least' if spacers < 0 else 'most'} ({clipped} half bushes a side), "
+                        f"not the evolved {plan.evolved.wheel_base:g} cm")
+        spacers = clipped
+    axles = {n: p.file for n, p in catalog.axles.items()}
+    pieces = nxt_chassis(shape, spacers, axles, motor=plan.drive.motor.part.file, brick=plan.kit.brick.part.file)
+    note = f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {spacers} half bushes a side, direct drive"
+    text = model_text(pieces, title, note, loose)
+    report = check_model(lib, parse_model(text, "model.ldr"), catalog.sensor_facings())
+    if not report.ok:
+        raise CircuitcError("model.ldr", "the built model fails the build check: " + "; ".join(report.problems))
+    low, high = BOUNDS["body_size"]
+    body = min(max(report.body_size_mm / 10, low), high)
+    built = BodyPlan(motor_time_constant=plan.built.motor_time_constant,
+                     wheel_base=round(report.wheel_base_mm / 10, 4), wheel_radius=round(report.wheel_radius_mm / 10, 4),
+                     body_size=math.ceil(body * 1000 - 1e-9) / 1000)
+    check_body_plan(built, "built body")
+    devs = []
+    for d in plan.deviations:
+        if d.name == "wheel base":
+            d = Deviation(d.name, d.unit, d.evolved, built.wheel_base, f"measured between the tyres' centres in the "
+                          f"model ({spacers} half bushes between hub and wheel)",
+                          abs(built.wheel_base - d.evolved) / d.evolved > 0.10)
+        elif d.name == "wheel radius":
+            d = Deviation(d.name, d.unit, d.evolved, built.wheel_radius, f"measured tyre, wheel {wheel.lego_size}",
+                          abs(built.wheel_radius - d.evolved) / d.evolved > 0.10)
+        elif d.name == "body size":
+            d = Deviation(d.name, d.unit, d.evolved, built.body_size, "measured: the disc about the turning centre "
+                          "(between the tyres) that holds every vertex of the model",
+                          abs(built.body_size - d.evolved) / d.evolved > 0.10)
+        devs.append(d)
+    for d in devs:
+        if d.name in ("wheel base", "body size", "wheel radius"):
+            warnings = [w for w in warnings if not w.startswith(f"{d.name}: built")]
+        if d.name in ("wheel base", "body size", "wheel radius") and d.flagged:
+            warnings = [w for w in warnings if not w.startswith(d.name)]
+            warnings.append(f"{d.name}: built {d.built:.3g} cm (measured in the model) vs evolved {d.evolved:.3g} cm "
+                            f"({(d.built / d.evolved - 1) * 100:+.0f} %)")
+    measured = dataclasses.replace(plan, built=built, wheel=wheel, deviations=tuple(devs), warnings=tuple(warnings))
+    return measured, text, report
