@@ -192,3 +192,166 @@ def nxt_chassis(wheel: WheelParts, spacers: int, axles: dict[int, str], motor: s
             for y in brick_holes:
                 out.append(Piece("6558.dat", BLUE, (side * 100.0, y, z), eye, "towers"))
     return out
+
+
+# ---- the sensor frame and the sensors on it ------------------------------------------------
+
+#: the sensor frame, flat beams (holes vertical) round the brick: a 15-beam across under each end of the
+#: brick (pinned into its bottom holes), a 15-beam along each side on top of their ends, a 13-beam on
+#: top of that reaching back, a 15-beam across at the front and one at the back
+FRAME_BARS_Z = (-20.0, 220.0)
+FRAME_SIDE_X = 140.0
+#: the brick's bottom holes the bars are pinned into (x), at the bars' z
+FRAME_PINS_X = (40.0, -40.0)
+#: (file, x, y of centre, z of centre, along X?, first hole z or x, holes, y top)
+FRAME_BEAMS = (
+    ("32278.dat", 0.0, -80.0, -20.0, True),     # under the brick's front holes
+    ("32278.dat", 0.0, -80.0, 220.0, True),     # under the brick's rear holes
+    ("32278.dat", 140.0, -100.0, 80.0, False),  # left side, z -60 .. 220
+    ("32278.dat", -140.0, -100.0, 80.0, False),
+    ("41239.dat", 140.0, -120.0, 140.0, False),  # left side, upper, z 20 .. 260
+    ("41239.dat", -140.0, -120.0, 140.0, False),
+    ("32278.dat", 0.0, -80.0, -60.0, True),     # front, under the sides' front ends
+    ("32278.dat", 0.0, -100.0, 260.0, True),    # back, under the upper sides' rear ends
+)
+#: the frame's own pins: (x, y, z) of each vertical friction pin
+FRAME_PIN_AT = tuple([(x, -90.0, z) for z in FRAME_BARS_Z for x in FRAME_PINS_X]
+                     + [(sx, -90.0, z) for sx in (140.0, -140.0) for z in (-20.0, 220.0, -60.0)]
+                     + [(sx, -110.0, z) for sx in (140.0, -140.0) for z in (40.0, 200.0, 260.0)])
+
+
+def piece_transform(p: Piece) -> np.ndarray:
+    """Return the 4x4 transform of piece *p*."""
+    t = np.eye(4)
+    t[:3, :3] = np.asarray(p.matrix, dtype=float)
+    t[:3, 3] = p.pos
+    return t
+
+
+def sensor_frame() -> tuple[list[Piece], list[tuple[float, float, float, float]]]:
+    """Return the frame's pieces and its free holes as (x, z, beam top y, beam bottom y)."""
+    pieces: list[Piece] = []
+    holes = []
+    taken = {(x, z) for x, _, z in FRAME_PIN_AT}
+    for file, x, y, z, across in FRAME_BEAMS:
+        n = 15 if file == "32278.dat" else 13
+        pieces.append(Piece(file, LIGHT_BLUISH_GREY, (x, y, z), BEAM_FLAT_ACROSS if across else np.eye(3), "frame",
+                            comment="flat beam of the sensor frame"))
+        for k in range(n):
+            off = 20.0 * (k - (n - 1) / 2)
+            hx, hz = (x + off, z) if across else (x, z + off)
+            if (hx, hz) in taken:
+                continue
+            holes.append((hx, hz, y - 10, y + 10))
+    for x, y, z in FRAME_PIN_AT:
+        pieces.append(Piece("4459.dat", BLACK, (x, y, z), PIN_ALONG_Y, "frame"))
+    return pieces, holes
+
+
+def sensor_turn(theta: float, roll: int) -> np.ndarray:
+    """Return the rotation that makes a sensor face bearing *theta* (rad) with its pin holes vertical.
+
+    The sensor's face looks along its own -Z; its pin holes run along its own X, turned onto +Y
+    (roll 1) or -Y (roll -1). Bearing 0 is ahead (-Z), counter-clockwise toward the left (+X).
+    """
+    d = np.array([math.sin(theta), 0.0, -math.cos(theta)])
+    x_img = np.array([0.0, float(roll), 0.0])
+    z_img = -d
+    y_img = np.cross(z_img, x_img)
+    return np.column_stack([x_img, y_img, z_img])
+
+
+def face_bearing(face: np.ndarray) -> float:
+    """Return the bearing (rad, [0, 2 pi)) of an LDraw point seen from the turning centre (the origin)."""
+    return math.atan2(face[0], -face[2]) % (2 * math.pi)
+
+
+def mount_sensors(lib: str, chassis: list[Piece], sensors: list[tuple[str, float, str, tuple]],
+                  colour: int = WHITE) -> tuple[list[Piece], list[float]]:
+    """Mount every sensor (see :func:`mount_in_order`), trying a second order when one lands off its bearing.
+
+    The sensors that landed furthest off are mounted first in the second try; the order whose
+    worst bearing error is smaller is kept. Returns (pieces, built bearings in the given order).
+    """
+    order = list(range(len(sensors)))
+    best = None
+    for _ in range(3):
+        pieces, built = mount_in_order(lib, chassis, [sensors[k] for k in order], colour=colour)
+        errors = [_bearing_error(b, sensors[k][1]) for k, b in zip(order, built)]
+        by_input = [0.0] * len(sensors)
+        for k, b in zip(order, built):
+            by_input[k] = b
+        if best is None or max(errors, default=0) < best[0]:
+            best = (max(errors, default=0), pieces, by_input)
+        if best[0] <= math.radians(4.0):
+            break
+        order = sorted(order, key=lambda k: -errors[order.index(k)])
+    return best[1], best[2]
+
+
+def _bearing_error(built: float, theta: float) -> float:
+    if built != built:
+        return math.inf
+    return abs((built - theta + math.pi) % (2 * math.pi) - math.pi)
+
+
+def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, float, str, tuple]],
+                   hole_z: tuple[float, ...] = (20.0, 0.0, -20.0), colour: int = WHITE,
+                   tries: int = 400) -> tuple[list[Piece], list[float]]:
+    """Hang each sensor on a long pin in the frame, turned to its bearing; return (pieces, built bearings).
+
+    *sensors* holds (name, bearing in rad, part file, facing in the part's frame). For each sensor
+    every free frame hole, level (above or below the beam), pin hole of the sensor and roll is
+    tried, nearest bearing first, until one whose solid meets no part already placed.
+    """
+    from circuitc.lego.check import pair_overlap_mm3, sensor_face_local, OVERLAP_TOL_MM3
+    from circuitc.lego.model import PlacedPart
+
+    frame, holes = sensor_frame()
+    placed = [PlacedPart(p.file, p.colour, piece_transform(p), 0) for p in chassis + frame]
+    out = list(frame)
+    used: set[tuple[float, float, float]] = set()
+    built = []
+    for name, theta, file, facing in sensors:
+        face_local = sensor_face_local(lib, file, facing)
+        cands = []
+        for hx, hz, top, bottom in holes:
+            # a long pin: one end in the beam, the sensor's tab on the other, 20 LDU off the beam, so the
+            # sensor's body (20 LDU wider than its tab each way) just clears the beam
+            for level, pin_y, tab_y in (("above", top - 10, top - 30), ("below", bottom + 10, bottom + 30)):
+                if (hx, hz, top) in used:
+                    continue
+                for hzl in hole_z:
+                    for roll in (1, -1):
+                        r = sensor_turn(theta, roll)
+                        origin = np.array([hx, tab_y, hz]) - r @ np.array([0.0, 0.0, hzl])
+                        face = origin + r @ face_local
+                        err = abs((face_bearing(face) - theta + math.pi) % (2 * math.pi) - math.pi)
+                        cands.append((err, -float(np.hypot(face[0], face[2])), hx, hz, pin_y, origin, r, level, top))
+        cands.sort(key=lambda c: (round(c[0], 4), c[1]))
+        chosen = None
+        for err, _, hx, hz, pin_y, origin, r, level, top in cands[:tries]:
+            t = np.eye(4)
+            t[:3, :3], t[:3, 3] = r, origin
+            cand = PlacedPart(file, colour, t, 0)
+            pin_t = np.eye(4)
+            pin_t[:3, :3], pin_t[:3, 3] = PIN_ALONG_Y, (hx, pin_y, hz)
+            pin = PlacedPart("6558.dat", BLUE, pin_t, 0)
+            if any(pair_overlap_mm3(lib, cand, q) > OVERLAP_TOL_MM3 for q in placed) or \
+                    any(pair_overlap_mm3(lib, pin, q) > OVERLAP_TOL_MM3 for q in placed):
+                continue
+            chosen = (err, hx, hz, pin_y, origin, r, level, cand, pin, top)
+            break
+        if chosen is None:
+            built.append(float("nan"))
+            continue
+        err, hx, hz, pin_y, origin, r, level, cand, pin, top = chosen
+        used.add((hx, hz, top))
+        placed += [cand, pin]
+        face = origin + r @ face_local
+        built.append(face_bearing(face))
+        out.append(Piece("6558.dat", BLUE, (hx, pin_y, hz), PIN_ALONG_Y, "sensors"))
+        out.append(Piece(file, colour, tuple(float(v) for v in origin), r, "sensors", "sensor",
+                         {"name": name.replace(" ", ""), "bearing": f"{math.degrees(theta):.2f}"},
+                         f"{name}: on a long pin {level} the frame, turned to face {math.degrees(theta):.1f} deg"))
+    return out, built

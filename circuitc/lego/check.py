@@ -431,13 +431,26 @@ def _rest(lib, parts, solid, tyres, castors, bricks, names):
     return math.degrees(phi), contacts, msgs
 
 
+def sensor_face_local(lib: str, file: str, facing_local) -> np.ndarray:
+    """Return the centre of a sensor's face in its own frame: its extreme 1.6 mm along *facing_local*."""
+    pts = part_geometry(lib, file).triangles.reshape(-1, 3)
+    along = pts @ np.asarray(facing_local, dtype=float)
+    return pts[along >= along.max() - 4.0].mean(axis=0)
+
+
+def pair_overlap_mm3(lib: str, a: PlacedPart, b: PlacedPart) -> float:
+    """Return the overlap volume (mm^3) of two placed parts as :func:`find_overlaps` measures it."""
+    (lo1, hi1), (lo2, hi2) = _world_bbox(lib, a), _world_bbox(lib, b)
+    if np.any(lo1 >= hi2) or np.any(lo2 >= hi1):
+        return 0.0
+    if _core_count(lib, a.file) > _core_count(lib, b.file):
+        a, b = b, a
+    return _inside(lib, a, b)
+
+
 def _sensor_face(lib: str, p: PlacedPart, facing_local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Return (centre of the sensor's face, facing unit vector), world coordinates."""
-    geo = part_geometry(lib, p.file)
-    pts = geo.triangles.reshape(-1, 3)
-    along = pts @ facing_local
-    front = pts[along >= along.max() - 4.0]   # the face: the part's extreme 1.6 mm along its facing
-    face = front.mean(axis=0)
+    face = sensor_face_local(lib, p.file, facing_local)
     world = p.transform[:3, :3] @ face + p.transform[:3, 3]
     facing = p.transform[:3, :3] @ facing_local
     return world, facing / np.linalg.norm(facing)

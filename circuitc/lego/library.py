@@ -207,7 +207,7 @@ class PartGeometry:
     triangles: np.ndarray
     connectors: tuple[Connector, ...]
 
-    @property
+    @functools.cached_property
     def bbox(self) -> tuple[np.ndarray, np.ndarray]:
         """Return (lower, upper) corners of the part's bounding box in its frame (LDU)."""
         pts = self.triangles.reshape(-1, 3)

@@ -14,14 +14,16 @@ import math
 from circuitc.body import BOUNDS, BodyPlan, check_body_plan
 from circuitc.errors import CircuitcError
 from circuitc.lego.catalog import Catalog, Wheel
-from circuitc.lego.chassis import HUB_FACE_X, Piece, WheelParts, nxt_chassis
-from circuitc.lego.check import CheckReport, check_model
+from circuitc.lego.chassis import HUB_FACE_X, Piece, WheelParts, mount_sensors, nxt_chassis
+from circuitc.lego.check import BEARING_TOL_DEG, CheckReport, check_model
 from circuitc.lego.library import part_geometry
 from circuitc.lego.model import parse_model
 from circuitc.lego.snap import BuildPlan, Deviation
 
 #: the NXT motor's hub reaches 11.6 mm below the axle: smaller wheels drag it (and miss the castor)
 MIN_NXT_WHEEL_RADIUS_MM = 15.0
+#: a larger tyre's top reaches the sensor frame's front bar
+MAX_NXT_WHEEL_RADIUS_MM = 25.0
 #: at most this many half bushes between hub and wheel
 MAX_SPACERS = 4
 #: the order the steps are built in, and what each adds
@@ -30,7 +32,11 @@ STEPS = (("motors", "Join the two motors with the rear cross beam and four frict
          ("wheels", "Push an axle into each motor hub, then the half bushes and the wheel."),
          ("brick", "Lay the NXT on top of the motors."),
          ("towers", "Fasten the NXT on each side with two standing beams and long pins: one into the motor, the "
-                    "rest into the NXT's side holes."))
+                    "rest into the NXT's side holes."),
+         ("frame", "Pin the sensor frame of flat beams under the NXT: a beam across under each end, two along "
+                   "each side, one across at the front and one at the back."),
+         ("sensors", "Put each sensor on its long pin in the frame and turn it to face the bearing the sheet "
+                     "gives."))
 
 
 def wheel_parts(lib: str, wheel: Wheel) -> WheelParts:
@@ -75,6 +81,12 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
     """
     warnings = list(plan.warnings)
     wheel = plan.wheel
+    if wheel.diameter_mm / 2 > MAX_NXT_WHEEL_RADIUS_MM:
+        smaller = max((w for w in catalog.wheels if w.diameter_mm / 2 <= MAX_NXT_WHEEL_RADIUS_MM),
+                      key=lambda w: w.diameter_mm)
+        warnings.append(f"wheel radius: the {wheel.lego_size or wheel.id} wheel reaches the sensor frame; built with "
+                        f"{smaller.lego_size} ({smaller.radius_cm:.2f} cm)")
+        wheel = smaller
     if wheel.diameter_mm / 2 < MIN_NXT_WHEEL_RADIUS_MM:
         bigger = min((w for w in catalog.wheels if w.diameter_mm / 2 >= MIN_NXT_WHEEL_RADIUS_MM),
                      key=lambda w: w.diameter_mm)
@@ -93,13 +105,28 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
         spacers = clipped
     axles = {n: p.file for n, p in catalog.axles.items()}
     pieces = nxt_chassis(shape, spacers, axles, motor=plan.drive.motor.part.file, brick=plan.kit.brick.part.file)
+    wanted = [(m.terminal.name, m.evolved_position * 2 * math.pi, m.part.part.file, m.part.facing_ldraw)
+              for m in plan.sensors]
+    mounted, built_bearings = mount_sensors(lib, pieces, wanted)
+    pieces += mounted
+    for (name, theta, _, _), b in zip(wanted, built_bearings):
+        if b != b:
+            raise CircuitcError("brain", f"sensor {name}: no free place on the NXT sensor frame for it")
     note = f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {spacers} half bushes a side, direct drive"
     text = model_text(pieces, title, note, loose)
     report = check_model(lib, parse_model(text, "model.ldr"), catalog.sensor_facings())
+    off_bearing = [p for p in report.problems if p.startswith("sensor ") and "stated bearing" in p]
+    for p in off_bearing:
+        report.problems.remove(p)
+        warnings.append(f"{p.split(':')[0]}: no free place on the frame within {BEARING_TOL_DEG:g} deg of its bearing; "
+                        f"built {p.split('its face is at ')[1].split(' and')[0]} (measured in the model)")
     if not report.ok:
         raise CircuitcError("model.ldr", "the built model fails the build check: " + "; ".join(report.problems))
     low, high = BOUNDS["body_size"]
     body = min(max(report.body_size_mm / 10, low), high)
+    if report.body_size_mm / 10 > high:
+        warnings.append(f"body size: measured {report.body_size_mm / 10:.1f} cm, more than the {high:g} cm bound of a "
+                        f"body plan; built-body.json and the re-simulation use {high:g} cm")
     built = BodyPlan(motor_time_constant=plan.built.motor_time_constant,
                      wheel_base=round(report.wheel_base_mm / 10, 4), wheel_radius=round(report.wheel_radius_mm / 10, 4),
                      body_size=math.ceil(body * 1000 - 1e-9) / 1000)
@@ -117,11 +144,20 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
             d = Deviation(d.name, d.unit, d.evolved, built.body_size, "measured: the disc about the turning centre "
                           "(between the tyres) that holds every vertex of the model",
                           abs(built.body_size - d.evolved) / d.evolved > 0.10)
+        elif d.name.startswith("sensor ") and d.name.endswith(" bearing"):
+            key = d.name[len("sensor "):-len(" bearing")].replace(" ", "")
+            got = next((m for m in report.sensors if m.name == key), None)
+            if got is not None:
+                built_rev = d.evolved + got.bearing_error / 360.0
+                d = Deviation(d.name, d.unit, d.evolved, built_rev,
+                              f"measured: face at ({got.x_mm:.0f}, {got.y_mm:.0f}) mm, facing {got.facing_deg:.1f} deg, "
+                              f"on a long pin in the sensor frame", abs(got.bearing_error) > BEARING_TOL_DEG)
         devs.append(d)
     for d in devs:
         if d.name in ("wheel base", "body size", "wheel radius"):
             warnings = [w for w in warnings if not w.startswith(f"{d.name}: built")]
-        if d.name in ("wheel base", "body size", "wheel radius") and d.flagged:
+        if d.name in ("wheel base", "body size", "wheel radius") and d.flagged and not (
+                d.name == "body size" and report.body_size_mm / 10 > high):
             warnings = [w for w in warnings if not w.startswith(d.name)]
             warnings.append(f"{d.name}: built {d.built:.3g} cm (measured in the model) vs evolved {d.evolved:.3g} cm "
                             f"({(d.built / d.evolved - 1) * 100:+.0f} %)")

@@ -176,9 +176,7 @@ def plan_build(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
 
 def loose_parts(plan: BuildPlan) -> list[tuple[str, int, str]]:
     """Return (name, quantity, reason) of the parts the checked model does not place."""
-    out = [(f"{m.part.part.name} ({m.part.part.file}) for {m.terminal.name} on port {m.port}", 1,
-            f"mount at bearing {math.degrees(m.direction):.1f} deg, mount point ({m.mount_x:.0f}, {m.mount_y:.0f}) mm; "
-            f"its mounting is not designed in the model yet") for m in plan.sensors]
+    out = []
     out.append(("connector cables", 2 + len(plan.sensors), "one per motor and per sensor; cables are not modelled"))
     if plan.multiplexers:
         mux = plan.kit.multiplexer

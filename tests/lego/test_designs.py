@@ -8,6 +8,7 @@ import random
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from circuitc.body import BOUNDS, BodyPlan
@@ -22,25 +23,35 @@ EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 BRAIN = "(PROG (> IR 0.97 IR 0.03) (> IR 0.5 0.4))"
 
 
-def assert_buildable(sheet):
+def assert_buildable(sheet, off_bearing=0):
     report = sheet.plan.check
     assert report is not None and report.ok, report.summary() if report else "no check"
     assert len(report.components) == 1 and report.overlaps == []
     assert len(report.ground_parts) in (3, 4)
+    assert len(report.sensors) == len(sheet.plan.sensors)
+    off = [s for s in report.sensors if abs(s.bearing_error) > BEARING_TOL_DEG]
+    assert len(off) <= off_bearing, report.summary()
+    for s in off:                                        # each one is a warning with its measured bearing
+        assert any(w.startswith(f"sensor {s.name}:") and f"{s.bearing_deg:.1f} deg" in w for w in sheet.plan.warnings)
     for s in report.sensors:
-        assert abs(s.bearing_error) <= BEARING_TOL_DEG and abs(s.facing_error) <= BEARING_TOL_DEG
+        assert abs(s.facing_error) <= BEARING_TOL_DEG
+        radial = (s.x_mm * np.cos(np.radians(s.facing_deg)) + s.y_mm * np.sin(np.radians(s.facing_deg)))
+        assert radial > 0.9 * np.hypot(s.x_mm, s.y_mm)   # facing outward
     placed = Counter(p.file for p in parse_model(sheet.files["model.ldr"]))
     rows = list(csv.DictReader(io.StringIO(sheet.files["bom.csv"])))
     assert {r["ldraw_file"]: int(r["quantity"]) for r in rows if r["ldraw_file"]} == dict(placed)
-    assert sheet.plan.built.body_size == pytest.approx(max(report.body_size_mm / 10, BOUNDS["body_size"][0]), abs=2e-3)
+    low, high = BOUNDS["body_size"]
+    assert sheet.plan.built.body_size == pytest.approx(min(max(report.body_size_mm / 10, low), high), abs=2e-3)
+    assert sheet.plan.built.wheel_base == pytest.approx(report.wheel_base_mm / 10, abs=1e-3)
 
 
-@pytest.mark.parametrize("name,multiplexer", [("paper-robot.json", True),
-                                              ("evolved-coevolve-obstacle-avoidance.json", False)])
-def test_example_robots_on_nxt(name, multiplexer):
+@pytest.mark.parametrize("name,multiplexer,off", [("paper-robot.json", True, 1),
+                                                  ("evolved-coevolve-obstacle-avoidance.json", False, 0)])
+def test_example_robots_on_nxt(name, multiplexer, off):
     ldraw_library()
     ind = load_individual(EXAMPLES / name)
-    assert_buildable(make_sheet(ind, "nxt", source=name, multiplexer=multiplexer))
+    # the paper's robot has three sensors within 14 degrees (0.19, 0.21, 0.23): one lands off its bearing
+    assert_buildable(make_sheet(ind, "nxt", source=name, multiplexer=multiplexer), off_bearing=off)
 
 
 def test_twenty_random_bodies_on_nxt():
@@ -53,5 +64,6 @@ def test_twenty_random_bodies_on_nxt():
         if body.wheel_base <= body.body_size:            # a valid body
             bodies.append(body)
     for body in bodies:
-        ind = Individual(parse(BRAIN), body)
+        a, b, c = (round(rng.random() * 0.99, 2) for _ in range(3))   # three sensors at random bearings
+        ind = Individual(parse(f"(PROG (> IR {a} IR {b}) (> IR {c} 0.4))"), body)
         assert_buildable(make_sheet(ind, "nxt"))
