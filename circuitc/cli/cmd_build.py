@@ -28,6 +28,8 @@ def register(subparsers) -> None:
                    help=f"re-simulation trials on each body (default {DEFAULT_TRIALS})")
     p.add_argument("--seed", type=options.seed, metavar="S", help="re-simulation seed (default: the individual's, else 0)")
     p.add_argument("--no-resim", action="store_true", help="skip the re-simulation of the built body")
+    p.add_argument("--no-pictures", action="store_true",
+                   help="do not draw the build steps with LeoCAD (drawn when leocad and xvfb-run are installed)")
     p.set_defaults(func=run_build_sheet)
     register_check(subparsers)
 
@@ -44,9 +46,13 @@ def run_build_sheet(args) -> int:
     if not args.no_resim:
         resim = run_resim(ctl.individual, plan.built, task=args.task, trials=args.trials, seed=args.seed,
                           where=ctl.source)
+    from circuitc.lego.render import renderer
+
     sheet = make_sheet(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer, resim=resim,
-                       plan=plan)
+                       plan=plan, pictures=not args.no_pictures and renderer() is not None)
     paths = write_sheet(sheet, args.output)
+    if plan.model and not sheet.images:
+        print(f"  note: build steps not drawn ({'--no-pictures' if args.no_pictures else 'needs leocad and xvfb-run'})")
     plan = sheet.plan
     base = (f"wheel base {plan.check.wheel_base_mm / 10:.2f} cm (measured)" if plan.check is not None
             else f"{plan.wheel_base_studs}-stud wheel base")

@@ -8,6 +8,7 @@ beside the target and moves them into place, so an error leaves nothing written.
 
 from __future__ import annotations
 
+import base64
 import dataclasses
 import math
 import os
@@ -25,6 +26,7 @@ from circuitc.lego.drawing import top_view_svg
 from circuitc.lego.ldraw import ldraw_model
 from circuitc.lego.library import default_library
 from circuitc.lego.nxt_model import build_checked_model
+from circuitc.lego.render import render_model
 from circuitc.lego.sensors import sensors_to_mount
 from circuitc.lego.snap import BuildPlan, snap_body
 from circuitc.errors import CircuitcError
@@ -34,6 +36,9 @@ from circuitc.tree.printer import to_text
 
 #: kits whose model is a designed chassis that the build checker passes
 CHECKED_KITS = ("nxt",)
+
+#: the folder of the step pictures and views, when they are drawn
+PICTURES = "pictures"
 
 #: the files a sheet writes, in this order
 OUTPUT_FILES = ("sheet.html", "sheet.md", "bom.csv", "model.ldr", "built-body.json", "top-view.svg")
@@ -48,6 +53,7 @@ class BuildSheet:
     bom: list[BomRow]
     files: dict[str, str] = field(default_factory=dict)
     resim: object = None
+    images: dict[str, bytes] = field(default_factory=dict)   # pictures, written under pictures/
 
 
 def built_individual(ind: Individual, plan: BuildPlan) -> Individual:
@@ -185,11 +191,12 @@ def loose_parts(plan: BuildPlan) -> list[tuple[str, int, str]]:
 
 
 def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool = False, resim=None,
-               catalog: Catalog | None = None, plan: BuildPlan | None = None) -> BuildSheet:
+               catalog: Catalog | None = None, plan: BuildPlan | None = None, pictures: bool = False) -> BuildSheet:
     """Build the whole sheet for individual *ind* on *kit* in memory and return it.
 
     *resim* is an optional :class:`~circuitc.lego.resim.ResimResult` shown side by side on the
-    sheet; *plan* a plan already made by :func:`plan_build` for the same arguments. Raises
+    sheet; *plan* a plan already made by :func:`plan_build` for the same arguments; *pictures*
+    asks LeoCAD for a picture of every build step and three views (see :mod:`circuitc.lego.render`). Raises
     :class:`CircuitcError` as :func:`plan_build` does.
     """
     catalog = catalog or load_catalog()
@@ -204,6 +211,10 @@ def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
     built = built_individual(ind, plan)
     env = _environment()
     ctx = _context(ind, plan, bom, svg, source, catalog, resim)
+    images: dict[str, bytes] = {}
+    if pictures and plan.model:
+        images = render_model(plan.model, str(default_library()), len(ctx["steps"]))
+    ctx["pictures"] = {name: base64.b64encode(data).decode("ascii") for name, data in images.items()}
     files = {
         "sheet.html": env.get_template("lego/sheet.html.j2").render(**ctx),
         "sheet.md": env.get_template("lego/sheet.md.j2").render(**ctx),
@@ -213,7 +224,7 @@ def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
         "built-body.json": individual_to_json(built),
         "top-view.svg": svg,
     }
-    return BuildSheet(ind, plan, bom, files, resim)
+    return BuildSheet(ind, plan, bom, files, resim, images)
 
 
 def write_sheet(sheet: BuildSheet, out_dir: str | os.PathLike) -> list[Path]:
@@ -239,12 +250,25 @@ def write_sheet(sheet: BuildSheet, out_dir: str | os.PathLike) -> list[Path]:
                 handle.flush()
                 os.fsync(handle.fileno())
             os.chmod(tmp / name, 0o644)
+        if sheet.images:
+            (tmp / PICTURES).mkdir()
+            os.chmod(tmp / PICTURES, 0o755)
+            for name, data in sheet.images.items():
+                with open(tmp / PICTURES / name, "wb") as handle:
+                    handle.write(data)
+                    handle.flush()
+                    os.fsync(handle.fileno())
+                os.chmod(tmp / PICTURES / name, 0o644)
         if not target.exists():
             os.chmod(tmp, 0o755)
             os.replace(tmp, target)
         else:
             for name in OUTPUT_FILES:
                 os.replace(tmp / name, target / name)
+            if (target / PICTURES).is_dir():       # the last sheet's pictures
+                shutil.rmtree(target / PICTURES)
+            if sheet.images:
+                os.replace(tmp / PICTURES, target / PICTURES)
             tmp.rmdir()
     except OSError as err:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -252,4 +276,4 @@ def write_sheet(sheet: BuildSheet, out_dir: str | os.PathLike) -> list[Path]:
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    return [target / name for name in OUTPUT_FILES]
+    return [target / name for name in OUTPUT_FILES] + [target / PICTURES / name for name in sheet.images]

@@ -10,14 +10,16 @@ from circuitc.body import PAPER_BODY
 from circuitc.lego.sheet import make_sheet, write_sheet
 from circuitc.individual import Individual
 from circuitc.tree import PAPER_BRAIN, parse
-from tests.toolchain import chromium
+from tests.toolchain import chromium, require_tool
 
 
 @pytest.fixture(scope="module")
 def sheet_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("sheet") / "nxt"
     ind = Individual(parse(PAPER_BRAIN), PAPER_BODY)
-    write_sheet(make_sheet(ind, "nxt", source="paper-robot.json", multiplexer=True), out)
+    require_tool("leocad")
+    require_tool("xvfb-run")
+    write_sheet(make_sheet(ind, "nxt", source="paper-robot.json", multiplexer=True, pictures=True), out)
     return out
 
 
@@ -32,6 +34,30 @@ def test_chromium_renders_the_drawing_and_the_parts_table(sheet_dir, tmp_path):
     assert parts, "parts table missing"
     rows = re.findall(r"<tr>(.*?)</tr>", parts.group(1), re.S)
     assert len(rows) >= 15 and any("55969.dat" in r for r in rows) and any("NSX2020" in r for r in rows)
+
+
+def test_chromium_shows_every_build_step_with_its_picture(sheet_dir, tmp_path):
+    dom = chromium(tmp_path, "--dump-dom", (sheet_dir / "sheet.html").as_uri())
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    steps = re.search(r'<ol class="steps">(.*?)</ol>', dom.stdout, re.S)
+    assert steps, "build steps missing"
+    items = re.findall(r"<li>(.*?)</li>", steps.group(1), re.S)
+    model_steps = (sheet_dir / "model.ldr").read_text().splitlines().count("0 STEP")
+    assert len(items) == model_steps == 7
+    for item in items:
+        assert "Parts:" in item and re.search(r'<img class="step"[^>]*src="data:image/png;base64,', item)
+    assert len(re.findall(r'<img class="view"', dom.stdout)) == 3
+
+
+def test_step_pictures_show_the_model_growing(sheet_dir):
+    from PIL import Image
+
+    drawn = []
+    for k in range(1, 8):
+        img = Image.open(sheet_dir / "pictures" / f"step{k:02d}.png").convert("L")
+        background = img.getpixel((0, 0))
+        drawn.append(sum(1 for v in img.getdata() if abs(v - background) > 8))   # pixels of the model
+    assert drawn[0] > 1000 and drawn[-1] > drawn[0]              # something drawn, more at the end
 
 
 def test_chromium_screenshot_is_not_blank(sheet_dir, tmp_path):

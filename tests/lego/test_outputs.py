@@ -12,6 +12,7 @@ import pytest
 
 from circuitc.body import PAPER_BODY
 from circuitc.lego.ldraw import parse_type1
+from circuitc.lego.render import renderer
 from circuitc.lego.sheet import OUTPUT_FILES, make_sheet, write_sheet
 from circuitc.cli.main import main
 from circuitc.errors import CircuitcError
@@ -51,7 +52,7 @@ def test_ldraw_model_has_valid_type1_lines_with_real_parts(nxt_sheet):
     for needed in ("53788.dat", "53787.dat", "2994.dat", "6578.dat", "39370c01.dat"):
         assert needed in files
     assert "0 STEP" in lines
-    assert "55969.dat" not in files and "55969.dat" in nxt_sheet.files["bom.csv"]   # loose, with its reason
+    assert sum(line.endswith(" 55969.dat") for line in type1) == 8              # every sensor placed
     for line in lines:
         assert line.split()[0] in ("0", "1")
 
@@ -62,7 +63,8 @@ def test_bom_csv_lists_real_parts(nxt_sheet):
     by_part = {r["part"]: r for r in rows if r["ldraw_file"]}
     assert by_part["53787"]["quantity"] == "2" and by_part["53788"]["quantity"] == "1"
     loose = [r for r in rows if not r["ldraw_file"]]
-    assert sum("55969.dat" in r["name"] for r in loose) == 8
+    assert by_part["55969"]["quantity"] == "8"
+    assert any("cables" in r["name"] for r in loose)
     assert any("NSX2020" in r["name"] and r["quantity"] == "2" for r in loose)
     titles = dict(line.split("\t")[:2] for line in TSV.read_text(encoding="utf-8").splitlines()[1:])
     for r in rows:
@@ -125,7 +127,10 @@ def test_cli_writes_every_file(tmp_path, capsys):
     assert kept.extra["note"] == "kept" and kept.task == "coevolve-obstacle-avoidance"
     # again into the same folder: files replaced, nothing else left behind
     assert main(["build-sheet", str(src), "--kit", "nxt", "-o", str(out), "--multiplexer"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == sorted(OUTPUT_FILES)
+    pictures = ["pictures"] if renderer() is not None else []
+    assert sorted(p.name for p in out.iterdir()) == sorted(list(OUTPUT_FILES) + pictures)
+    if pictures:
+        assert len(list((out / "pictures").iterdir())) == 7 + 4   # the steps and four views
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".sheet.")]
 
 
