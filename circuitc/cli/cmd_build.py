@@ -51,8 +51,6 @@ def run_build_sheet(args) -> int:
     sheet = make_sheet(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer, resim=resim,
                        plan=plan, pictures=not args.no_pictures and renderer() is not None)
     paths = write_sheet(sheet, args.output)
-    if plan.model and not sheet.images:
-        print(f"  note: build steps not drawn ({'--no-pictures' if args.no_pictures else 'needs leocad and xvfb-run'})")
     plan = sheet.plan
     base = (f"wheel base {plan.check.wheel_base_mm / 10:.2f} cm (measured)" if plan.check is not None
             else f"{plan.wheel_base_studs}-stud wheel base")
@@ -61,6 +59,8 @@ def run_build_sheet(args) -> int:
           + (f" ({plan.multiplexers} multiplexer{'s' if plan.multiplexers > 1 else ''})" if plan.multiplexers else ""))
     for w in plan.warnings:
         print(f"  warning: {w}")
+    if plan.model and not sheet.images:
+        print(f"  note: build steps not drawn ({'--no-pictures' if args.no_pictures else 'needs leocad and xvfb-run'})")
     if resim is not None:
         print(f"  re-simulation ({resim.trials} trials, {resim.task}): no-bump {resim.evolved_successes} evolved vs "
               f"{resim.built_successes} built; mean penalty {resim.evolved_penalty} vs {resim.built_penalty}")

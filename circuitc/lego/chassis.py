@@ -1,6 +1,7 @@
 """A chassis designed from real connection points, in LDraw coordinates (LDU; -Y up, facing -Z, left +X).
 
-The design (for the studless NXT kit, whose motor, brick and sensor geometry it is measured on):
+The design, for the studless NXT and EV3 kits (a :class:`Layout` holds where each kit's motor,
+brick and towers meet, measured on their parts):
 
 * the two motors lie turned over (their bulk above the output hub), hubs on the wheel axle line
   (X axis), ``MOTOR_X`` either side of the middle, their bodies running back (+Z);
@@ -95,18 +96,11 @@ def _num(v: float) -> str:
 
 #: motor hubs at X = +-MOTOR_X; a motor is 100 LDU wide, so 20 LDU stay between the two
 MOTOR_X = 60.0
-#: the motor turned over about its output axis (X): bulk above the hub, body running back
-MOTOR_TURNED = rot_x(180)
-#: outer face of a motor's hub and of the side holes it has at y = +20 (motor frame turned over)
+#: outer face of a motor's hub, where the wheel's spacers start
 HUB_FACE_X = MOTOR_X + 30.0
-#: the motor side holes used (turned over): below the axle, toward the back
-MOTOR_SIDE_HOLES = ((20.0, 140.0), (20.0, 180.0))
-#: the motor rear-face holes (x offsets from the hub centre) at y = 0, z = 210, running forward
+#: the motor rear-face holes (x offsets from the hub centre) the rear cross beam is pinned into
 MOTOR_REAR_HOLES_X = (0.0, 20.0)
-#: the brick's bottom and its centre along Z; the brick side holes used, world (y, z)
-BRICK_Y, BRICK_Z = -90.0, 100.0
-BRICK_TOWER_HOLES = {140.0: (-140.0, -160.0, -180.0), 180.0: (-180.0,)}
-#: standing beams at X = +-TOWER_X (outside the motors' wide bodies), 11 holes from y = 20 up to -180
+#: standing 11-hole beams at X = +-TOWER_X, outside the motors' wide bodies
 TOWER_X = 120.0
 #: the rear cross beam (13 holes, along X, holes along Z) behind the motors
 REAR_BEAM_Z = 220.0
@@ -135,13 +129,35 @@ class WheelParts:
         return self.z_hi - self.z_lo
 
 
-def castor_row(radius: float) -> float:
-    """Return the castor hole row (its own y) whose ball comes nearest a floor *radius* below the axle."""
-    return min(CASTOR_ROWS, key=lambda row: (abs(-row + CASTOR_BALL_Y - radius), row))
+@dataclass(frozen=True)
+class Layout:
+    """Where one kit's motor, brick and towers meet, read from their parts (LDU, LDraw frame)."""
+
+    motor_turn: np.ndarray      # turns the motor: bulk above the hub, body running back (+Z)
+    side_hole_y: float          # height of the motor side holes the towers use (z 140 and 180)
+    rear_y: float               # height of the motor rear-face holes the rear cross beam uses
+    brick_origin: tuple[float, float, float]
+    tower_holes: dict           # tower z -> heights of the brick side holes it is pinned into
+    tower_centre_y: float       # centre of the 11-hole standing beam
+    frame_dy: float             # the brick's bottom relative to the NXT's (-90): the frame moves with it
+
+
+#: NXT: the motor turned over about its axle; the NXT's bottom at y = -90
+NXT_LAYOUT = Layout(rot_x(180), 20.0, 0.0, (0.0, -90.0, 100.0), {140.0: (-140.0, -160.0, -180.0), 180.0: (-180.0,)},
+                    -80.0, 0.0)
+#: EV3: the large motor (bulk above its hub already) turned about the vertical; the EV3's bottom at y = -110
+EV3_LAYOUT = Layout(rot_y(180), 0.0, -20.0, (0.0, -200.0, 100.0), {140.0: (-200.0,), 180.0: (-200.0, -180.0, -160.0)},
+                    -100.0, -20.0)
+
+
+def castor_row(radius: float, rear_y: float = 0.0) -> float:
+    """Return the castor hole row (its own y) whose ball comes nearest a floor *radius* below the axle,
+    the castor hanging on the rear cross beam at height *rear_y*."""
+    return min(CASTOR_ROWS, key=lambda row: (abs(rear_y - row + CASTOR_BALL_Y - radius), row))
 
 
 def nxt_chassis(wheel: WheelParts, spacers: int, axles: dict[int, str], motor: str = "53787.dat",
-                brick: str = "53788.dat") -> list[Piece]:
+                brick: str = "53788.dat", layout: Layout = NXT_LAYOUT) -> list[Piece]:
     """Return the NXT chassis: motors, rear beam, castor, brick on its towers, wheels on their axles.
 
     *spacers* half bushes sit between each hub and its wheel; *axles* maps axle lengths (studs)
@@ -150,17 +166,19 @@ def nxt_chassis(wheel: WheelParts, spacers: int, axles: dict[int, str], motor: s
     out: list[Piece] = []
     eye = np.eye(3)
     for side, name in ((1, "left"), (-1, "right")):
-        out.append(Piece(motor, DARK_BLUISH_GREY, (side * MOTOR_X, 0, 0), MOTOR_TURNED, "motors",
+        out.append(Piece(motor, DARK_BLUISH_GREY, (side * MOTOR_X, 0, 0), layout.motor_turn, "motors",
                          "motor", {"side": name}, f"{name} motor"))
-    out.append(Piece("41239.dat", LIGHT_BLUISH_GREY, (0, 0, REAR_BEAM_Z), BEAM_ACROSS_HOLES_Z, "motors",
+    ry = layout.rear_y
+    out.append(Piece("41239.dat", LIGHT_BLUISH_GREY, (0, ry, REAR_BEAM_Z), BEAM_ACROSS_HOLES_Z, "motors",
                      comment="rear cross beam holding both motors"))
     for side in (1, -1):
         for dx in MOTOR_REAR_HOLES_X:
-            out.append(Piece("4459.dat", BLACK, (side * (MOTOR_X + dx), 0, REAR_BEAM_Z - 10), PIN_ALONG_Z, "motors"))
-    row = castor_row(wheel.radius)
+            out.append(Piece("4459.dat", BLACK, (side * (MOTOR_X + dx), ry, REAR_BEAM_Z - 10), PIN_ALONG_Z,
+                             "motors"))
+    row = castor_row(wheel.radius, ry)
     for x in (40.0, -40.0):
-        out.append(Piece("6558.dat", BLUE, (x, 0, REAR_BEAM_Z + 20), PIN_ALONG_Z, "castor"))
-    out.append(Piece("39370c01.dat", LIGHT_BLUISH_GREY, (0, -row, CASTOR_Z), CASTOR_TURN, "castor", "castor",
+        out.append(Piece("6558.dat", BLUE, (x, ry, REAR_BEAM_Z + 20), PIN_ALONG_Z, "castor"))
+    out.append(Piece("39370c01.dat", LIGHT_BLUISH_GREY, (0, ry - row, CASTOR_Z), CASTOR_TURN, "castor", "castor",
                      comment=f"ball castor on its hole row y={row:g}"))
     # wheels
     inner = HUB_FACE_X + 10.0 * spacers
@@ -182,13 +200,14 @@ def nxt_chassis(wheel: WheelParts, spacers: int, axles: dict[int, str], motor: s
             out.append(Piece(wheel.rim, LIGHT_BLUISH_GREY, (side * x0, 0, 0), turn, "wheels", "tyre", {"side": name},
                              comment=f"{name} wheel"))
     # brick on its towers
-    out.append(Piece(brick, LIGHT_BLUISH_GREY, (0, BRICK_Y, BRICK_Z), eye, "brick", "brick",
+    out.append(Piece(brick, LIGHT_BLUISH_GREY, layout.brick_origin, eye, "brick", "brick",
                      comment="programmable brick"))
     for side in (1, -1):
-        for z, brick_holes in BRICK_TOWER_HOLES.items():
-            out.append(Piece("32525.dat", LIGHT_BLUISH_GREY, (side * TOWER_X, -80, z), BEAM_STANDING, "towers",
+        for z, brick_holes in layout.tower_holes.items():
+            out.append(Piece("32525.dat", LIGHT_BLUISH_GREY, (side * TOWER_X, layout.tower_centre_y, z), BEAM_STANDING,
+                             "towers",
                              comment="standing beam: motor below, brick above"))
-            out.append(Piece("6558.dat", BLUE, (side * 100.0, 20, z), eye, "towers"))
+            out.append(Piece("6558.dat", BLUE, (side * 100.0, layout.side_hole_y, z), eye, "towers"))
             for y in brick_holes:
                 out.append(Piece("6558.dat", BLUE, (side * 100.0, y, z), eye, "towers"))
     return out
@@ -228,12 +247,16 @@ def piece_transform(p: Piece) -> np.ndarray:
     return t
 
 
-def sensor_frame() -> tuple[list[Piece], list[tuple[float, float, float, float]]]:
-    """Return the frame's pieces and its free holes as (x, z, beam top y, beam bottom y)."""
+def sensor_frame(dy: float = 0.0) -> tuple[list[Piece], list[tuple[float, float, float, float]]]:
+    """Return the frame's pieces and its free holes as (x, z, beam top y, beam bottom y).
+
+    *dy* moves the whole frame up or down with the brick's bottom (0 for the NXT's at y = -90).
+    """
     pieces: list[Piece] = []
     holes = []
     taken = {(x, z) for x, _, z in FRAME_PIN_AT}
     for file, x, y, z, across in FRAME_BEAMS:
+        y += dy
         n = 15 if file == "32278.dat" else 13
         pieces.append(Piece(file, LIGHT_BLUISH_GREY, (x, y, z), BEAM_FLAT_ACROSS if across else np.eye(3), "frame",
                             comment="flat beam of the sensor frame"))
@@ -244,8 +267,12 @@ def sensor_frame() -> tuple[list[Piece], list[tuple[float, float, float, float]]
                 continue
             holes.append((hx, hz, y - 10, y + 10))
     for x, y, z in FRAME_PIN_AT:
-        pieces.append(Piece("4459.dat", BLACK, (x, y, z), PIN_ALONG_Y, "frame"))
+        pieces.append(Piece("4459.dat", BLACK, (x, y + dy, z), PIN_ALONG_Y, "frame"))
     return pieces, holes
+
+
+#: the pin holes (their z in the part's frame, running along its X) that a sensor can turn on
+SENSOR_PIN_HOLES_Z = {"55969.dat": (20.0, 0.0, -20.0), "95654.dat": (20.0, -20.0), "95650.dat": (20.0, -20.0)}
 
 
 def sensor_turn(theta: float, roll: int) -> np.ndarray:
@@ -267,7 +294,7 @@ def face_bearing(face: np.ndarray) -> float:
 
 
 def mount_sensors(lib: str, chassis: list[Piece], sensors: list[tuple[str, float, str, tuple]],
-                  colour: int = WHITE) -> tuple[list[Piece], list[float]]:
+                  colour: int = WHITE, dy: float = 0.0) -> tuple[list[Piece], list[float]]:
     """Mount every sensor (see :func:`mount_in_order`), trying a second order when one lands off its bearing.
 
     The sensors that landed furthest off are mounted first in the second try; the order whose
@@ -276,7 +303,7 @@ def mount_sensors(lib: str, chassis: list[Piece], sensors: list[tuple[str, float
     order = list(range(len(sensors)))
     best = None
     for _ in range(3):
-        pieces, built = mount_in_order(lib, chassis, [sensors[k] for k in order], colour=colour)
+        pieces, built = mount_in_order(lib, chassis, [sensors[k] for k in order], colour=colour, dy=dy)
         errors = [_bearing_error(b, sensors[k][1]) for k, b in zip(order, built)]
         by_input = [0.0] * len(sensors)
         for k, b in zip(order, built):
@@ -296,24 +323,26 @@ def _bearing_error(built: float, theta: float) -> float:
 
 
 def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, float, str, tuple]],
-                   hole_z: tuple[float, ...] = (20.0, 0.0, -20.0), colour: int = WHITE,
-                   tries: int = 400) -> tuple[list[Piece], list[float]]:
+                   colour: int = WHITE, tries: int = 400, dy: float = 0.0) -> tuple[list[Piece], list[float]]:
     """Hang each sensor on a long pin in the frame, turned to its bearing; return (pieces, built bearings).
 
     *sensors* holds (name, bearing in rad, part file, facing in the part's frame). For each sensor
     every free frame hole, level (above or below the beam), pin hole of the sensor and roll is
     tried, nearest bearing first, until one whose solid meets no part already placed.
     """
-    from circuitc.lego.check import pair_overlap_mm3, sensor_face_local, OVERLAP_TOL_MM3
+    from circuitc.lego.check import OVERLAP_TOL_MM3, overlap_against, sensor_face_local
+    from circuitc.lego.check import _world_bbox as world_box
     from circuitc.lego.model import PlacedPart
 
-    frame, holes = sensor_frame()
+    frame, holes = sensor_frame(dy)
     placed = [PlacedPart(p.file, p.colour, piece_transform(p), 0) for p in chassis + frame]
     out = list(frame)
+    boxes = [world_box(lib, q) for q in placed]
     used: set[tuple[float, float, float]] = set()
     built = []
     for name, theta, file, facing in sensors:
         face_local = sensor_face_local(lib, file, facing)
+        hole_z = SENSOR_PIN_HOLES_Z.get(file, (20.0, 0.0, -20.0))
         cands = []
         for hx, hz, top, bottom in holes:
             # a long pin: one end in the beam, the sensor's tab on the other, 20 LDU off the beam, so the
@@ -337,8 +366,8 @@ def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, floa
             pin_t = np.eye(4)
             pin_t[:3, :3], pin_t[:3, 3] = PIN_ALONG_Y, (hx, pin_y, hz)
             pin = PlacedPart("6558.dat", BLUE, pin_t, 0)
-            if any(pair_overlap_mm3(lib, cand, q) > OVERLAP_TOL_MM3 for q in placed) or \
-                    any(pair_overlap_mm3(lib, pin, q) > OVERLAP_TOL_MM3 for q in placed):
+            if overlap_against(lib, cand, placed, boxes, OVERLAP_TOL_MM3) or \
+                    overlap_against(lib, pin, placed, boxes, OVERLAP_TOL_MM3):
                 continue
             chosen = (err, hx, hz, pin_y, origin, r, level, cand, pin, top)
             break
@@ -348,6 +377,7 @@ def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, floa
         err, hx, hz, pin_y, origin, r, level, cand, pin, top = chosen
         used.add((hx, hz, top))
         placed += [cand, pin]
+        boxes += [world_box(lib, cand), world_box(lib, pin)]
         face = origin + r @ face_local
         built.append(face_bearing(face))
         out.append(Piece("6558.dat", BLUE, (hx, pin_y, hz), PIN_ALONG_Y, "sensors"))

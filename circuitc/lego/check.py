@@ -448,6 +448,18 @@ def pair_overlap_mm3(lib: str, a: PlacedPart, b: PlacedPart) -> float:
     return _inside(lib, a, b)
 
 
+def overlap_against(lib: str, a: PlacedPart, others: list[PlacedPart], boxes: list, tol: float) -> bool:
+    """True when placed part *a* overlaps any of *others* (world boxes *boxes*) by more than *tol* mm^3."""
+    lo, hi = _world_bbox(lib, a)
+    for q, (qlo, qhi) in zip(others, boxes):
+        if np.any(lo >= qhi) or np.any(qlo >= hi):
+            continue
+        x, y = (a, q) if _core_count(lib, a.file) <= _core_count(lib, q.file) else (q, a)
+        if _inside(lib, x, y) > tol:
+            return True
+    return False
+
+
 def _sensor_face(lib: str, p: PlacedPart, facing_local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Return (centre of the sensor's face, facing unit vector), world coordinates."""
     face = sensor_face_local(lib, p.file, facing_local)

@@ -25,7 +25,7 @@ from circuitc.lego.catalog import Catalog, load_catalog
 from circuitc.lego.drawing import top_view_svg
 from circuitc.lego.ldraw import ldraw_model
 from circuitc.lego.library import default_library
-from circuitc.lego.nxt_model import build_checked_model
+from circuitc.lego.checked_model import build_checked_model
 from circuitc.lego.render import render_model
 from circuitc.lego.sensors import sensors_to_mount
 from circuitc.lego.snap import BuildPlan, snap_body
@@ -35,7 +35,7 @@ from circuitc.resources import templates_dir
 from circuitc.tree.printer import to_text
 
 #: kits whose model is a designed chassis that the build checker passes
-CHECKED_KITS = ("nxt",)
+CHECKED_KITS = ("nxt", "ev3")
 
 #: the folder of the step pictures and views, when they are drawn
 PICTURES = "pictures"

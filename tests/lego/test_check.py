@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from circuitc.cli.main import main
-from circuitc.lego.chassis import WheelParts, nxt_chassis
+from circuitc.lego.chassis import EV3_LAYOUT, WheelParts, nxt_chassis
 from circuitc.lego.check import BEARING_TOL_DEG, check_model
 from circuitc.lego.library import part_geometry
 from circuitc.lego.model import parse_model
@@ -52,6 +52,14 @@ def test_every_nxt_wheel_variant_passes(lib, wheel):
     assert len(report.components) == 1
     assert len(report.ground_parts) == 3
     assert report.overlaps == []
+
+
+@pytest.mark.parametrize("wheel", WHEELS[:4], ids=[w[0] for w in WHEELS[:4]])
+def test_every_ev3_wheel_variant_passes(lib, wheel):
+    pieces = nxt_chassis(wheel_parts(lib, *wheel), 2, AXLES, motor="95658.dat", brick="95646.dat", layout=EV3_LAYOUT)
+    report = check_model(lib, parse_model(text_of(pieces)), {})
+    assert report.ok, report.summary()
+    assert len(report.components) == 1 and len(report.ground_parts) == 3 and report.overlaps == []
 
 
 def moved(pieces, index, dx=0.0, dy=0.0, dz=0.0):

@@ -120,7 +120,8 @@ def test_cli_writes_every_file(tmp_path, capsys):
     src = tmp_path / "ind.json"
     src.write_text(json.dumps(individual()))
     out = tmp_path / "sheet"
-    assert main(["build-sheet", str(src), "--kit", "ev3", "-o", str(out), "--multiplexer"]) == 0
+    assert main(["build-sheet", str(src), "--kit", "rcx", "-o", str(out), "--multiplexer", "--no-pictures"]) == 2
+    assert main(["build-sheet", str(src), "--kit", "ev3", "-o", str(out), "--multiplexer", "--no-pictures"]) == 0
     assert sorted(p.name for p in out.iterdir()) == sorted(OUTPUT_FILES)
     assert "8 sensors (2 multiplexers)" in capsys.readouterr().out
     kept = load_individual(out / "built-body.json")

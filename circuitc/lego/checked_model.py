@@ -1,9 +1,10 @@
-"""The checked LDraw model of an NXT build: the chassis of :mod:`circuitc.lego.chassis` chosen for a plan.
+"""The checked LDraw model of an NXT or EV3 build: the chassis of :mod:`circuitc.lego.chassis` for a plan.
 
 :func:`build_checked_model` picks the wheel and the half-bush spacers for the plan's wheel and
-wheel base, writes the model in LDraw STEP order with each part's role and kit colour, runs the
-checker on it and returns the model text and the report; the plan's built body is then the
-measured one (wheel base, wheel radius, body size from the parts' real geometry).
+wheel base, the direct drive of the kit's motor, mounts the sensors, writes the model in LDraw
+STEP order with each part's role and kit colour, runs the checker on it and returns the model
+text and the report; the plan's built body is then the measured one (wheel base, wheel radius,
+body size from the parts' real geometry).
 """
 
 from __future__ import annotations
@@ -14,26 +15,30 @@ import math
 from circuitc.body import BOUNDS, BodyPlan, check_body_plan
 from circuitc.errors import CircuitcError
 from circuitc.lego.catalog import Catalog, Wheel
-from circuitc.lego.chassis import HUB_FACE_X, Piece, WheelParts, mount_sensors, nxt_chassis
+from circuitc.lego.chassis import EV3_LAYOUT, HUB_FACE_X, NXT_LAYOUT, Layout, Piece, WheelParts, mount_sensors, \
+    nxt_chassis
 from circuitc.lego.check import BEARING_TOL_DEG, CheckReport, check_model
 from circuitc.lego.library import part_geometry
 from circuitc.lego.model import parse_model
-from circuitc.lego.snap import BuildPlan, Deviation
+from circuitc.lego.snap import EVOLVED_TOP_WHEEL_SPEED, BuildPlan, Deviation, Drive
 
-#: the NXT motor's hub reaches 11.6 mm below the axle: smaller wheels drag it (and miss the castor)
+#: the kits with a designed chassis: their layout and the motor it is measured on
+LAYOUTS: dict[str, tuple[Layout, str]] = {"nxt": (NXT_LAYOUT, "53787.dat"), "ev3": (EV3_LAYOUT, "95658.dat")}
+
+#: the motor's hub reaches 11.6 mm below the axle: smaller wheels drag it (and miss the castor)
 MIN_NXT_WHEEL_RADIUS_MM = 15.0
 #: a larger tyre's top reaches the sensor frame's front bar
 MAX_NXT_WHEEL_RADIUS_MM = 25.0
 #: at most this many half bushes between hub and wheel
 MAX_SPACERS = 4
-#: the order the steps are built in, and what each adds
+#: the order the steps are built in, and what each adds ({brick}: the brick's short name)
 STEPS = (("motors", "Join the two motors with the rear cross beam and four friction pins."),
          ("castor", "Pin the ball castor behind the cross beam with two long pins."),
          ("wheels", "Push an axle into each motor hub, then the half bushes and the wheel."),
-         ("brick", "Lay the NXT on top of the motors."),
-         ("towers", "Fasten the NXT on each side with two standing beams and long pins: one into the motor, the "
-                    "rest into the NXT's side holes."),
-         ("frame", "Pin the sensor frame of flat beams under the NXT: a beam across under each end, two along "
+         ("brick", "Lay the {brick} on top of the motors."),
+         ("towers", "Fasten the {brick} on each side with two standing beams and long pins: one into the motor, "
+                    "the rest into the {brick}'s side holes."),
+         ("frame", "Pin the sensor frame of flat beams under the {brick}: a beam across under each end, two along "
                    "each side, one across at the front and one at the back."),
          ("sensors", "Put each sensor on its long pin in the frame and turn it to face the bearing the sheet "
                      "gives."))
@@ -51,7 +56,8 @@ def wheel_parts(lib: str, wheel: Wheel) -> WheelParts:
     return WheelParts(rim, tyre, zlo, zhi, r)
 
 
-def model_text(pieces: list[Piece], title: str, note: str, loose: list[tuple[str, int, str]]) -> str:
+def model_text(pieces: list[Piece], title: str, note: str, loose: list[tuple[str, int, str]],
+               brick: str = "NXT") -> str:
     """Return the LDraw model of *pieces* in STEP order, with a header and the loose parts noted."""
     lines = [f"0 {title}", "0 Name: model.ldr", "0 Author: circuitc build-sheet", f"0 // {note}",
              "0 // Parts from the LDraw parts library, licensed CC BY 4.0 by LDraw.org",
@@ -60,7 +66,7 @@ def model_text(pieces: list[Piece], title: str, note: str, loose: list[tuple[str
         group = [p for p in pieces if p.step == step]
         if not group:
             continue
-        lines.append(f"0 // step: {words}")
+        lines.append(f"0 // step: {words.format(brick=brick)}")
         for p in group:
             if p.comment:
                 lines.append(f"0 // {p.comment}")
@@ -71,6 +77,21 @@ def model_text(pieces: list[Piece], title: str, note: str, loose: list[tuple[str
     for name, n, reason in loose:
         lines.append(f"0 // loose: {n} x {name}: {reason}")
     return "\n".join(lines) + "\n"
+
+
+def direct_drive(plan: BuildPlan, motor, wheel: Wheel) -> tuple[Drive, str | None]:
+    """Return the direct drive of *wheel* by *motor* for *plan*, and a warning when it is too slow."""
+    r = wheel.diameter_mm / 2000.0
+    target = plan.evolved.wheel_radius / 100.0 * EVOLVED_TOP_WHEEL_SPEED
+    top = motor.no_load_rad_s
+    load = (plan.mass_g / 1000.0 / 2.0) * r * r
+    tau = motor.time_constant(load)
+    scale = min(1.0, target / (top * r))
+    warning = None
+    if top * r < target:
+        warning = (f"top speed: direct drive reaches {top * r * 100:.1f} cm/s, under the evolved {target * 100:.1f} "
+                   f"cm/s")
+    return Drive(motor, None, top, scale, tau, max(0.0, plan.evolved.motor_time_constant - tau)), warning
 
 
 def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
@@ -99,21 +120,30 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
     if spacers < 0 or spacers > MAX_SPACERS:
         clipped = min(max(spacers, 0), MAX_SPACERS)
         base = 2 * (HUB_FACE_X + 10 * clipped) + shape.width
-        warnings.append(f"wheel base: the NXT chassis holds {base * 0.04:.2f} cm at the "
+        warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
                         f"{'least' if spacers < 0 else 'most'} ({clipped} half bushes a side), "
                         f"not the evolved {plan.evolved.wheel_base:g} cm")
         spacers = clipped
+    layout, motor_file = LAYOUTS[plan.kit.key]
+    motor = next(m for m in plan.kit.motors if m.part.file == motor_file)
+    if plan.drive.motor is not motor:
+        warnings.append(f"motor: the chassis is designed for the {motor.part.name}; built with it rather than the "
+                        f"{plan.drive.motor.part.name}")
+    drive, slow = direct_drive(plan, motor, wheel)
+    if slow:
+        warnings.append(slow)
     axles = {n: p.file for n, p in catalog.axles.items()}
-    pieces = nxt_chassis(shape, spacers, axles, motor=plan.drive.motor.part.file, brick=plan.kit.brick.part.file)
+    pieces = nxt_chassis(shape, spacers, axles, motor=motor_file, brick=plan.kit.brick.part.file, layout=layout)
     wanted = [(m.terminal.name, m.evolved_position * 2 * math.pi, m.part.part.file, m.part.facing_ldraw)
               for m in plan.sensors]
-    mounted, built_bearings = mount_sensors(lib, pieces, wanted)
+    mounted, built_bearings = mount_sensors(lib, pieces, wanted, dy=layout.frame_dy)
     pieces += mounted
     for (name, theta, _, _), b in zip(wanted, built_bearings):
         if b != b:
-            raise CircuitcError("brain", f"sensor {name}: no free place on the NXT sensor frame for it")
-    note = f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {spacers} half bushes a side, direct drive"
-    text = model_text(pieces, title, note, loose)
+            raise CircuitcError("brain", f"sensor {name}: no free place on the sensor frame for it")
+    note = f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {spacers} half bushes a side, direct drive by " \
+           f"{motor.part.name}"
+    text = model_text(pieces, title, note, loose, plan.kit.brick.key.upper())
     report = check_model(lib, parse_model(text, "model.ldr"), catalog.sensor_facings())
     off_bearing = [p for p in report.problems if p.startswith("sensor ") and "stated bearing" in p]
     for p in off_bearing:
@@ -127,7 +157,7 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
     if report.body_size_mm / 10 > high:
         warnings.append(f"body size: measured {report.body_size_mm / 10:.1f} cm, more than the {high:g} cm bound of a "
                         f"body plan; built-body.json and the re-simulation use {high:g} cm")
-    built = BodyPlan(motor_time_constant=plan.built.motor_time_constant,
+    built = BodyPlan(motor_time_constant=round(drive.hardware_time_constant + drive.firmware_time_constant, 4),
                      wheel_base=round(report.wheel_base_mm / 10, 4), wheel_radius=round(report.wheel_radius_mm / 10, 4),
                      body_size=math.ceil(body * 1000 - 1e-9) / 1000)
     check_body_plan(built, "built body")
@@ -144,6 +174,21 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
             d = Deviation(d.name, d.unit, d.evolved, built.body_size, "measured: the disc about the turning centre "
                           "(between the tyres) that holds every vertex of the model",
                           abs(built.body_size - d.evolved) / d.evolved > 0.10)
+        elif d.name == "motor time constant (hardware)":
+            d = Deviation(d.name, d.unit, d.evolved, drive.hardware_time_constant,
+                          f"{motor.part.name}, J w0 / T_stall with the robot's inertia, direct drive", d.flagged)
+        elif d.name == "motor time constant (with firmware filter)":
+            d = Deviation(d.name, d.unit, d.evolved, built.motor_time_constant,
+                          f"the firmware low-passes each motor command with a {drive.firmware_time_constant:.3f} s "
+                          f"filter", abs(built.motor_time_constant - d.evolved) / d.evolved > 0.10)
+        elif d.name.startswith("top speed"):
+            top = drive.top_wheel_speed * built.wheel_radius
+            scaled = d.name.endswith("(with firmware scale)")
+            value = top * drive.command_scale if scaled else top
+            d = Deviation(d.name, d.unit, d.evolved, value,
+                          (f"the firmware scales motor commands by {drive.command_scale:.3f}" if scaled else
+                           f"no-load {motor.no_load_rpm:g} rpm, direct drive"),
+                          scaled and abs(value - d.evolved) / d.evolved > 0.10)
         elif d.name.startswith("sensor ") and d.name.endswith(" bearing"):
             key = d.name[len("sensor "):-len(" bearing")].replace(" ", "")
             got = next((m for m in report.sensors if m.name == key), None)
@@ -161,5 +206,7 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
             warnings = [w for w in warnings if not w.startswith(d.name)]
             warnings.append(f"{d.name}: built {d.built:.3g} cm (measured in the model) vs evolved {d.evolved:.3g} cm "
                             f"({(d.built / d.evolved - 1) * 100:+.0f} %)")
-    measured = dataclasses.replace(plan, built=built, wheel=wheel, deviations=tuple(devs), warnings=tuple(warnings))
+    warnings = [w for w in warnings if not w.startswith("top speed") or w == slow]
+    measured = dataclasses.replace(plan, built=built, wheel=wheel, drive=drive, deviations=tuple(devs),
+                                   warnings=tuple(warnings))
     return measured, text, report
