@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+from circuitc.lego.catalog import load_catalog
+from circuitc.lego.check import check_model
+from circuitc.lego.library import resolve_library
+from circuitc.lego.model import read_model
+from circuitc.lego.render import renderer
 from circuitc.lego.resim import DEFAULT_TRIALS, run_resim
 from circuitc.lego.sheet import OUTPUT_FILES, make_sheet, plan_build, write_sheet
 from circuitc.cli.inputs import load_controller
@@ -46,8 +51,6 @@ def run_build_sheet(args) -> int:
     if not args.no_resim:
         resim = run_resim(ctl.individual, plan.built, task=args.task, trials=args.trials, seed=args.seed,
                           where=ctl.source)
-    from circuitc.lego.render import renderer
-
     sheet = make_sheet(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer, resim=resim,
                        plan=plan, pictures=not args.no_pictures and renderer() is not None)
     paths = write_sheet(sheet, args.output)
@@ -83,11 +86,6 @@ def register_check(subparsers) -> None:
 
 def run_build_check(args) -> int:
     """Check ``args.model`` against the library; print the report; return 0, or 1 on problems."""
-    from circuitc.lego.catalog import load_catalog
-    from circuitc.lego.check import check_model
-    from circuitc.lego.library import resolve_library
-    from circuitc.lego.model import read_model
-
     lib = str(resolve_library(args.ldraw))
     parts = read_model(args.model)
     if not parts:

@@ -8,6 +8,8 @@ from collections import OrderedDict
 from dataclasses import dataclass
 
 from circuitc.lego.catalog import Catalog, Part, load_catalog
+from circuitc.lego.library import part_geometry
+from circuitc.lego.model import parse_model
 from circuitc.lego.snap import BuildPlan
 
 CSV_HEADER = ("part", "ldraw_file", "name", "quantity")
@@ -27,7 +29,7 @@ class BomRow:
 def bill_of_materials(plan: BuildPlan, catalog: Catalog | None = None) -> list[BomRow]:
     """Return the parts of *plan*, grouped by part, in build order (brick, drive, chassis, sensors)."""
     catalog = catalog or load_catalog()
-    rows: "OrderedDict[str, list]" = OrderedDict()
+    rows: OrderedDict[str, list] = OrderedDict()
 
     def add(part: Part, n: int = 1) -> None:
         if part.file in rows:
@@ -74,13 +76,10 @@ def bom_from_model(model: str, lib: str, loose: list[tuple[str, int, str]]) -> l
     *loose* lists (name, quantity, reason) for what the model does not place (cables, a
     multiplexer LDraw lacks); each becomes a row with an empty ``ldraw_file`` and the reason.
     """
-    from circuitc.lego.library import part_geometry
-    from circuitc.lego.model import parse_model
-
-    counts: "OrderedDict[str, int]" = OrderedDict()
+    counts: OrderedDict[str, int] = OrderedDict()
     for p in parse_model(model):
         counts[p.file] = counts.get(p.file, 0) + 1
-    rows = [BomRow(f[:-4] if f.endswith(".dat") else f, f, part_geometry(lib, f).title, n) for f, n in counts.items()]
+    rows = [BomRow(f.removesuffix(".dat"), f, part_geometry(lib, f).title, n) for f, n in counts.items()]
     rows += [BomRow("loose", "", f"{name} (loose: {reason})", n) for name, n, reason in loose]
     return rows
 

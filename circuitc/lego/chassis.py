@@ -26,6 +26,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from circuitc.lego.check import (
+    OVERLAP_TOL_MM3,
+    overlap_against,
+    sensor_face_local,
+    world_bbox,
+)
+from circuitc.lego.model import PlacedPart
+
 #: LDraw colours of the kit parts (LDConfig.ldr)
 BLACK, LIGHT_BLUISH_GREY, DARK_BLUISH_GREY, WHITE, ORANGE, YELLOW, TAN, RED, BLUE = 0, 71, 72, 15, 25, 14, 19, 4, 1
 
@@ -317,7 +325,7 @@ def mount_sensors(lib: str, chassis: list[Piece], sensors: list[tuple[str, float
 
 
 def _bearing_error(built: float, theta: float) -> float:
-    if built != built:
+    if math.isnan(built):
         return math.inf
     return abs((built - theta + math.pi) % (2 * math.pi) - math.pi)
 
@@ -330,14 +338,10 @@ def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, floa
     every free frame hole, level (above or below the beam), pin hole of the sensor and roll is
     tried, nearest bearing first, until one whose solid meets no part already placed.
     """
-    from circuitc.lego.check import OVERLAP_TOL_MM3, overlap_against, sensor_face_local
-    from circuitc.lego.check import _world_bbox as world_box
-    from circuitc.lego.model import PlacedPart
-
     frame, holes = sensor_frame(dy)
     placed = [PlacedPart(p.file, p.colour, piece_transform(p), 0) for p in chassis + frame]
     out = list(frame)
-    boxes = [world_box(lib, q) for q in placed]
+    boxes = [world_bbox(lib, q) for q in placed]
     used: set[tuple[float, float, float]] = set()
     built = []
     for name, theta, file, facing in sensors:
@@ -377,7 +381,7 @@ def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, floa
         err, hx, hz, pin_y, origin, r, level, cand, pin, top = chosen
         used.add((hx, hz, top))
         placed += [cand, pin]
-        boxes += [world_box(lib, cand), world_box(lib, pin)]
+        boxes += [world_bbox(lib, cand), world_bbox(lib, pin)]
         face = origin + r @ face_local
         built.append(face_bearing(face))
         out.append(Piece("6558.dat", BLUE, (hx, pin_y, hz), PIN_ALONG_Y, "sensors"))

@@ -203,7 +203,7 @@ def _stud_fits(lib: str, stud: Connector, other: PlacedPart) -> bool:
     return True
 
 
-def _world_bbox(lib: str, p: PlacedPart) -> tuple[np.ndarray, np.ndarray]:
+def world_bbox(lib: str, p: PlacedPart) -> tuple[np.ndarray, np.ndarray]:
     geo = part_geometry(lib, p.file)
     lo, hi = geo.bbox
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
@@ -231,7 +231,7 @@ def _tyre_on_rim(tyre: PlacedPart, rim: PlacedPart) -> bool:
 def find_connections(lib: str, parts: list[PlacedPart]) -> list[tuple[int, int, str]]:
     """Return ``(i, j, kind)`` for every pair of parts joined through their connection points."""
     conns = [_world_connectors(lib, p) for p in parts]
-    boxes = [_world_bbox(lib, p) for p in parts]
+    boxes = [world_bbox(lib, p) for p in parts]
     out = []
     for i, j in combinations(range(len(parts)), 2):
         (lo1, hi1), (lo2, hi2) = boxes[i], boxes[j]
@@ -282,7 +282,7 @@ def components(n: int, edges: list[tuple[int, int, str]]) -> list[list[int]]:
 
 def find_overlaps(lib: str, parts: list[PlacedPart]) -> list[tuple[int, int, float]]:
     """Return ``(i, j, mm3)`` for pairs whose solids share more than ``OVERLAP_TOL_MM3``, deeper than a voxel."""
-    boxes = [_world_bbox(lib, p) for p in parts]
+    boxes = [world_bbox(lib, p) for p in parts]
     out = []
     for i, j in combinations(range(len(parts)), 2):
         (lo1, hi1), (lo2, hi2) = boxes[i], boxes[j]
@@ -295,7 +295,7 @@ def find_overlaps(lib: str, parts: list[PlacedPart]) -> list[tuple[int, int, flo
     return out
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _core_centres(lib: str, name: str) -> np.ndarray:
     s = part_solid(lib, name)
     return s.centres(s.core)
@@ -327,7 +327,7 @@ def _points_xz(lib: str, p: PlacedPart) -> np.ndarray:
 
 
 def _centre(lib: str, p: PlacedPart) -> np.ndarray:
-    lo, hi = _world_bbox(lib, p)
+    lo, hi = world_bbox(lib, p)
     return (lo + hi) / 2
 
 
@@ -396,7 +396,7 @@ def _rest(lib, parts, solid, tyres, castors, bricks, names):
     best = None
     for k in castors:
         pts = verts[k]
-        def gap(phi):
+        def gap(phi, pts=pts):
             return float(_pitched_y(pts, pivot, phi).max()) - floor
         phi = _first_root(gap)
         if phi is None:
@@ -440,7 +440,7 @@ def sensor_face_local(lib: str, file: str, facing_local) -> np.ndarray:
 
 def pair_overlap_mm3(lib: str, a: PlacedPart, b: PlacedPart) -> float:
     """Return the overlap volume (mm^3) of two placed parts as :func:`find_overlaps` measures it."""
-    (lo1, hi1), (lo2, hi2) = _world_bbox(lib, a), _world_bbox(lib, b)
+    (lo1, hi1), (lo2, hi2) = world_bbox(lib, a), world_bbox(lib, b)
     if np.any(lo1 >= hi2) or np.any(lo2 >= hi1):
         return 0.0
     if _core_count(lib, a.file) > _core_count(lib, b.file):
@@ -450,7 +450,7 @@ def pair_overlap_mm3(lib: str, a: PlacedPart, b: PlacedPart) -> float:
 
 def overlap_against(lib: str, a: PlacedPart, others: list[PlacedPart], boxes: list, tol: float) -> bool:
     """True when placed part *a* overlaps any of *others* (world boxes *boxes*) by more than *tol* mm^3."""
-    lo, hi = _world_bbox(lib, a)
+    lo, hi = world_bbox(lib, a)
     for q, (qlo, qhi) in zip(others, boxes):
         if np.any(lo >= qhi) or np.any(qlo >= hi):
             continue
@@ -513,7 +513,7 @@ def check_model(lib: str, parts: list[PlacedPart], facings: dict[str, tuple[floa
         c1, c2 = _centre(lib, parts[tyres[0]]), _centre(lib, parts[tyres[1]])
         turn = (c1 + c2) / 2
         wheel_base = float(np.linalg.norm((c1 - c2)[[0, 2]])) * LDU_MM
-        lo, hi = _world_bbox(lib, parts[tyres[0]])
+        lo, hi = world_bbox(lib, parts[tyres[0]])
         wheel_radius = float(hi[1] - lo[1]) / 2 * LDU_MM
         for k in tyres:
             side = "left" if _centre(lib, parts[k])[0] > turn[0] else "right"

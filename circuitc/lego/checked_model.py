@@ -15,8 +15,16 @@ import math
 from circuitc.body import BOUNDS, BodyPlan, check_body_plan
 from circuitc.errors import CircuitcError
 from circuitc.lego.catalog import Catalog, Wheel
-from circuitc.lego.chassis import EV3_LAYOUT, HUB_FACE_X, NXT_LAYOUT, Layout, Piece, WheelParts, mount_sensors, \
-    nxt_chassis
+from circuitc.lego.chassis import (
+    EV3_LAYOUT,
+    HUB_FACE_X,
+    NXT_LAYOUT,
+    Layout,
+    Piece,
+    WheelParts,
+    mount_sensors,
+    nxt_chassis,
+)
 from circuitc.lego.check import BEARING_TOL_DEG, CheckReport, check_model
 from circuitc.lego.library import part_geometry
 from circuitc.lego.model import parse_model
@@ -139,7 +147,7 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
     mounted, built_bearings = mount_sensors(lib, pieces, wanted, dy=layout.frame_dy)
     pieces += mounted
     for (name, theta, _, _), b in zip(wanted, built_bearings):
-        if b != b:
+        if math.isnan(b):
             raise CircuitcError("brain", f"sensor {name}: no free place on the sensor frame for it")
     note = f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {spacers} half bushes a side, direct drive by " \
            f"{motor.part.name}"

@@ -146,7 +146,7 @@ def parse_lines(text: str, where: str) -> tuple[str, list[Ref], np.ndarray]:
     return title, refs, arr
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def load_file(lib: str, name: str) -> LDrawFile:
     """Return the parsed library file *name* (cached); raise a one-line error if it is missing."""
     key = normal_name(name)
@@ -218,7 +218,7 @@ def _apply(t: np.ndarray, tris: np.ndarray) -> np.ndarray:
     return tris @ t[:3, :3].T + t[:3, 3]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _flat(lib: str, name: str) -> tuple[np.ndarray, tuple[tuple[str, np.ndarray, np.ndarray], ...]]:
     """Return (triangles, connection primitives as (kind, 4x4 transform, own triangles)) of *name*."""
     f = load_file(lib, name)
@@ -258,7 +258,7 @@ def _connector(kind: str, t: np.ndarray, tris: np.ndarray, primitive: str) -> Co
                      primitive)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def part_geometry(lib: str, name: str) -> PartGeometry:
     """Return the flattened geometry of part *name* from library folder *lib* (cached)."""
     f = load_file(lib, name)

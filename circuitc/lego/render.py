@@ -30,7 +30,7 @@ def renderer() -> list[str] | None:
 
 def _run(cmd: list[str], cwd: Path) -> None:
     try:
-        done = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=300)
+        done = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=300, check=False)
     except (OSError, subprocess.TimeoutExpired) as err:
         raise CircuitcError("leocad", f"could not render the model: {err}") from None
     if done.returncode != 0:

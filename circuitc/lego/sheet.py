@@ -20,17 +20,18 @@ from pathlib import Path
 import jinja2
 
 from circuitc.body import BodyPlan
+from circuitc.errors import CircuitcError
+from circuitc.individual import Individual, individual_to_json
 from circuitc.lego.bom import BomRow, bill_of_materials, bom_csv, bom_from_model
 from circuitc.lego.catalog import Catalog, load_catalog
+from circuitc.lego.checked_model import build_checked_model
 from circuitc.lego.drawing import top_view_svg
 from circuitc.lego.ldraw import ldraw_model
 from circuitc.lego.library import default_library
-from circuitc.lego.checked_model import build_checked_model
+from circuitc.lego.model import parse_model
 from circuitc.lego.render import render_model
 from circuitc.lego.sensors import sensors_to_mount
 from circuitc.lego.snap import BuildPlan, snap_body
-from circuitc.errors import CircuitcError
-from circuitc.individual import Individual, individual_to_json
 from circuitc.resources import templates_dir
 from circuitc.tree.printer import to_text
 
@@ -139,8 +140,6 @@ def _context(sheet_ind: Individual, plan: BuildPlan, bom: list[BomRow], svg: str
 
 def _steps(model: str) -> list[dict]:
     """Return each build step of *model*: its words and the parts it adds (file, count)."""
-    from circuitc.lego.model import parse_model
-
     if not model:
         return []
     words = [line[len("0 // step: "):] for line in model.splitlines() if line.startswith("0 // step: ")]

@@ -92,7 +92,7 @@ def _shift_and(mask: np.ndarray) -> np.ndarray:
     return core
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def part_solid(lib: str, name: str, edge: float = VOXEL_LDU) -> Solid:
     """Return the voxel solid of part *name* (cached): surface voxels plus enclosed voxels."""
     geo = part_geometry(lib, name)
