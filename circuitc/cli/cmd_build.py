@@ -33,6 +33,8 @@ def register(subparsers) -> None:
                    help=f"re-simulation trials on each body (default {DEFAULT_TRIALS})")
     p.add_argument("--seed", type=options.seed, metavar="S", help="re-simulation seed (default: the individual's, else 0)")
     p.add_argument("--no-resim", action="store_true", help="skip the re-simulation of the built body")
+    p.add_argument("--ldraw", metavar="DIR", help="LDraw parts library to design and check the model with "
+                                                  "(default: $LDRAWDIR, else the subset beside the project)")
     p.add_argument("--no-pictures", action="store_true",
                    help="do not draw the build steps with LeoCAD (drawn when leocad and xvfb-run are installed)")
     p.set_defaults(func=run_build_sheet)
@@ -46,7 +48,7 @@ def run_build_sheet(args) -> int:
         raise CircuitcError(ctl.source, "a build sheet needs an individual file (brain and body), not a bare tree")
     if args.trials < 1:
         raise CircuitcError("--trials", f"must be at least 1, got {args.trials}")
-    plan = plan_build(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer)
+    plan = plan_build(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer, ldraw=args.ldraw)
     resim = None
     if not args.no_resim:
         resim = run_resim(ctl.individual, plan.built, task=args.task, trials=args.trials, seed=args.seed,

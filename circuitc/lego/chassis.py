@@ -331,7 +331,7 @@ def _bearing_error(built: float, theta: float) -> float:
 
 
 def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, float, str, tuple]],
-                   colour: int = WHITE, tries: int = 400, dy: float = 0.0) -> tuple[list[Piece], list[float]]:
+                   colour: int = WHITE, tries: int = 150, dy: float = 0.0) -> tuple[list[Piece], list[float]]:
     """Hang each sensor on a long pin in the frame, turned to its bearing; return (pieces, built bearings).
 
     *sensors* holds (name, bearing in rad, part file, facing in the part's frame). For each sensor

@@ -27,7 +27,7 @@ from circuitc.lego.catalog import Catalog, load_catalog
 from circuitc.lego.checked_model import build_checked_model
 from circuitc.lego.drawing import top_view_svg
 from circuitc.lego.ldraw import ldraw_model
-from circuitc.lego.library import default_library
+from circuitc.lego.library import default_library, resolve_library
 from circuitc.lego.model import parse_model
 from circuitc.lego.render import render_model
 from circuitc.lego.sensors import sensors_to_mount
@@ -155,11 +155,13 @@ def _steps(model: str) -> list[dict]:
 
 
 def plan_build(ind: Individual, kit: str, *, source: str = "", multiplexer: bool = False,
-               catalog: Catalog | None = None) -> BuildPlan:
+               catalog: Catalog | None = None, ldraw: str | None = None) -> BuildPlan:
     """Snap individual *ind* to the parts of *kit*; return the :class:`BuildPlan`.
 
+    For a kit with a designed chassis (NXT, EV3) the plan carries the model, checked against the
+    LDraw library *ldraw* (default: ``LDRAWDIR``, else the shipped subset), and the measured body.
     Raises :class:`CircuitcError` for a fixed body (the Khepera), an unknown kit, a body out of
-    bounds or more sensors than the kit can connect.
+    bounds, more sensors than the kit can connect, or a model that fails the build check.
     """
     catalog = catalog or load_catalog()
     kit_obj = catalog.kit(kit)
@@ -167,11 +169,11 @@ def plan_build(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
         raise CircuitcError(f"{source}: body" if source else "body",
                             f"a build sheet needs an evolved body plan, not the fixed body {ind.body.name!r}")
     plan = snap_body(ind.body, sensors_to_mount(ind.brain), kit_obj, multiplexer=multiplexer, catalog=catalog)
-    lib = default_library()
+    lib = resolve_library(ldraw) if ldraw else default_library()
     if kit_obj.key in CHECKED_KITS and lib is not None:
         title = f"circuitc build of {Path(source).name or 'robot'} ({kit_obj.name})"
         plan, model, report = build_checked_model(plan, catalog, str(lib), title, loose_parts(plan))
-        plan = dataclasses.replace(plan, model=model, check=report)
+        plan = dataclasses.replace(plan, model=model, check=report, library=str(lib))
     else:
         why = "no LDraw library (give LDRAWDIR)" if lib is None else "no checked chassis design for this kit yet"
         plan = dataclasses.replace(plan, warnings=plan.warnings + (
@@ -203,7 +205,7 @@ def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
     if plan is None:
         plan = plan_build(ind, kit, source=source, multiplexer=multiplexer, catalog=catalog)
     if plan.model:
-        bom = bom_from_model(plan.model, str(default_library()), loose_parts(plan))
+        bom = bom_from_model(plan.model, plan.library, loose_parts(plan))
     else:
         bom = bill_of_materials(plan, catalog)
     svg = top_view_svg(plan)
@@ -212,7 +214,7 @@ def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
     ctx = _context(ind, plan, bom, svg, source, catalog, resim)
     images: dict[str, bytes] = {}
     if pictures and plan.model:
-        images = render_model(plan.model, str(default_library()), len(ctx["steps"]))
+        images = render_model(plan.model, plan.library, len(ctx["steps"]))
     ctx["pictures"] = {name: base64.b64encode(data).decode("ascii") for name, data in images.items()}
     files = {
         "sheet.html": env.get_template("lego/sheet.html.j2").render(**ctx),

@@ -201,6 +201,7 @@ class BuildPlan:
     warnings: tuple[str, ...] = field(default=())
     model: str = ""             # the checked LDraw model, where the kit has a checked design
     check: object = None        # its CheckReport
+    library: str = ""           # the LDraw library it was checked against
 
     # ---- geometry shared by the drawing and the LDraw model ----
     @property

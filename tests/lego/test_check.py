@@ -127,7 +127,7 @@ def test_sensor_bearing_is_measured_from_the_part(lib):
     assert any("sensor IR0.08" in p for p in report.problems)
 
 
-def test_build_check_command(lib, tmp_path, capsys):
+def test_build_check_command(lib, tmp_path, capsys, monkeypatch):
     good = tmp_path / "good.ldr"
     good.write_text(text_of(chassis(lib)))
     assert main(["build-check", str(good), "--ldraw", lib]) == 0
@@ -140,6 +140,10 @@ def test_build_check_command(lib, tmp_path, capsys):
     assert main(["build-check", str(tmp_path / "missing.ldr"), "--ldraw", lib]) == 2
     assert main(["build-check", str(good), "--ldraw", str(tmp_path)]) == 2
     assert "is not an LDraw library" in capsys.readouterr().err
+    monkeypatch.setenv("LDRAWDIR", lib)                  # the library from the environment, as LDraw tools do
+    assert main(["build-check", str(good)]) == 0
+    monkeypatch.setenv("LDRAWDIR", str(tmp_path))
+    assert main(["build-check", str(good)]) == 2
     (tmp_path / "broken.ldr").write_text("1 16 0 0 zero 1 0 0 0 1 0 0 0 1 3001.dat\n")
     assert main(["build-check", str(tmp_path / "broken.ldr"), "--ldraw", lib]) == 2
     assert "broken.ldr:1" in capsys.readouterr().err

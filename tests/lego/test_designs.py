@@ -47,7 +47,8 @@ def assert_buildable(sheet, off_bearing=0):
 
 @pytest.mark.parametrize("kit,name,multiplexer,off", [
     ("nxt", "paper-robot.json", True, 1), ("nxt", "evolved-coevolve-obstacle-avoidance.json", False, 0),
-    ("ev3", "paper-robot.json", True, 2), ("ev3", "evolved-coevolve-obstacle-avoidance.json", False, 0)])
+    pytest.param("ev3", "paper-robot.json", True, 2, marks=pytest.mark.slow),    # about a minute
+    ("ev3", "evolved-coevolve-obstacle-avoidance.json", False, 0)])
 def test_example_robots(kit, name, multiplexer, off):
     ldraw_library()
     ind = load_individual(EXAMPLES / name)
