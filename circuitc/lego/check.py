@@ -331,15 +331,16 @@ def _centre(lib: str, p: PlacedPart) -> np.ndarray:
     return (lo + hi) / 2
 
 
-def _inside_polygon(pt: np.ndarray, poly: list[np.ndarray]) -> bool:
-    """True when *pt* (2D) is inside the convex hull of *poly*."""
-    pts = sorted({(round(float(p[0]), 6), round(float(p[1]), 6)) for p in poly})
+def _cross(o, a, b) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def convex_hull(points) -> list[tuple[float, float]]:
+    """Return the convex hull of 2D *points*, counter-clockwise (Andrew's monotone chain)."""
+    pts = sorted({(round(float(p[0]), 6), round(float(p[1]), 6)) for p in points})
     if len(pts) < 3:
-        return False
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
+        return pts
+    cross = _cross
     lower: list = []
     for q in pts:
         while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0:
@@ -350,8 +351,15 @@ def _inside_polygon(pt: np.ndarray, poly: list[np.ndarray]) -> bool:
         while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0:
             upper.pop()
         upper.append(q)
-    hull = lower[:-1] + upper[:-1]
-    return all(cross(hull[k], hull[(k + 1) % len(hull)], (pt[0], pt[1])) > 0 for k in range(len(hull)))
+    return lower[:-1] + upper[:-1]
+
+
+def _inside_polygon(pt: np.ndarray, poly: list[np.ndarray]) -> bool:
+    """True when *pt* (2D) is inside the convex hull of *poly*."""
+    hull = convex_hull(poly)
+    if len(hull) < 3:
+        return False
+    return all(_cross(hull[k], hull[(k + 1) % len(hull)], (pt[0], pt[1])) > 0 for k in range(len(hull)))
 
 
 def _pitched_y(pts: np.ndarray, pivot: np.ndarray, phi: float) -> np.ndarray:

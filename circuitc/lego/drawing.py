@@ -10,6 +10,11 @@ from __future__ import annotations
 import math
 from html import escape
 
+import numpy as np
+
+from circuitc.lego.check import LDU_MM, convex_hull
+from circuitc.lego.library import part_geometry
+from circuitc.lego.model import parse_model
 from circuitc.lego.snap import Box, BuildPlan
 
 #: room beyond a sensor label's centre for its text (mm)
@@ -107,3 +112,83 @@ def top_view_svg(plan: BuildPlan, *, element_id: str = "robot-top-view") -> str:
     add(f'<text x="0" y="{-half - 3:.2f}" font-size="3.5" text-anchor="middle">front (heading)</text>')
     add("</svg>")
     return "\n".join(parts) + "\n"
+
+
+#: fill colour of each part role in the model drawing
+ROLE_FILL = {"tyre": COLOURS["wheel"], "sensor": COLOURS["sensor"], "brick": COLOURS["brick"],
+             "motor": COLOURS["motor"], "castor": COLOURS["castor"]}
+
+
+def model_top_view_svg(plan: BuildPlan, *, element_id: str = "robot-top-view") -> str:
+    """Return the top view of *plan*'s checked model, to scale, drawn from the parts' real geometry.
+
+    Each part is the outline (convex hull) of its vertices seen from above; the sensors carry
+    their measured face and facing arrow; the dotted circle is the measured body disc about the
+    turning centre (between the tyres), the dashed one the evolved body.
+    """
+    report = plan.check
+    parts = parse_model(plan.model)
+    lib = plan.library
+    hulls = []
+    for p in parts:
+        pts = part_geometry(lib, p.file).triangles.reshape(-1, 3) @ p.transform[:3, :3].T + p.transform[:3, 3]
+        body = np.column_stack([-pts[:, 2] * LDU_MM, pts[:, 0] * LDU_MM])     # x ahead = -Z, y left = +X
+        hulls.append((p, convex_hull(body), float(-pts[:, 1].min())))       # the part's top
+    hulls.sort(key=lambda h: h[2])                                          # lower parts first
+    evolved_r = plan.evolved.body_size * 5.0
+    built_r = report.body_size_mm / 2
+    reach = max([evolved_r, built_r] + [math.hypot(x, y) for _, hull, _ in hulls for x, y in hull])
+    half = reach + LABEL_MM
+    top_pad, bottom_pad = 10.0, 18.0
+    size = 2 * half
+    out: list[str] = []
+    add = out.append
+    add(f'<svg xmlns="http://www.w3.org/2000/svg" id="{element_id}" class="robot-drawing" '
+        f'width="{size:.2f}mm" height="{size + top_pad + bottom_pad:.2f}mm" '
+        f'viewBox="{-half:.2f} {-half - top_pad:.2f} {size:.2f} {size + top_pad + bottom_pad:.2f}" '
+        f'font-family="sans-serif">')
+    add(f'<title>Top view of the built robot ({escape(plan.kit.name)}) from model.ldr, to scale: 1 unit = 1 mm'
+        f'</title>')
+    add(f'<rect x="{-half:.2f}" y="{-half - top_pad:.2f}" width="{size:.2f}" height="{size + top_pad + bottom_pad:.2f}" '
+        f'fill="white"/>')
+    add(f'<circle class="evolved-body" cx="0" cy="0" r="{evolved_r:.2f}" fill="none" stroke="{COLOURS["evolved"]}" '
+        f'stroke-width="0.6" stroke-dasharray="3 2"/>')
+    add(f'<circle class="built-body" cx="0" cy="0" r="{built_r:.2f}" fill="none" stroke="{COLOURS["built"]}" '
+        f'stroke-width="0.6" stroke-dasharray="1 1.5"/>')
+    add('<defs><marker id="arrow" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="5" markerHeight="5" '
+        'orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z" fill="context-stroke"/></marker>'
+        '<marker id="sarrow" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="4" markerHeight="4" '
+        f'orient="auto"><path d="M0,0 L10,5 L0,10 z" fill="{COLOURS["sensor"]}"/></marker></defs>')
+    for p, hull, _ in hulls:
+        cls = {"tyre": "wheel", "sensor": "sensor sensor-level-0"}.get(p.role, p.role or "part")
+        fill = ROLE_FILL.get(p.role, COLOURS["beam"])
+        pts = " ".join(f"{px:.2f},{py:.2f}" for px, py in (_page(x, y) for x, y in hull))
+        add(f'<polygon class="{cls}" points="{pts}" fill="{fill}" fill-opacity="0.55" stroke="#333" '
+            f'stroke-width="0.3"><title>{escape(p.file)}</title></polygon>')
+    add(f'<line class="heading" x1="0" y1="0" x2="0" y2="{-evolved_r * 0.45:.2f}" stroke="#000" stroke-width="0.8" '
+        f'marker-end="url(#arrow)"/>')
+    by_name = {m.terminal.name.replace(" ", ""): m for m in plan.sensors}
+    for s in report.sensors:
+        m = by_name.get(s.name)
+        ex, ey = _page(evolved_r * math.cos(math.radians(s.stated_deg)), evolved_r * math.sin(math.radians(s.stated_deg)))
+        add(f'<circle class="evolved-sensor" cx="{ex:.2f}" cy="{ey:.2f}" r="1.2" fill="{COLOURS["evolved"]}"/>')
+        f = math.radians(s.facing_deg)
+        (a, b), (c, d) = _page(s.x_mm, s.y_mm), _page(s.x_mm + 9 * math.cos(f), s.y_mm + 9 * math.sin(f))
+        add(f'<line class="sensor-direction" x1="{a:.2f}" y1="{b:.2f}" x2="{c:.2f}" y2="{d:.2f}" '
+            f'stroke="{COLOURS["sensor"]}" stroke-width="0.7" marker-end="url(#sarrow)"/>')
+        lx, ly = _page(s.x_mm + 16 * math.cos(f), s.y_mm + 16 * math.sin(f))
+        label = f"{m.terminal.name if m else s.name} ({s.facing_deg:.0f}\u00b0)" + (f" p{m.port}" if m else "")
+        add(f'<text class="sensor-label" x="{lx:.2f}" y="{ly:.2f}" font-size="3.2" text-anchor="middle" '
+            f'dominant-baseline="middle" fill="{COLOURS["text"]}">{escape(label)}</text>')
+    y0 = half + 6
+    add(f'<line x1="{-half + 6:.2f}" y1="{y0:.2f}" x2="{-half + 56:.2f}" y2="{y0:.2f}" stroke="#000" stroke-width="0.8"/>')
+    for x in (-half + 6, -half + 56):
+        add(f'<line x1="{x:.2f}" y1="{y0 - 1.5:.2f}" x2="{x:.2f}" y2="{y0 + 1.5:.2f}" stroke="#000" stroke-width="0.6"/>')
+    add(f'<text x="{-half + 31:.2f}" y="{y0 + 5:.2f}" font-size="3.5" text-anchor="middle">50 mm</text>')
+    add(f'<text x="{half - 4:.2f}" y="{y0 - 1:.2f}" font-size="3.2" text-anchor="end" fill="{COLOURS["evolved"]}">'
+        f'dashed: evolved body {plan.evolved.body_size:g} cm</text>')
+    add(f'<text x="{half - 4:.2f}" y="{y0 + 4:.2f}" font-size="3.2" text-anchor="end" fill="{COLOURS["built"]}">'
+        f'dotted: measured robot disc {report.body_size_mm / 10:.1f} cm</text>')
+    add(f'<text x="0" y="{-half - 3:.2f}" font-size="3.5" text-anchor="middle">front (heading)</text>')
+    add("</svg>")
+    return "\n".join(out) + "\n"

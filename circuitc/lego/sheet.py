@@ -25,7 +25,7 @@ from circuitc.individual import Individual, individual_to_json
 from circuitc.lego.bom import BomRow, bill_of_materials, bom_csv, bom_from_model
 from circuitc.lego.catalog import Catalog, load_catalog
 from circuitc.lego.checked_model import build_checked_model
-from circuitc.lego.drawing import top_view_svg
+from circuitc.lego.drawing import model_top_view_svg, top_view_svg
 from circuitc.lego.ldraw import ldraw_model
 from circuitc.lego.library import default_library, resolve_library
 from circuitc.lego.model import parse_model
@@ -208,7 +208,7 @@ def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
         bom = bom_from_model(plan.model, plan.library, loose_parts(plan))
     else:
         bom = bill_of_materials(plan, catalog)
-    svg = top_view_svg(plan)
+    svg = model_top_view_svg(plan) if plan.check is not None else top_view_svg(plan)
     built = built_individual(ind, plan)
     env = _environment()
     ctx = _context(ind, plan, bom, svg, source, catalog, resim)
