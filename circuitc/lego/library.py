@@ -140,7 +140,7 @@ def parse_lines(text: str, where: str) -> tuple[str, list[Ref], np.ndarray]:
                     raise ValueError
                 tris.append(v[0:9])
                 tris.append(v[0:3] + v[6:12])
-        except ValueError:
+        except (ValueError, IndexError):
             raise CircuitcError(f"{where}:{number}", f"malformed LDraw line {raw.strip()[:60]!r}") from None
     arr = np.array(tris, dtype=float).reshape(-1, 3, 3) if tris else np.zeros((0, 3, 3))
     return title, refs, arr

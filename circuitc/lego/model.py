@@ -106,7 +106,7 @@ def parse_model(text: str, where: str = "model.ldr") -> list[PlacedPart]:
                 name = " ".join(fields[14:])
                 if len(vals) != 12 or not name or not all(np.isfinite(vals)):
                     raise ValueError
-            except ValueError:
+            except (ValueError, IndexError):
                 raise CircuitcError(f"{where}:{number}", f"malformed type-1 line {raw.strip()[:60]!r}") from None
             t = world @ Ref(colour, tuple(vals[:3]), tuple(vals[3:]), name).transform()  # type: ignore[arg-type]
             key = normal_name(name)
