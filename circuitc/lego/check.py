@@ -183,7 +183,8 @@ def _stud_fits(lib: str, stud: Connector, other: PlacedPart) -> bool:
     """True when *stud* (world) sits under the bottom face of *other*, on its stud grid."""
     geo = part_geometry(lib, other.file)
     inv = np.linalg.inv(other.transform)
-    p = inv[:3, :3] @ np.array(stud.origin) + inv[:3, 3]
+    base = np.array(stud.origin) + np.array(stud.axis) * stud.hi     # the stud runs from its top down to its base
+    p = inv[:3, :3] @ base + inv[:3, 3]
     axis = inv[:3, :3] @ np.array(stud.axis)
     if axis[1] < math.cos(math.radians(ANGLE_TOL_DEG)) * np.linalg.norm(axis):
         return False                          # the stud must point up into the part (its +Y down)

@@ -144,6 +144,20 @@ def test_build_check_command(lib, tmp_path, capsys, monkeypatch):
     assert main(["build-check", str(good)]) == 0
     monkeypatch.setenv("LDRAWDIR", str(tmp_path))
     assert main(["build-check", str(good)]) == 2
-    (tmp_path / "broken.ldr").write_text("1 16 0 0 zero 1 0 0 0 1 0 0 0 1 3001.dat\n")
+    (tmp_path / "broken.ldr").write_text("1 16 0 0 zero 1 0 0 0 1 0 0 0 1 3701.dat\n")
     assert main(["build-check", str(tmp_path / "broken.ldr"), "--ldraw", lib]) == 2
     assert "broken.ldr:1" in capsys.readouterr().err
+
+
+def test_studs_join_a_brick_to_the_one_below_and_one_mm_off_they_do_not(lib):
+    # two 2 x 4 bricks (3001): the upper one's bottom face on the lower one's studs, 24 LDU up
+    below = "1 4 0 0 0 1 0 0 0 1 0 0 0 1 3701.dat\n"
+    on = below + "1 1 0 -24 0 1 0 0 0 1 0 0 0 1 3701.dat\n"
+    report = check_model(lib, parse_model(on), {})
+    assert report.connections == [(0, 1, "stud")] and report.overlaps == []
+    off = below + "1 1 2.5 -24 0 1 0 0 0 1 0 0 0 1 3701.dat\n"      # 1 mm along X: off the stud grid
+    report = check_model(lib, parse_model(off), {})
+    assert report.connections == [] and any("not connected" in p for p in report.problems)
+    sunk = below + "1 1 0 -14 0 1 0 0 0 1 0 0 0 1 3701.dat\n"       # 4 mm into the brick below
+    report = check_model(lib, parse_model(sunk), {})
+    assert report.overlaps and max(v for *_, v in report.overlaps) > 100
