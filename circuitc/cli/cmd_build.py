@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+from circuitc.lego.catalog import load_catalog
+from circuitc.lego.check import check_model
+from circuitc.lego.library import resolve_library
+from circuitc.lego.model import read_model
+from circuitc.lego.render import renderer
 from circuitc.lego.resim import DEFAULT_TRIALS, run_resim
 from circuitc.lego.sheet import OUTPUT_FILES, make_sheet, plan_build, write_sheet
 from circuitc import outputs
@@ -30,7 +35,12 @@ def register(subparsers) -> None:
                    help=f"re-simulation trials on each body (default {DEFAULT_TRIALS})")
     p.add_argument("--seed", type=options.seed, metavar="S", help="re-simulation seed (default: the individual's, else 0)")
     p.add_argument("--no-resim", action="store_true", help="skip the re-simulation of the built body")
+    p.add_argument("--ldraw", metavar="DIR", help="LDraw parts library to design and check the model with "
+                                                  "(default: $LDRAWDIR, else the subset beside the project)")
+    p.add_argument("--no-pictures", action="store_true",
+                   help="do not draw the build steps with LeoCAD (drawn when leocad and xvfb-run are installed)")
     p.set_defaults(func=run_build_sheet)
+    register_check(subparsers)
 
 
 def run_build_sheet(args) -> int:
@@ -43,24 +53,52 @@ def run_build_sheet(args) -> int:
         raise CircuitcError(ctl.source, "a build sheet needs an individual file (brain and body), not a bare tree")
     if args.trials < 1:
         raise CircuitcError("--trials", f"must be at least 1, got {args.trials}")
-    plan = plan_build(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer)
+    plan = plan_build(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer, ldraw=args.ldraw)
     resim = None
     if not args.no_resim:
         resim = run_resim(ctl.individual, plan.built, task=args.task, trials=args.trials, seed=args.seed,
                           where=ctl.source)
     sheet = make_sheet(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer, resim=resim,
-                       plan=plan)
+                       plan=plan, pictures=not args.no_pictures and renderer() is not None)
     with folder:
         paths = write_sheet(sheet, args.output)
     plan = sheet.plan
+    base = (f"wheel base {plan.check.wheel_base_mm / 10:.2f} cm (measured)" if plan.check is not None
+            else f"{plan.wheel_base_studs}-stud wheel base")
     print(f"{args.output}: {len(paths)} files for {plan.kit.name}: wheel {plan.wheel.lego_size or plan.wheel.id}, "
-          f"{plan.wheel_base_studs}-stud wheel base, {len(plan.sensors)} sensors"
+          f"{base}, {len(plan.sensors)} sensors"
           + (f" ({plan.multiplexers} multiplexer{'s' if plan.multiplexers > 1 else ''})" if plan.multiplexers else ""))
     for w in plan.warnings:
         print(f"  warning: {w}")
+    if plan.model and not sheet.images:
+        print(f"  note: build steps not drawn ({'--no-pictures' if args.no_pictures else 'needs leocad and xvfb-run'})")
     if resim is not None:
         print(f"  re-simulation ({resim.trials} trials, {resim.task}): no-bump {resim.evolved_successes} evolved vs "
               f"{resim.built_successes} built; mean penalty {resim.evolved_penalty} vs {resim.built_penalty}")
         if resim.worse:
             print(f"  {resim.worse}")
     return 0
+
+
+def register_check(subparsers) -> None:
+    """Add the ``build-check`` command to *subparsers*."""
+    p = subparsers.add_parser(
+        "build-check", help="check that an LDraw model is a robot that can be built",
+        description="Load every part of MODEL from the LDraw library and report parts not connected to the rest, "
+                    "overlapping solids, the ground contact, footprint, wheel base and sensor bearings. Exit status "
+                    "0 when the model passes, 1 when it has problems, 2 for bad input.")
+    p.add_argument("model", help="LDraw model (.ldr or .mpd)")
+    p.add_argument("--ldraw", metavar="DIR", help="LDraw parts library (default: $LDRAWDIR)")
+    p.set_defaults(func=run_build_check)
+
+
+def run_build_check(args) -> int:
+    """Check ``args.model`` against the library; print the report; return 0, or 1 on problems."""
+    lib = str(resolve_library(args.ldraw))
+    parts = read_model(args.model)
+    if not parts:
+        raise CircuitcError(args.model, "holds no parts")
+    report = check_model(lib, parts, load_catalog().sensor_facings())
+    print(f"{args.model}: " + ("passes" if report.ok else f"{len(report.problems)} problems"))
+    print(report.summary())
+    return 0 if report.ok else 1

@@ -8,6 +8,8 @@ beside the target and moves them into place, so an error leaves nothing written.
 
 from __future__ import annotations
 
+import base64
+import dataclasses
 import math
 import os
 import shutil
@@ -18,16 +20,26 @@ from pathlib import Path
 import jinja2
 
 from circuitc.body import BodyPlan
-from circuitc.lego.bom import BomRow, bill_of_materials, bom_csv
-from circuitc.lego.catalog import Catalog, load_catalog
-from circuitc.lego.drawing import top_view_svg
-from circuitc.lego.ldraw import ldraw_model
-from circuitc.lego.sensors import sensors_to_mount
-from circuitc.lego.snap import BuildPlan, snap_body
 from circuitc.errors import CircuitcError
 from circuitc.individual import Individual, individual_to_json
+from circuitc.lego.bom import BomRow, bill_of_materials, bom_csv, bom_from_model
+from circuitc.lego.catalog import Catalog, load_catalog
+from circuitc.lego.checked_model import build_checked_model
+from circuitc.lego.drawing import model_top_view_svg, top_view_svg
+from circuitc.lego.ldraw import ldraw_model
+from circuitc.lego.library import default_library, resolve_library
+from circuitc.lego.model import parse_model
+from circuitc.lego.render import render_model
+from circuitc.lego.sensors import sensors_to_mount
+from circuitc.lego.snap import BuildPlan, snap_body
 from circuitc.resources import templates_dir
 from circuitc.tree.printer import to_text
+
+#: kits whose model is a designed chassis that the build checker passes
+CHECKED_KITS = ("nxt", "ev3")
+
+#: the folder of the step pictures and views, when they are drawn
+PICTURES = "pictures"
 
 #: the files a sheet writes, in this order
 OUTPUT_FILES = ("sheet.html", "sheet.md", "bom.csv", "model.ldr", "built-body.json", "top-view.svg")
@@ -42,6 +54,7 @@ class BuildSheet:
     bom: list[BomRow]
     files: dict[str, str] = field(default_factory=dict)
     resim: object = None
+    images: dict[str, bytes] = field(default_factory=dict)   # pictures, written under pictures/
 
 
 def built_individual(ind: Individual, plan: BuildPlan) -> Individual:
@@ -130,51 +143,99 @@ def _context(sheet_ind: Individual, plan: BuildPlan, bom: list[BomRow], svg: str
         "mass": f"{plan.mass_g:.0f}",
         "attribution": catalog.attribution,
         "resim": resim,
+        "check": plan.check.summary().splitlines() if plan.check is not None else None,
+        "steps": _steps(plan.model),
     }
 
 
+def _steps(model: str) -> list[dict]:
+    """Return each build step of *model*: its words and the parts it adds (file, count)."""
+    if not model:
+        return []
+    words = [line[len("0 // step: "):] for line in model.splitlines() if line.startswith("0 // step: ")]
+    parts = parse_model(model)
+    out = []
+    for k, text in enumerate(words):
+        counts: dict[str, int] = {}
+        for p in parts:
+            if p.step == k:
+                counts[p.file] = counts.get(p.file, 0) + 1
+        out.append({"number": k + 1, "text": text, "parts": [f"{n} x {f}" for f, n in counts.items()]})
+    return out
+
+
 def plan_build(ind: Individual, kit: str, *, source: str = "", multiplexer: bool = False,
-               catalog: Catalog | None = None) -> BuildPlan:
+               catalog: Catalog | None = None, ldraw: str | None = None) -> BuildPlan:
     """Snap individual *ind* to the parts of *kit*; return the :class:`BuildPlan`.
 
+    For a kit with a designed chassis (NXT, EV3) the plan carries the model, checked against the
+    LDraw library *ldraw* (default: ``LDRAWDIR``, else the shipped subset), and the measured body.
     Raises :class:`CircuitcError` for a fixed body (the Khepera), an unknown kit, a body out of
-    bounds or more sensors than the kit can connect.
+    bounds, more sensors than the kit can connect, or a model that fails the build check.
     """
     catalog = catalog or load_catalog()
     kit_obj = catalog.kit(kit)
     if not isinstance(ind.body, BodyPlan):
         raise CircuitcError(f"{source}: body" if source else "body",
                             f"a build sheet needs an evolved body plan, not the fixed body {ind.body.name!r}")
-    return snap_body(ind.body, sensors_to_mount(ind.brain), kit_obj, multiplexer=multiplexer, catalog=catalog)
+    plan = snap_body(ind.body, sensors_to_mount(ind.brain), kit_obj, multiplexer=multiplexer, catalog=catalog)
+    lib = resolve_library(ldraw) if ldraw else default_library()
+    if kit_obj.key in CHECKED_KITS and lib is not None:
+        title = f"circuitc build of {Path(source).name or 'robot'} ({kit_obj.name})"
+        plan, model, report = build_checked_model(plan, catalog, str(lib), title, loose_parts(plan))
+        plan = dataclasses.replace(plan, model=model, check=report, library=str(lib))
+    else:
+        why = "no LDraw library (give LDRAWDIR)" if lib is None else "no checked chassis design for this kit yet"
+        plan = dataclasses.replace(plan, warnings=plan.warnings + (
+            f"model.ldr is a parts layout, not a checked build ({why}): check it with circuitc build-check",))
+    return plan
+
+
+def loose_parts(plan: BuildPlan) -> list[tuple[str, int, str]]:
+    """Return (name, quantity, reason) of the parts the checked model does not place."""
+    out = []
+    out.append(("connector cables", 2 + len(plan.sensors), "one per motor and per sensor; cables are not modelled"))
+    if plan.multiplexers:
+        mux = plan.kit.multiplexer
+        out.append((mux.name, plan.multiplexers, f"{mux.maker}; {mux.note}"))
+    return out
 
 
 def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool = False, resim=None,
-               catalog: Catalog | None = None, plan: BuildPlan | None = None) -> BuildSheet:
+               catalog: Catalog | None = None, plan: BuildPlan | None = None, pictures: bool = False) -> BuildSheet:
     """Build the whole sheet for individual *ind* on *kit* in memory and return it.
 
     *resim* is an optional :class:`~circuitc.lego.resim.ResimResult` shown side by side on the
-    sheet; *plan* a plan already made by :func:`plan_build` for the same arguments. Raises
+    sheet; *plan* a plan already made by :func:`plan_build` for the same arguments; *pictures*
+    asks LeoCAD for a picture of every build step and three views (see :mod:`circuitc.lego.render`). Raises
     :class:`CircuitcError` as :func:`plan_build` does.
     """
     catalog = catalog or load_catalog()
     kit_obj = catalog.kit(kit)
     if plan is None:
         plan = plan_build(ind, kit, source=source, multiplexer=multiplexer, catalog=catalog)
-    bom = bill_of_materials(plan, catalog)
-    svg = top_view_svg(plan)
+    if plan.model:
+        bom = bom_from_model(plan.model, plan.library, loose_parts(plan))
+    else:
+        bom = bill_of_materials(plan, catalog)
+    svg = model_top_view_svg(plan) if plan.check is not None else top_view_svg(plan)
     built = built_individual(ind, plan)
     env = _environment()
     ctx = _context(ind, plan, bom, svg, source, catalog, resim)
+    images: dict[str, bytes] = {}
+    if pictures and plan.model:
+        images = render_model(plan.model, plan.library, len(ctx["steps"]))
+    ctx["pictures"] = {name: base64.b64encode(data).decode("ascii") for name, data in images.items()}
     files = {
         "sheet.html": env.get_template("lego/sheet.html.j2").render(**ctx),
         "sheet.md": env.get_template("lego/sheet.md.j2").render(**ctx),
         "bom.csv": bom_csv(bom),
-        "model.ldr": ldraw_model(plan, title=f"circuitc build of {Path(source).name or 'robot'} ({kit_obj.name})",
-                                 catalog=catalog),
+        "model.ldr": plan.model or ldraw_model(plan, title=f"circuitc build of {Path(source).name or 'robot'} "
+                                                          f"({kit_obj.name})", catalog=catalog),
         "built-body.json": individual_to_json(built),
         "top-view.svg": svg,
     }
-    return BuildSheet(ind, plan, bom, files, resim)
+    return BuildSheet(ind, plan, bom, files, resim, images)
 
 
 def write_sheet(sheet: BuildSheet, out_dir: str | os.PathLike) -> list[Path]:
@@ -200,12 +261,25 @@ def write_sheet(sheet: BuildSheet, out_dir: str | os.PathLike) -> list[Path]:
                 handle.flush()
                 os.fsync(handle.fileno())
             os.chmod(tmp / name, 0o644)
+        if sheet.images:
+            (tmp / PICTURES).mkdir()
+            os.chmod(tmp / PICTURES, 0o755)
+            for name, data in sheet.images.items():
+                with open(tmp / PICTURES / name, "wb") as handle:
+                    handle.write(data)
+                    handle.flush()
+                    os.fsync(handle.fileno())
+                os.chmod(tmp / PICTURES / name, 0o644)
         if not target.exists():
             os.chmod(tmp, 0o755)
             os.replace(tmp, target)
         else:
             for name in OUTPUT_FILES:
                 os.replace(tmp / name, target / name)
+            if (target / PICTURES).is_dir():       # the last sheet's pictures
+                shutil.rmtree(target / PICTURES)
+            if sheet.images:
+                os.replace(tmp / PICTURES, target / PICTURES)
             tmp.rmdir()
     except OSError as err:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -213,4 +287,4 @@ def write_sheet(sheet: BuildSheet, out_dir: str | os.PathLike) -> list[Path]:
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    return [target / name for name in OUTPUT_FILES]
+    return [target / name for name in OUTPUT_FILES] + [target / PICTURES / name for name in sheet.images]

@@ -1,0 +1,220 @@
+"""The checked LDraw model of an NXT or EV3 build: the chassis of :mod:`circuitc.lego.chassis` for a plan.
+
+:func:`build_checked_model` picks the wheel and the half-bush spacers for the plan's wheel and
+wheel base, the direct drive of the kit's motor, mounts the sensors, writes the model in LDraw
+STEP order with each part's role and kit colour, runs the checker on it and returns the model
+text and the report; the plan's built body is then the measured one (wheel base, wheel radius,
+body size from the parts' real geometry).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from circuitc.body import BOUNDS, BodyPlan, check_body_plan
+from circuitc.errors import CircuitcError
+from circuitc.lego.catalog import Catalog, Wheel
+from circuitc.lego.chassis import (
+    EV3_LAYOUT,
+    HUB_FACE_X,
+    NXT_LAYOUT,
+    Layout,
+    Piece,
+    WheelParts,
+    mount_sensors,
+    nxt_chassis,
+)
+from circuitc.lego.check import BEARING_TOL_DEG, CheckReport, check_model
+from circuitc.lego.library import part_geometry
+from circuitc.lego.model import parse_model
+from circuitc.lego.snap import EVOLVED_TOP_WHEEL_SPEED, BuildPlan, Deviation, Drive
+
+#: the kits with a designed chassis: their layout and the motor it is measured on
+LAYOUTS: dict[str, tuple[Layout, str]] = {"nxt": (NXT_LAYOUT, "53787.dat"), "ev3": (EV3_LAYOUT, "95658.dat")}
+
+#: the motor's hub reaches 11.6 mm below the axle: smaller wheels drag it (and miss the castor)
+MIN_NXT_WHEEL_RADIUS_MM = 15.0
+#: a larger tyre's top reaches the sensor frame's front bar
+MAX_NXT_WHEEL_RADIUS_MM = 25.0
+#: at most this many half bushes between hub and wheel
+MAX_SPACERS = 4
+#: the order the steps are built in, and what each adds ({brick}: the brick's short name)
+STEPS = (("motors", "Join the two motors with the rear cross beam and four friction pins."),
+         ("castor", "Pin the ball castor behind the cross beam with two long pins."),
+         ("wheels", "Push an axle into each motor hub, then the half bushes and the wheel."),
+         ("brick", "Lay the {brick} on top of the motors."),
+         ("towers", "Fasten the {brick} on each side with two standing beams and long pins: one into the motor, "
+                    "the rest into the {brick}'s side holes."),
+         ("frame", "Pin the sensor frame of flat beams under the {brick}: a beam across under each end, two along "
+                   "each side, one across at the front and one at the back."),
+         ("sensors", "Put each sensor on its long pin in the frame and turn it to face the bearing the sheet "
+                     "gives."))
+
+
+def wheel_parts(lib: str, wheel: Wheel) -> WheelParts:
+    """Return the placed shape of catalog *wheel*, measured from its LDraw parts."""
+    rim = wheel.assembly or wheel.rim.file
+    lo, hi = part_geometry(lib, rim).bbox
+    zlo, zhi, r = float(lo[2]), float(hi[2]), float(hi[1] - lo[1]) / 2
+    tyre = None if wheel.assembly else wheel.tyre.file
+    if tyre:
+        tlo, thi = part_geometry(lib, tyre).bbox
+        zlo, zhi, r = min(zlo, float(tlo[2])), max(zhi, float(thi[2])), float(thi[1] - tlo[1]) / 2
+    return WheelParts(rim, tyre, zlo, zhi, r)
+
+
+def model_text(pieces: list[Piece], title: str, note: str, loose: list[tuple[str, int, str]],
+               brick: str = "NXT") -> str:
+    """Return the LDraw model of *pieces* in STEP order, with a header and the loose parts noted."""
+    lines = [f"0 {title}", "0 Name: model.ldr", "0 Author: circuitc build-sheet", f"0 // {note}",
+             "0 // Parts from the LDraw parts library, licensed CC BY 4.0 by LDraw.org",
+             "0 // Units: LDU (1 LDU = 0.4 mm); the robot faces -Z, -Y is up, its left is +X"]
+    for step, words in STEPS:
+        group = [p for p in pieces if p.step == step]
+        if not group:
+            continue
+        lines.append(f"0 // step: {words.format(brick=brick)}")
+        for p in group:
+            if p.comment:
+                lines.append(f"0 // {p.comment}")
+            if p.role_line():
+                lines.append(p.role_line())
+            lines.append(p.line())
+        lines.append("0 STEP")
+    for name, n, reason in loose:
+        lines.append(f"0 // loose: {n} x {name}: {reason}")
+    return "\n".join(lines) + "\n"
+
+
+def direct_drive(plan: BuildPlan, motor, wheel: Wheel) -> tuple[Drive, str | None]:
+    """Return the direct drive of *wheel* by *motor* for *plan*, and a warning when it is too slow."""
+    r = wheel.diameter_mm / 2000.0
+    target = plan.evolved.wheel_radius / 100.0 * EVOLVED_TOP_WHEEL_SPEED
+    top = motor.no_load_rad_s
+    load = (plan.mass_g / 1000.0 / 2.0) * r * r
+    tau = motor.time_constant(load)
+    scale = min(1.0, target / (top * r))
+    warning = None
+    if top * r < target:
+        warning = (f"top speed: direct drive reaches {top * r * 100:.1f} cm/s, under the evolved {target * 100:.1f} "
+                   f"cm/s")
+    return Drive(motor, None, top, scale, tau, max(0.0, plan.evolved.motor_time_constant - tau)), warning
+
+
+def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
+                        loose: list[tuple[str, int, str]]) -> tuple[BuildPlan, str, CheckReport]:
+    """Design, write and check the NXT model for *plan*; return (measured plan, model text, report).
+
+    Raises :class:`CircuitcError` when the checker finds a problem in the model.
+    """
+    warnings = list(plan.warnings)
+    wheel = plan.wheel
+    if wheel.diameter_mm / 2 > MAX_NXT_WHEEL_RADIUS_MM:
+        smaller = max((w for w in catalog.wheels if w.diameter_mm / 2 <= MAX_NXT_WHEEL_RADIUS_MM),
+                      key=lambda w: w.diameter_mm)
+        warnings.append(f"wheel radius: the {wheel.lego_size or wheel.id} wheel reaches the sensor frame; built with "
+                        f"{smaller.lego_size} ({smaller.radius_cm:.2f} cm)")
+        wheel = smaller
+    if wheel.diameter_mm / 2 < MIN_NXT_WHEEL_RADIUS_MM:
+        bigger = min((w for w in catalog.wheels if w.diameter_mm / 2 >= MIN_NXT_WHEEL_RADIUS_MM),
+                     key=lambda w: w.diameter_mm)
+        warnings.append(f"wheel radius: the {wheel.lego_size or wheel.id} wheel leaves the NXT motor's hub on the "
+                        f"floor; built with {bigger.lego_size} ({bigger.radius_cm:.2f} cm)")
+        wheel = bigger
+    shape = wheel_parts(lib, wheel)
+    want = plan.evolved.wheel_base * 25.0 / 2    # half the evolved wheel base in LDU
+    spacers = round((want - HUB_FACE_X - shape.width / 2) / 10)
+    if spacers < 0 or spacers > MAX_SPACERS:
+        clipped = min(max(spacers, 0), MAX_SPACERS)
+        base = 2 * (HUB_FACE_X + 10 * clipped) + shape.width
+        warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
+                        f"{'least' if spacers < 0 else 'most'} ({clipped} half bushes a side), "
+                        f"not the evolved {plan.evolved.wheel_base:g} cm")
+        spacers = clipped
+    layout, motor_file = LAYOUTS[plan.kit.key]
+    motor = next(m for m in plan.kit.motors if m.part.file == motor_file)
+    if plan.drive.motor is not motor:
+        warnings.append(f"motor: the chassis is designed for the {motor.part.name}; built with it rather than the "
+                        f"{plan.drive.motor.part.name}")
+    drive, slow = direct_drive(plan, motor, wheel)
+    if slow:
+        warnings.append(slow)
+    axles = {n: p.file for n, p in catalog.axles.items()}
+    pieces = nxt_chassis(shape, spacers, axles, motor=motor_file, brick=plan.kit.brick.part.file, layout=layout)
+    wanted = [(m.terminal.name, m.evolved_position * 2 * math.pi, m.part.part.file, m.part.facing_ldraw)
+              for m in plan.sensors]
+    mounted, built_bearings = mount_sensors(lib, pieces, wanted, dy=layout.frame_dy)
+    pieces += mounted
+    for (name, theta, _, _), b in zip(wanted, built_bearings):
+        if math.isnan(b):
+            raise CircuitcError("brain", f"sensor {name}: no free place on the sensor frame for it")
+    note = f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {spacers} half bushes a side, direct drive by " \
+           f"{motor.part.name}"
+    text = model_text(pieces, title, note, loose, plan.kit.brick.key.upper())
+    report = check_model(lib, parse_model(text, "model.ldr"), catalog.sensor_facings())
+    off_bearing = [p for p in report.problems if p.startswith("sensor ") and "stated bearing" in p]
+    for p in off_bearing:
+        report.problems.remove(p)
+        warnings.append(f"{p.split(':')[0]}: no free place on the frame within {BEARING_TOL_DEG:g} deg of its bearing; "
+                        f"built {p.split('its face is at ')[1].split(' and')[0]} (measured in the model)")
+    if not report.ok:
+        raise CircuitcError("model.ldr", "the built model fails the build check: " + "; ".join(report.problems))
+    low, high = BOUNDS["body_size"]
+    body = min(max(report.body_size_mm / 10, low), high)
+    if report.body_size_mm / 10 > high:
+        warnings.append(f"body size: measured {report.body_size_mm / 10:.1f} cm, more than the {high:g} cm bound of a "
+                        f"body plan; built-body.json and the re-simulation use {high:g} cm")
+    built = BodyPlan(motor_time_constant=round(drive.hardware_time_constant + drive.firmware_time_constant, 4),
+                     wheel_base=round(report.wheel_base_mm / 10, 4), wheel_radius=round(report.wheel_radius_mm / 10, 4),
+                     body_size=math.ceil(body * 1000 - 1e-9) / 1000)
+    check_body_plan(built, "built body")
+    devs = []
+    for d in plan.deviations:
+        if d.name == "wheel base":
+            d = Deviation(d.name, d.unit, d.evolved, built.wheel_base, f"measured between the tyres' centres in the "
+                          f"model ({spacers} half bushes between hub and wheel)",
+                          abs(built.wheel_base - d.evolved) / d.evolved > 0.10)
+        elif d.name == "wheel radius":
+            d = Deviation(d.name, d.unit, d.evolved, built.wheel_radius, f"measured tyre, wheel {wheel.lego_size}",
+                          abs(built.wheel_radius - d.evolved) / d.evolved > 0.10)
+        elif d.name == "body size":
+            d = Deviation(d.name, d.unit, d.evolved, built.body_size, "measured: the disc about the turning centre "
+                          "(between the tyres) that holds every vertex of the model",
+                          abs(built.body_size - d.evolved) / d.evolved > 0.10)
+        elif d.name == "motor time constant (hardware)":
+            d = Deviation(d.name, d.unit, d.evolved, drive.hardware_time_constant,
+                          f"{motor.part.name}, J w0 / T_stall with the robot's inertia, direct drive", d.flagged)
+        elif d.name == "motor time constant (with firmware filter)":
+            d = Deviation(d.name, d.unit, d.evolved, built.motor_time_constant,
+                          f"the firmware low-passes each motor command with a {drive.firmware_time_constant:.3f} s "
+                          f"filter", abs(built.motor_time_constant - d.evolved) / d.evolved > 0.10)
+        elif d.name.startswith("top speed"):
+            top = drive.top_wheel_speed * built.wheel_radius
+            scaled = d.name.endswith("(with firmware scale)")
+            value = top * drive.command_scale if scaled else top
+            d = Deviation(d.name, d.unit, d.evolved, value,
+                          (f"the firmware scales motor commands by {drive.command_scale:.3f}" if scaled else
+                           f"no-load {motor.no_load_rpm:g} rpm, direct drive"),
+                          scaled and abs(value - d.evolved) / d.evolved > 0.10)
+        elif d.name.startswith("sensor ") and d.name.endswith(" bearing"):
+            key = d.name[len("sensor "):-len(" bearing")].replace(" ", "")
+            got = next((m for m in report.sensors if m.name == key), None)
+            if got is not None:
+                built_rev = d.evolved + got.bearing_error / 360.0
+                d = Deviation(d.name, d.unit, d.evolved, built_rev,
+                              f"measured: face at ({got.x_mm:.0f}, {got.y_mm:.0f}) mm, facing {got.facing_deg:.1f} deg, "
+                              f"on a long pin in the sensor frame", abs(got.bearing_error) > BEARING_TOL_DEG)
+        devs.append(d)
+    for d in devs:
+        if d.name in ("wheel base", "body size", "wheel radius"):
+            warnings = [w for w in warnings if not w.startswith(f"{d.name}: built")]
+        if d.name in ("wheel base", "body size", "wheel radius") and d.flagged and not (
+                d.name == "body size" and report.body_size_mm / 10 > high):
+            warnings = [w for w in warnings if not w.startswith(d.name)]
+            warnings.append(f"{d.name}: built {d.built:.3g} cm (measured in the model) vs evolved {d.evolved:.3g} cm "
+                            f"({(d.built / d.evolved - 1) * 100:+.0f} %)")
+    warnings = [w for w in warnings if not w.startswith("top speed") or w == slow]
+    measured = dataclasses.replace(plan, built=built, wheel=wheel, drive=drive, deviations=tuple(devs),
+                                   warnings=tuple(warnings))
+    return measured, text, report
