@@ -10,6 +10,7 @@ It depends on numpy and numba (matplotlib for pictures) and knows nothing of cir
 * with Gymnasium installed, a real ``gymnasium.Env`` and vector env: :mod:`sim.gym`;
 * pictures: :func:`plot_trajectory`; replays (GIF, MP4, an HTML player): :mod:`sim.replay`;
 * errors: :class:`SimConfigError` for user mistakes.
+* benchmarks: :mod:`sim.bench`, and :mod:`sim.bound` (a rollout's ray tests replayed alone, its bound).
 
 See ``docs/simulator.md`` for the model, units, sources and formats.
 """
