@@ -285,10 +285,13 @@ def stage_times(world, n: int, steps: int, warmup: int = 20) -> dict[str, float]
         full = stages(n, due)
         if due:
             b._broadphase_until = b.steps + BROADPHASE_EVERY
-        empty = stages(0, due)  # nothing moves: the loops over robots are empty
+        # the same calls on no robots, three times: the fastest of each is the call overhead (the
+        # loops over robots are empty), so noise in one empty call cannot make a stage negative
+        empties = [stages(0, due) for _ in range(3)]
         b.steps += 1
         for k, name in enumerate(STAGES):
-            spent[name] += (full[k + 1] - full[k]) - (empty[k + 1] - empty[k])
+            overhead = min(e[k + 1] - e[k] for e in empties)
+            spent[name] += (full[k + 1] - full[k]) - overhead
     return spent
 
 
@@ -320,8 +323,9 @@ def bound_rows(quick: bool = False) -> list[dict]:
                               f"{bound.cpu * per:.0f} ns; {tests / dump.robot_steps:.1f} ray tests a robot-step; "
                               f"one thread; {_load()}")})
     n = sizes[-1]
-    spent = stage_times(world, n, steps)
-    per = 1e9 / (n * steps)
+    stage_steps = 40 if quick else steps
+    spent = stage_times(world, n, stage_steps)
+    per = 1e9 / (n * stage_steps)
     for name in STAGES:
         rows.append({"case": f"stage: {name}, n={n}", "value": spent[name] * per, "unit": NS_UNIT,
                      "baseline": bound_ns, "baseline_name": "ray-test bound", "higher_is_better": False,
