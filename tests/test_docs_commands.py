@@ -8,7 +8,8 @@ Commands are read from the Markdown itself, so the docs cannot drift from the co
 - ```text blocks are synopses (``[--json]``, ``A|B``) and are not run.
 
 A command whose documented output is a ``circuitc: error:`` line must fail with exit status 2
-and print exactly that line; every other command must exit 0. They run in a folder holding a
+and print exactly that line; one whose output shows ``(exit status N)`` must exit N (a check
+that finds a problem); every other command must exit 0. They run in a folder holding a
 fresh copy of the checkout's examples and docs, with ``circuitc`` and ``.venv/bin/circuitc`` the
 circuitc under test (run through its ``main()`` in the test's process, sparing each command an
 interpreter start-up; the venv's command is also run once as a program). Long jobs get small
@@ -67,6 +68,7 @@ class DocCommand:
     line: int
     text: str
     error: str | None
+    status: int = 0
 
     def __str__(self) -> str:
         return f"{self.page}:{self.line}: {self.text}"
@@ -114,7 +116,8 @@ def extract(page: Path) -> list[DocCommand]:
             if not command.strip() or command.lstrip().startswith("#"):
                 continue
             error = shown[0].strip() if shown and shown[0].startswith("circuitc: error:") else None
-            out.append(DocCommand(name, at, command, error))
+            stated = [m for m in (re.fullmatch(r"\(exit status (\d+)\)", x.strip()) for x in shown) if m]
+            out.append(DocCommand(name, at, command, error, int(stated[0].group(1)) if stated else 0))
     return out
 
 
@@ -172,17 +175,19 @@ def _fresh_checkout(tmp: Path) -> Path:
 def test_the_extractor_reads_prompts_blocks_and_documented_errors(tmp_path):
     page = tmp_path / "p.md"
     page.write_text("```sh\ncircuitc parse a.txt   # canonical\n# a comment\n```\n\n```text\ncircuitc x [--y]\n```\n\n"
-                    "```\n$ circuitc check bad.txt\ncircuitc: error: bad.txt:1:2: no\n$ circuitc parse b.txt\n(PROG)\n```\n")
+                    "```\n$ circuitc check bad.txt\ncircuitc: error: bad.txt:1:2: no\n$ circuitc parse b.txt\n(PROG)\n"
+                    "$ circuitc build-check m.ldr\nm.ldr: 1 problems\n(exit status 1)\n```\n")
     global ROOT
     saved, ROOT = ROOT, tmp_path
     try:
         found = extract(page)
     finally:
         ROOT = saved
-    assert [(c.line, c.text, c.error) for c in found] == [
-        (2, "circuitc parse a.txt   # canonical", None),
-        (11, "circuitc check bad.txt", "circuitc: error: bad.txt:1:2: no"),
-        (13, "circuitc parse b.txt", None)]
+    assert [(c.line, c.text, c.error, c.status) for c in found] == [
+        (2, "circuitc parse a.txt   # canonical", None, 0),
+        (11, "circuitc check bad.txt", "circuitc: error: bad.txt:1:2: no", 0),
+        (13, "circuitc parse b.txt", None, 0),
+        (15, "circuitc build-check m.ldr", None, 1)]
     assert runnable("python3 -m venv .venv && .venv/bin/pip install . && .venv/bin/circuitc run T --out run")[0] == \
         ".venv/bin/circuitc run T --out run " + " ".join(SHRINK["run"])
     assert runnable("pip install '.[dask]'")[0] is None
@@ -221,7 +226,7 @@ def test_every_documented_command_runs_as_written(tmp_path, capsys, monkeypatch)
                 assert status == 2, f"{c}: exit {status}, documented error {c.error!r}\n{err[-2000:]}"
                 assert err.strip() == c.error, f"{c}: the error is no longer the documented one:\n{err}"
             else:
-                assert status == 0, f"{c}: exit {status}\n{out[-1000:]}\n{err[-2000:]}"
+                assert status == c.status, f"{c}: exit {status}, documented {c.status}\n{out[-1000:]}\n{err[-2000:]}"
     assert ran >= 20
 
 
