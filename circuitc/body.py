@@ -99,7 +99,8 @@ def check_body_plan(plan: BodyPlan, where: str = "body") -> BodyPlan:
         if not (low <= value <= high):
             raise CircuitcError(f"{where}.{gene}", f"{value:g} {UNITS[gene]} is outside {low:g} .. {high:g} {UNITS[gene]}")
     if plan.wheel_base > plan.body_size:
-        raise CircuitcError(f"{where}.wheel_base", f"wheel base {plan.wheel_base:g} cm exceeds the body size {plan.body_size:g} cm")
+        raise CircuitcError(f"{where}.wheel_base",
+                            f"wheel base {plan.wheel_base:g} cm exceeds the body size {plan.body_size:g} cm")
     return plan
 
 

@@ -204,8 +204,8 @@ def rollout_time(world, n: int, steps: int, rounds: int, warmup: int = 20) -> _C
     for _ in range(rounds):
         batch = avoider_batch(world, n)
         policy = avoider_policy(n)
-        _one_thread(lambda: batch.rollout_tables(policy, warmup))
-        clock.time(lambda: _one_thread(lambda: batch.rollout_tables(policy, steps)))
+        _one_thread(lambda b=batch, p=policy: b.rollout_tables(p, warmup))
+        clock.time(lambda b=batch, p=policy: _one_thread(lambda: b.rollout_tables(p, steps)))
     return clock
 
 

@@ -150,7 +150,8 @@ class RobotSpec:
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise SimConfigError(f"robot.{name}", f"must be a positive number, got {value!r}")
         if self.wheel_base > self.body_diameter * (1 + 1e-12):
-            raise SimConfigError("robot.wheel_base", f"the wheel base ({self.wheel_base} m) cannot exceed the body diameter ({self.body_diameter} m)")
+            raise SimConfigError("robot.wheel_base",
+                                 f"the wheel base ({self.wheel_base} m) cannot exceed the body diameter ({self.body_diameter} m)")
         for group in ("sensors", "virtual_sensors"):
             for i, s in enumerate(getattr(self, group)):
                 if not isinstance(s, Sensor):

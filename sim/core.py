@@ -159,7 +159,8 @@ class Batch:
         self._pack_bodies()
         self._pack_sensors(front_sensors)
         self._pack_world()
-        self._table = load_table(ir_table) if any(s.model == "lut" for r in robots for s in r.sensors + r.virtual_sensors) else None
+        uses_table = any(s.model == "lut" for r in robots for s in r.sensors + r.virtual_sensors)
+        self._table = load_table(ir_table) if uses_table else None
         self._pack_motor_table(motor_table)
         if start_poses is None:
             poses = [start_pose(lay, r.radius, seed) for lay, r, seed in zip(layouts, robots, seeds)]
@@ -267,7 +268,8 @@ class Batch:
             if ir:
                 self.ir_slot[idx, :len(ir)] = [slot for slot, _ in ir]
                 self.ir_mount[idx, :len(ir), :4] = [(s.x, s.y, s.range * s.range * _CULL, s.range) for _, s in ir]
-                self.ir_rays[idx, :len(ir)] = [[(math.cos(s.direction + off * s.aperture), math.sin(s.direction + off * s.aperture))
+                self.ir_rays[idx, :len(ir)] = [[(math.cos(s.direction + off * s.aperture),
+                                                 math.sin(s.direction + off * s.aperture))
                                                 for off in RAY_OFFSETS] for _, s in ir]
                 self.ir_lut[idx, :len(ir)] = [s.model == "lut" for _, s in ir]
             self.reach[idx] = max((math.hypot(s.x, s.y) + s.range for _, s in ir), default=0.0) + _EPS
@@ -345,7 +347,8 @@ class Batch:
         self.table = None
         if table is None:
             return
-        arr = None if isinstance(table, (list, tuple)) and table and np.ndim(table[0]) == 2 else np.asarray(table, dtype=np.float64)
+        per_robot = isinstance(table, (list, tuple)) and table and np.ndim(table[0]) == 2
+        arr = None if per_robot else np.asarray(table, dtype=np.float64)
         tables = [np.asarray(t, dtype=np.float64) for t in table] if arr is None else None
         if arr is not None and arr.ndim == 2:
             tables = [arr] * self.n
@@ -436,7 +439,8 @@ class Batch:
                 raise ValueError(f"motor-table index {idx[i]} out of range for robot {i}'s table of {self.table_len[i]} commands")
             return cmd, idx
         if a.shape != (self.n, 2):
-            raise ValueError(f"a policy must return wheel commands [{self.n}, 2] or integer table indices [{self.n}], got shape {a.shape}")
+            raise ValueError(f"a policy must return wheel commands [{self.n}, 2] or integer table indices [{self.n}], "
+                             f"got shape {a.shape}")
         cmd = a.astype(np.float64)
         if not np.all(np.isfinite(cmd)):
             raise ValueError("wheel commands must be finite")
@@ -456,9 +460,10 @@ class Batch:
         cmd, idx = self.commands_for(action)
         n = self.n
         flags = np.empty((2, n), dtype=bool)
-        kernels.move(0, self.n, cmd, self.keys, self.steps, _WHEEL_CHANNELS, self.noise, self.max_wheel_speed, self.wheel_gain, self.substeps,
-                     self.h, self.lag_end, self.lag_mean, self.wheel_radius, self.wheel_base, self.radius, self.x,
-                     self.y, self.th, self.wl, self.wr, self._near, self._seg, self._cand_seg, self._n_cand_seg,
+        kernels.move(0, self.n, cmd, self.keys, self.steps, _WHEEL_CHANNELS, self.noise, self.max_wheel_speed,
+                     self.wheel_gain, self.substeps, self.h, self.lag_end, self.lag_mean, self.wheel_radius,
+                     self.wheel_base, self.radius, self.x, self.y, self.th, self.wl, self.wr, self._near, self._seg,
+                     self._cand_seg, self._n_cand_seg,
                      self._circ, self._cand_circ, self._n_cand_circ, self.has_box, self.nbox, self._seg_hi,
                      self._n_circ, self.bcx, self.bcy, self.bcos, self.bsin, self.bhx, self.bhy, self._box_off,
                      _BOX_FRACTIONS, physics.CONTACT_ITERATIONS, physics.BUMP_DEPTH, self._motion, flags[0], flags[1])
@@ -563,7 +568,8 @@ class Batch:
             self._virtual, P.pair_start, P.unit, P.bit, P.state, P.n_atoms, P.lcol, P.lval, P.rcol, P.rval,
             P.shift, P.offset, P.table, P.block_start, P.block_nodes, P.block_delays, P.block_root, P.block_bit,
             P.node_kind, P.node_a, P.node_b, P.node_orf, P.node_inv, P.node_lcol, P.node_lval, P.node_rcol,
-            P.node_rval, P.node_slot, P.delay_src, P.gate_state, self.table, self.table_len, cmd, _WHEEL_CHANNELS, self.max_wheel_speed, self.wheel_gain,
+            P.node_rval, P.node_slot, P.delay_src, P.gate_state, self.table, self.table_len, cmd, _WHEEL_CHANNELS,
+            self.max_wheel_speed, self.wheel_gain,
             self.substeps, self.h, self.lag_end, self.lag_mean, self.wheel_radius, self.wheel_base, self.has_box,
             self.nbox, self.bcx, self.bcy, self.bcos, self.bsin, self.bhx, self.bhy, self._box_off, _BOX_FRACTIONS,
             physics.CONTACT_ITERATIONS, physics.BUMP_DEPTH, self._motion, self.is_ir, self.n_virtual,

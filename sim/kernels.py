@@ -642,14 +642,14 @@ def _rect_hits_segment(l1x, l1y, l2x, l2y, hx, hy):
 
 
 @_jit
-def move(lo, hi, cmd, keys, step, wheel_channels, level, max_wheel_speed, wheel_gain, substeps, h, lag_end, lag_mean, wheel_radius,
-         wheel_base, radius, x, y, th, wl, wr, near, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ,
+def move(lo, hi, cmd, keys, step, wheel_channels, level, max_wheel_speed, wheel_gain, substeps, h, lag_end, lag_mean,
+         wheel_radius, wheel_base, radius, x, y, th, wl, wr, near, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ,
          has_box, nbox, seg_hi, n_circ, bcx, bcy, bcos, bsin, bhx, bhy, box_off, fractions, iterations, bump_depth,
          out, bump, touched):
     """Advance every robot by one control period under normalized wheel commands *cmd* [n, 2].
 
-    Per robot: noisy wheel targets (times the wheel's gain ``wheel_gain[i]``), then ``substeps[i]`` sub-steps of length ``h[i]`` of motor
-    lag (end and mean factors ``lag_end``, ``lag_mean``), exact-arc kinematics and, for robots
+    Per robot: noisy wheel targets (times the wheel's gain ``wheel_gain[i]``), then ``substeps[i]`` sub-steps of
+    length ``h[i]`` of motor lag (end and mean factors ``lag_end``, ``lag_mean``), exact-arc kinematics and, for robots
     that are ``near`` a surface, box pushing and contact resolution (up to *iterations* push-outs
     along the deepest overlap's normal, else back to the sub-step's start). Updates the state
     arrays (x, y, th, wl, wr, the box and its edges in *seg*) in place and writes the step's

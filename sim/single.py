@@ -263,7 +263,7 @@ class SingleRobot:
         self._buf = np.zeros(max(total, 8), dtype=np.uint8)
         self._lay = np.zeros((len(_SLOTS), 6), dtype=np.int64)
         views = {}
-        for k, ((name, code, ndim), a, off) in enumerate(zip(_SLOTS, arrays, offsets)):
+        for k, ((name, _, ndim), a, off) in enumerate(zip(_SLOTS, arrays, offsets)):
             self._lay[k, :2] = (off, a.size)
             self._lay[k, 2:2 + ndim] = a.shape
             view = self._buf[off:off + a.nbytes].view(a.dtype).reshape(a.shape)

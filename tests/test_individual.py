@@ -84,7 +84,7 @@ def test_not_an_object_and_bad_json(tmp_path):
 
 
 def test_body_bounds():
-    for gene, (low, high) in BOUNDS.items():
+    for low, high in BOUNDS.values():
         assert low < high
     check_body_plan(PAPER_BODY)
     with pytest.raises(CircuitcError, match="motor_time_constant"):

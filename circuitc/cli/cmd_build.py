@@ -25,7 +25,8 @@ def register(subparsers) -> None:
                     f"{', '.join(OUTPUT_FILES)} into DIR. Nothing is written if anything is wrong.")
     p.add_argument("file", help="individual .json with an evolved body")
     p.add_argument("--kit", required=True, metavar="KIT", help=f"the LEGO kit: {', '.join(KITS)}")
-    p.add_argument("-o", "--output", required=True, metavar="DIR", type=options.output_folder, help="folder to write the sheet into")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", type=options.output_folder,
+                   help="folder to write the sheet into")
     p.add_argument("--force", action="store_true", help="write into DIR even when it holds files this command did not make")
     p.add_argument("--multiplexer", action="store_true",
                    help="allow a sensor port multiplexer (a named third-party part) when the brain reads more "

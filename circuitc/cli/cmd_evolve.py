@@ -65,7 +65,8 @@ def register(subparsers) -> None:
                     "and its trajectory as trajectory.png. Finished runs are kept: run it again to resume.")
     _add_task_options(p)
     p.add_argument("--runs", type=int, default=10, metavar="N", help="independent runs (default: 10)")
-    p.add_argument("--out", required=True, metavar="DIR", type=options.output_folder, help="the experiment folder (one run-NN folder per run)")
+    p.add_argument("--out", required=True, metavar="DIR", type=options.output_folder,
+                   help="the experiment folder (one run-NN folder per run)")
     p.set_defaults(func=run_experiment)
 
     p = subparsers.add_parser(

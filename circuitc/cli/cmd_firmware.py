@@ -30,11 +30,13 @@ def register(subparsers) -> None:
     p.add_argument("file", help="tree file, individual .json, or - for standard input")
     p.add_argument("--target", "-t", required=True, choices=list(TARGETS), metavar="TARGET",
                    help=f"one of: {', '.join(TARGETS)}")
-    p.add_argument("-o", "--output", required=True, metavar="DIR", type=options.output_folder, help="folder to write the files into")
+    p.add_argument("-o", "--output", required=True, metavar="DIR", type=options.output_folder,
+                   help="folder to write the files into")
     p.add_argument("--force", action="store_true", help="write into DIR even when it holds files this command did not make")
     p.add_argument("--check", action="store_true",
                    help="compile the output with the target's cross compiler when it is installed")
-    p.add_argument("--sdk", metavar="DIR", type=options.input_folder, help="the target SDK's root folder as unpacked (brickOS tree, nxtOSEK root, ev3dev-c root, built "
+    p.add_argument("--sdk", metavar="DIR", type=options.input_folder,
+                   help="the target SDK's root folder as unpacked (brickOS tree, nxtOSEK root, ev3dev-c root, built "
                         "libkhepera root, KOS folder), for checking main.c too; the include folders are derived from it")
     p.add_argument("--json", action="store_true", help="print a JSON report, with object sizes per section")
     p.add_argument("--task", metavar="TASK",

@@ -49,7 +49,8 @@ def run(args) -> int:
                      log=lambda line: print(line, file=sys.stderr, flush=True) if not args.quiet else None,
                      warn=notices.warn_line, on_generation=lines)
     argv = ["circuitc"] + [a for a in sys.argv[1:] if a != "--resume"] + ["--resume"]
-    hint = shlex.join(argv) if sys.argv[1:2] == ["run"] else f"circuitc run {shlex.quote(args.task)} --out {shlex.quote(str(out))} --resume"
+    hint = (shlex.join(argv) if sys.argv[1:2] == ["run"]
+            else f"circuitc run {shlex.quote(args.task)} --out {shlex.quote(str(out))} --resume")
     with folder:
         outputs.resume_hint = hint
         summaries = run_pipeline(ctx, resume_hint=hint)

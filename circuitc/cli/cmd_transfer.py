@@ -49,7 +49,8 @@ def run(args) -> int:
     task = load_task(name)
     if ctl.individual is not None:
         task = task.for_individual(ctl.individual.extra, where=ctl.source)
-    report = transfer(ctl.tree, ctl.body, task, source=ctl.source, trials=args.trials, seed=args.seed, steps=args.steps, poses=bool(args.plot),
+    report = transfer(ctl.tree, ctl.body, task, source=ctl.source, trials=args.trials, seed=args.seed, steps=args.steps,
+                      poses=bool(args.plot),
                       world=task.test_world if args.test else None)
     if args.plot:
         plot_transfer(report, args.plot)

@@ -67,7 +67,8 @@ class TrialResults:
     ``bump_steps``: steps in contact; ``distance``: path length (m); ``coverage``: fraction of
     the exploration grid visited by the end (0 without a grid); ``box_distance``: how far the
     box ended from its start (m; 0 without a box); ``box_steps``: steps in which the robot moved
-    the box forward; ``mean_speed``: mean normalized forward speed; ``commands`` ``[n, trials, 2**K]``: how many steps each motor command was issued;
+    the box forward; ``mean_speed``: mean normalized forward speed; ``commands`` ``[n, trials, 2**K]``: how many
+    steps each motor command was issued;
     ``poses`` ``[n, trials, T + 1, 3]`` (x, y, heading) when asked for, else None.
     """
 

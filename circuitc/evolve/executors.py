@@ -3,7 +3,8 @@
 An executor evaluates a list of genomes on one generation's trials and returns their
 penalties ``[n, trials]``. In this process the genomes are evaluated as they are; to another
 process the work travels as plain data -- the task's config dict, each genome as (tree text,
-body genes), the trials' seed -- so a worker needs nothing but circuitc and sim. Because a robot's result depends only on its controller, body, trial and seed (see
+body genes), the trials' seed -- so a worker needs nothing but circuitc and sim. Because a robot's result depends
+only on its controller, body, trial and seed (see
 :mod:`circuitc.evolve.evaluate`), the split into chunks and the worker that takes each chunk
 change nothing in the results: serial, ``--workers N`` and ``--scheduler`` give the same bits.
 

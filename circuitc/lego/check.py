@@ -239,7 +239,7 @@ def find_connections(lib: str, parts: list[PlacedPart]) -> list[tuple[int, int, 
         if np.any(lo1 > hi2 + 2) or np.any(lo2 > hi1 + 2):
             continue
         kind = None
-        for a, b, ca, cb in ((i, j, conns[i], conns[j]), (j, i, conns[j], conns[i])):
+        for _, b, ca, cb in ((i, j, conns[i], conns[j]), (j, i, conns[j], conns[i])):
             for m in ca:
                 if m.kind == "stud":
                     if _stud_fits(lib, m, parts[b]):

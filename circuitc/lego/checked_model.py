@@ -146,7 +146,7 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
               for m in plan.sensors]
     mounted, built_bearings = mount_sensors(lib, pieces, wanted, dy=layout.frame_dy)
     pieces += mounted
-    for (name, theta, _, _), b in zip(wanted, built_bearings):
+    for (name, _, _, _), b in zip(wanted, built_bearings):
         if math.isnan(b):
             raise CircuitcError("brain", f"sensor {name}: no free place on the sensor frame for it")
     note = f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {spacers} half bushes a side, direct drive by " \

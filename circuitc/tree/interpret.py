@@ -145,7 +145,8 @@ def flatten(tree: Node) -> tuple[list[tuple[Node, int | None]], list[list[int]]]
 def _reading_values(readings: Sequence[float], raw: bool, layout: SensorLayout) -> list[Fraction]:
     """The exact value of each reading (raw/1023 for raw readings), after checking them."""
     if len(readings) != len(layout):
-        raise CircuitcError("readings", f"expected {len(layout)} sensor readings ({', '.join(layout.names)}), got {len(readings)}")
+        raise CircuitcError("readings",
+                            f"expected {len(layout)} sensor readings ({', '.join(layout.names)}), got {len(readings)}")
     if raw:
         check_raw(np.asarray(readings))
         return [Fraction(int(r), RAW_MAX) for r in readings]

@@ -44,7 +44,8 @@ def run_glue(tmp_path: Path, name: str, tree: str, env: dict, *, table=SPIN, por
     steps = [
         [gcc, "-std=gnu99", "-Wall", "-Werror", "-Wno-main", *defines, *includes, "-c", "main.c", "-o", "main.o"],
         [gcc, "-std=c89", "-pedantic", "-Wall", "-Werror", "-c", "circuit.c", "-o", "circuit.o"],
-        [gcc, "-std=gnu99", "-Wall", "-Werror", "-Wno-unused-function", f"-I{FAKES}", "-c", str(FAKES / f"{name}.c"), "-o", "fake.o"],
+        [gcc, "-std=gnu99", "-Wall", "-Werror", "-Wno-unused-function", f"-I{FAKES}", "-c", str(FAKES / f"{name}.c"),
+         "-o", "fake.o"],
         [gcc, "main.o", "circuit.o", "fake.o", "-o", "glue"],
     ]
     for cmd in steps:

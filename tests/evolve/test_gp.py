@@ -153,7 +153,7 @@ def test_operators_never_change_their_parents():
 from hypothesis import given, settings  # noqa: E402
 
 from circuitc.evolve.gp import limit_sensors, replace_sensor  # noqa: E402
-from circuitc.tree import distinct_sensors, parse, validate  # noqa: E402
+from circuitc.tree import distinct_sensors  # noqa: E402
 from tests.strategies import trees  # noqa: E402
 
 

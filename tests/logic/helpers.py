@@ -98,7 +98,10 @@ def eval_aag(text: str, inputs: list[bool], latches: list[bool]) -> tuple[list[b
         pos += 1
     outs = [int(lines[pos + k]) for k in range(o)]
     pos += o
-    lit = lambda x: val[x >> 1] ^ bool(x & 1)
+
+    def lit(x: int) -> bool:
+        return val[x >> 1] ^ bool(x & 1)
+
     for k in range(a):
         lhs, r0, r1 = map(int, lines[pos + k].split())
         assert lhs > r0 >= r1 and lhs % 2 == 0

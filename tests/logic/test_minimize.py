@@ -71,7 +71,10 @@ def test_espresso_with_dont_cares_and_factoring(seed):
     n = 6
     on = [rng.random() < 0.4 for _ in range(1 << n)]
     dc = [rng.random() < 0.2 for _ in range(1 << n)]
-    minterm = lambda m: tuple(2 * i + (0 if m >> i & 1 else 1) for i in range(n))
+
+    def minterm(m: int) -> tuple[int, ...]:
+        return tuple(2 * i + (0 if m >> i & 1 else 1) for i in range(n))
+
     onsets = [[minterm(m) for m in range(1 << n) if on[m] and not dc[m]]]
     dcs = [minterm(m) for m in range(1 << n) if dc[m]]
     (cover,) = espresso_cover(onsets, dcs)

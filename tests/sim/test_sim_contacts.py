@@ -38,7 +38,7 @@ def test_random_driving_never_penetrates(seed, world, bias):
     robot = khepera() if world in ("obstacle-avoidance", "box-pushing") else (FAST_BIG if seed % 2 else FAST_SMALL)
     rng = np.random.default_rng(seed)
     b = Batch(robot, world, [seed + i for i in range(12)])
-    for t in range(60):
+    for _ in range(60):
         # mostly flat out, in random directions: the hardest case for tunnelling
         cmd = np.clip(rng.choice([-1.0, 1.0], size=(b.n, 2)) * rng.uniform(0.6, 1.0, (b.n, 2)) + bias * 0.3, -1, 1)
         b.step(cmd)
@@ -83,6 +83,6 @@ def test_the_box_moves_when_pushed_and_stops_at_a_wall():
 def test_box_pushed_into_a_corner_never_overlaps():
     world = {"arena": [0.5, 0.5], "box": {"center": [0.35, 0.35], "size": [0.05, 0.08], "angle": 20}}
     b = Batch(khepera(), world, list(range(8)), start_poses=[[0.2, 0.2, math.pi / 4]] * 8)
-    for t in range(200):
+    for _ in range(200):
         b.step(np.tile([1.0, 0.95], (8, 1)))
         assert_clear(b)

@@ -72,7 +72,7 @@ def test_batched_equals_alone_and_any_order():
     together = rollout(MIX)
     order = np.random.default_rng(0).permutation(len(MIX))
     shuffled = rollout([MIX[i] for i in order])
-    for i, (robot, world, seed) in enumerate(MIX):
+    for i, (robot, _, _) in enumerate(MIX):
         m = len(robot.sensors)
         mine = per_robot(together, i, m)
         assert_same(mine, per_robot(rollout([MIX[i]]), 0, m))

@@ -3,7 +3,6 @@ equals the reference loop bit for bit with it on."""
 
 from __future__ import annotations
 
-import dataclasses
 
 import numpy as np
 import pytest
