@@ -1,6 +1,7 @@
 """Benchmarks: each one measures circuitc against a baseline run side by side, in one process.
 
-A benchmark module (``circuitc.bench.<name>``) exposes ``run(quick: bool) -> list[BenchRow]``.
+A benchmark module (``circuitc.bench.<name>``) exposes ``run(quick: bool) -> list[BenchRow]`` and, when a
+row needs a tool that may be missing, ``missing_rows() -> dict[str, str]`` (case -> why).
 Speed is reported as ratios against the baseline measured in the same run, never as an absolute
 time checked in a test. ``quick`` shrinks the problem so a smoke test finishes in seconds.
 """
@@ -78,6 +79,13 @@ def available() -> list[str]:
         if importlib.util.find_spec(module) is not None:
             names.append(name)
     return names
+
+
+def missing_rows(name: str) -> dict[str, str]:
+    """Return the rows benchmark *name* leaves out here (case -> why, one line naming what to
+    install): what its module's optional ``missing_rows()`` says; empty when it has none."""
+    module = importlib.import_module(BENCHMARKS[name])
+    return module.missing_rows() if hasattr(module, "missing_rows") else {}
 
 
 def run_benchmark(name: str, quick: bool = False) -> list[BenchRow]:

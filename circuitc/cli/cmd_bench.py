@@ -49,12 +49,16 @@ def run(args) -> int:
         names = [args.name]
     skipped = {name: why for name in names if (why := bench.missing_requirement(name)) is not None}
     rows = []
+    left_out = []  # (benchmark, case, why): rows a benchmark that runs leaves out here
     for name in names:
         if name not in skipped:
             rows.extend(bench.run_benchmark(name, quick=args.quick))
+            left_out.extend((name, case, why) for case, why in bench.missing_rows(name).items())
     if args.json:
         json.dump({"machine": machine_description(), "rows": [r.as_dict() for r in rows],
-                   "skipped": [{"benchmark": n, "reason": why} for n, why in skipped.items()]}, sys.stdout, indent=2)
+                   "skipped": [{"benchmark": n, "reason": why} for n, why in skipped.items()]
+                   + [{"benchmark": n, "case": case, "reason": why} for n, case, why in left_out]},
+                  sys.stdout, indent=2)
         sys.stdout.write("\n")
         return 0
     print(f"machine: {machine_description()}")
@@ -67,6 +71,8 @@ def run(args) -> int:
     widths = [max(len(row[i]) for row in table) for i in range(len(header))]
     for row in table:
         print("  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip())
+    for name, case, why in left_out:
+        print(f"{name}: row {case!r} skipped: {why}")
     for name, why in skipped.items():
         print(f"{name}: skipped: {why}")
     return 0

@@ -40,6 +40,11 @@ def enki_available() -> bool:
     return _missing() is None
 
 
+def enki_missing() -> str | None:
+    """Return why the Enki program cannot be built here (one line naming the package), or None."""
+    return _missing()
+
+
 def _missing() -> str | None:
     if not ENKI_HEADER.is_file():
         return f"Enki is not installed: install the Debian package {ENKI_PACKAGE} (apt-get install {ENKI_PACKAGE})"

@@ -56,3 +56,37 @@ def test_the_evolve_benchmark_without_deap_is_a_one_line_error(capsys, monkeypat
     assert main(["bench", "evolve", "--quick"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "circuitc: error: bench evolve: its baseline needs deap" in err
+
+
+def test_bench_sim_quick_has_the_row_against_enki(capsys):
+    from circuitc.bench.sim import ENKI_CASE
+    from circuitc.transfer import enki
+    from tests.toolchain import require_tool
+
+    require_tool("g++")
+    if not enki.enki_available():
+        require_tool(enki.ENKI_PACKAGE)  # skips (fails in CI) naming the package
+    assert main(["bench", "sim", "--quick", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    cases = [r["case"] for r in out["rows"]]
+    row = out["rows"][cases.index(ENKI_CASE)]
+    assert cases[cases.index(ENKI_CASE) - 1] == "obstacle arena, one robot, one call a step"
+    assert row["value"] > 0 and row["baseline"] > 0 and row["ratio"] > 0 and row["baseline_name"].startswith("Enki")
+    assert row["unit"] == "robot-steps/s" and out["skipped"] == []
+
+
+def test_without_enki_the_quick_sim_bench_leaves_out_one_row_and_names_the_package(capsys, monkeypatch, tmp_path):
+    from circuitc.bench.sim import ENKI_CASE
+    from circuitc.transfer import enki
+
+    monkeypatch.setattr(enki, "ENKI_HEADER", tmp_path / "absent.h")
+    assert main(["bench", "sim", "--quick"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert not any(ENKI_CASE in line for line in lines[:-1])
+    assert any("one robot, one call a step" in line for line in lines)
+    assert lines[-1] == (f"sim: row {ENKI_CASE!r} skipped: Enki is not installed: install the Debian package "
+                         "libenki-dev (apt-get install libenki-dev)")
+    assert main(["bench", "sim", "--quick", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert ENKI_CASE not in {r["case"] for r in out["rows"]} and len(out["rows"]) > 10
+    assert out["skipped"] == [{"benchmark": "sim", "case": ENKI_CASE, "reason": enki.enki_missing()}]
