@@ -49,7 +49,7 @@ def run(args) -> int:
         names = [args.name]
     skipped = {name: why for name in names if (why := bench.missing_requirement(name)) is not None}
     rows = []
-    left_out = []  # (benchmark, case, why): rows a benchmark that runs leaves out here
+    left_out: list[tuple[str, str, str]] = []  # (benchmark, case, why): rows a benchmark that runs leaves out here
     for name in names:
         if name not in skipped:
             rows.extend(bench.run_benchmark(name, quick=args.quick))
