@@ -2,7 +2,8 @@
 
 A missing tool either fails a stage (the verify stage needs a C compiler to build the circuit
 for this machine) or makes a stage do less (without Graphviz the circuit pictures are not drawn;
-without a target's cross compiler its firmware is emitted but not compiled). :func:`check_tools`
+without a target's cross compiler its firmware is emitted but not compiled; without g++ and
+libenki-dev the Enki transfer stage is skipped). :func:`check_tools`
 finds both before any work is done, so a run that would fail at stage 4 is refused at once.
 """
 
@@ -56,4 +57,11 @@ def check_tools(stages: set[str]) -> ToolCheck:
         if missing:
             notes.append(f"firmware: {', '.join(missing)} will be emitted but not compiled: "
                          f"{', '.join(sorted(set(missing.values())))} not installed ({_install(list(missing.values()))})")
+    if "transfer" in stages:
+        from circuitc.transfer.enki import missing_packages
+
+        missing = missing_packages()
+        if missing:
+            notes.append(f"transfer: the Enki comparison will be skipped: {', '.join(missing)} not installed "
+                         f"(apt-get install {' '.join(missing)})")
     return ToolCheck(fatal, notes)

@@ -30,6 +30,9 @@ from circuitc.errors import CircuitcError
 ENKI_PACKAGE = "libenki-dev"
 #: where libenki-dev puts the headers (checked before building)
 ENKI_HEADER = Path("/usr/include/enki/PhysicalEngine.h")
+#: where the linker finds ``-lenki`` (Debian puts it in /usr/lib)
+ENKI_LIBRARIES = (Path("/usr/lib/libenki.so"), Path("/usr/lib/x86_64-linux-gnu/libenki.so"),
+                  Path("/usr/local/lib/libenki.so"))
 #: the firmware whose reading and motor conversion the program uses
 CONVERSION_TARGET = "khepera"
 CXXFLAGS = ("-std=c++11", "-O2", "-Wall", "-Wno-unused-function")
@@ -37,15 +40,27 @@ CXXFLAGS = ("-std=c++11", "-O2", "-Wall", "-Wno-unused-function")
 
 def enki_available() -> bool:
     """True when g++, gcc and libenki-dev's headers and library are installed."""
-    return _missing() is None
+    return not missing_packages()
+
+
+def missing_packages() -> list[str]:
+    """Return the Debian packages the Enki program needs that are not installed, [] when none.
+
+    ``libenki-dev`` when its header or library is absent, ``g++`` / ``gcc`` when the compiler is.
+    """
+    missing = []
+    if not ENKI_HEADER.is_file() or not any(p.is_file() for p in ENKI_LIBRARIES):
+        missing.append(ENKI_PACKAGE)
+    missing += [tool for tool in ("g++", "gcc") if shutil.which(tool) is None]
+    return missing
 
 
 def _missing() -> str | None:
-    if not ENKI_HEADER.is_file():
+    missing = missing_packages()
+    if ENKI_PACKAGE in missing:
         return f"Enki is not installed: install the Debian package {ENKI_PACKAGE} (apt-get install {ENKI_PACKAGE})"
-    for tool in ("g++", "gcc"):
-        if shutil.which(tool) is None:
-            return f"{tool} is not installed; the Enki program is built with the system's g++ and gcc"
+    for tool in missing:
+        return f"{tool} is not installed; the Enki program is built with the system's g++ and gcc"
     return None
 
 

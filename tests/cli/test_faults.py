@@ -239,6 +239,24 @@ def test_run_warns_of_stages_that_will_do_less(tmp_path, capsys, monkeypatch):
                                "(apt-get install gcc-h8300-hms)")
 
 
+def test_run_warns_before_stage_1_that_the_enki_stage_will_be_skipped(tmp_path, capsys, monkeypatch):
+    from circuitc.pipeline.tools import check_tools
+    from circuitc.transfer import enki
+
+    real = shutil.which
+    monkeypatch.setattr(shutil, "which", lambda name, *a, **k: None if name == "g++" else real(name, *a, **k))
+    monkeypatch.setattr(enki, "ENKI_HEADER", tmp_path / "no-such" / "PhysicalEngine.h")
+    notes = check_tools({"transfer"}).notes
+    assert notes == ["transfer: the Enki comparison will be skipped: libenki-dev, g++ not installed "
+                     "(apt-get install libenki-dev g++)"]
+    assert not enki.enki_available()
+    monkeypatch.setattr(enki, "ENKI_LIBRARIES", (tmp_path / "libenki.so",))  # the header alone is not enough
+    monkeypatch.setattr(enki, "ENKI_HEADER", tmp_path / "PhysicalEngine.h")
+    (tmp_path / "PhysicalEngine.h").write_text("")
+    assert check_tools({"transfer"}).notes[0].startswith("transfer: the Enki comparison will be skipped: libenki-dev, g++")
+    assert check_tools({"verify"}).notes == []  # a run that keeps the transfer stage is not warned
+
+
 def test_a_long_run_is_announced_and_shows_progress_with_the_time_left(tmp_path, capsys, monkeypatch):
     from circuitc import bounds
 
