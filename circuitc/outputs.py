@@ -11,7 +11,9 @@ calls :func:`check_replaceable`; folders through :class:`OutputFolder`). The rul
 - one writer at a time: :data:`LOCK` is held with ``flock`` while a command writes the folder,
   so a second writer is refused, and a lock file left by a killed process (the kernel drops
   its ``flock``) is recognised as stale and taken over;
-- temporary files a killed writer left (``.NAME.*.tmp``) are removed when the folder is opened.
+- temporary files a killed writer left (``.NAME.*.tmp``) are removed when the folder is opened,
+  and so are temporary folders (``.NAME.PID.*.tmpdir``, a folder written whole and then renamed)
+  whose writer PID is no longer running; a live writer's folder is never touched.
 
 Refusals are :class:`~circuitc.errors.CircuitcError`: one line, exit status 2.
 """
@@ -22,7 +24,9 @@ import fcntl
 import glob
 import json
 import os
+import shutil
 import stat
+import tempfile
 from pathlib import Path
 
 from circuitc.errors import CircuitcError
@@ -33,6 +37,8 @@ MARKER = ".circuitc.json"
 LOCK = ".circuitc.lock"
 #: how atomic writes name their temporary files: ``.TARGET.RANDOM.tmp``
 TEMP_GLOB = ".*.tmp"
+#: how a folder written whole and then renamed is named meanwhile: ``.TARGET.PID.RANDOM.tmpdir``
+TEMP_FOLDER_SUFFIX = ".tmpdir"
 
 _KINDS = [(stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"), (stat.S_ISFIFO, "a pipe"),
           (stat.S_ISSOCK, "a socket"), (stat.S_ISLNK, "a symbolic link"), (stat.S_ISDIR, "a folder")]
@@ -98,6 +104,59 @@ def clean_temporaries(folder: str | os.PathLike, name: str | None = None) -> int
                 removed += 1
             except OSError:
                 pass
+    return removed
+
+
+def temp_folder(target: str | os.PathLike) -> Path:
+    """Create and return a fresh temporary folder beside *target*, to be renamed into its place.
+
+    Its name, ``.NAME.PID.RANDOM.tmpdir``, carries this process's id, so that
+    :func:`clean_stale_folders` can tell one a killed writer left from one still being written.
+    Raises OSError when the parent folder cannot be written.
+    """
+    target = Path(target)
+    parent = target.parent if str(target.parent) else Path(".")
+    return Path(tempfile.mkdtemp(prefix=f".{target.name}.{os.getpid()}.", suffix=TEMP_FOLDER_SUFFIX, dir=parent))
+
+
+def _writer_pid(name: str) -> int | None:
+    """Return the PID in a :func:`temp_folder` name, or None when *name* is not one."""
+    if not (name.startswith(".") and name.endswith(TEMP_FOLDER_SUFFIX)):
+        return None
+    parts = name[:-len(TEMP_FOLDER_SUFFIX)].rsplit(".", 2)
+    if len(parts) != 3 or not parts[1].isdigit() or int(parts[1]) <= 0:
+        return None
+    return int(parts[1])
+
+
+def _running(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # EPERM: another user's live process
+        return True
+    return True
+
+
+def clean_stale_folders(folder: str | os.PathLike) -> int:
+    """Remove the :func:`temp_folder` folders in *folder* whose writer is no longer running.
+
+    A folder whose PID is a live process (the writer, or one that reused its id) is kept, so a
+    writer is never robbed of its folder. Not recursive. Returns the number removed.
+    """
+    root = Path(folder)
+    if not root.is_dir():
+        return 0
+    removed = 0
+    for path in root.glob(".*" + TEMP_FOLDER_SUFFIX):
+        pid = _writer_pid(path.name)
+        if pid is None or path.is_symlink() or not path.is_dir() or _running(pid):
+            continue
+        shutil.rmtree(path, ignore_errors=True)
+        removed += not path.exists()
     return removed
 
 
@@ -186,6 +245,7 @@ class OutputFolder:
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         self._fd = fd
         clean_temporaries(self.path)
+        clean_stale_folders(self.path)
         if folder_command(self.path) != self.command:
             from circuitc.atomic import write_text  # atomic imports this module
 

@@ -13,13 +13,13 @@ import dataclasses
 import math
 import os
 import shutil
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import jinja2
 
 from circuitc.body import BodyPlan
+from circuitc import outputs
 from circuitc.errors import CircuitcError
 from circuitc.individual import Individual, individual_to_json
 from circuitc.lego.bom import BomRow, bill_of_materials, bom_csv, bom_from_model
@@ -241,9 +241,10 @@ def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
 def write_sheet(sheet: BuildSheet, out_dir: str | os.PathLike) -> list[Path]:
     """Write every file of *sheet* into *out_dir*; return their paths.
 
-    The files are first written to a temporary folder beside *out_dir*; a new *out_dir* is
-    then renamed into place in one step, an existing one gets each file by an atomic rename.
-    On any error nothing is left behind.
+    The files are first written to a temporary folder beside *out_dir*
+    (:func:`circuitc.outputs.temp_folder`); a new *out_dir* is then renamed into place in one
+    step, an existing one gets each file by an atomic rename. On any error nothing is left
+    behind; the temporary folders of killed writers found beside it are removed first.
     """
     target = Path(out_dir)
     if target.exists() and not target.is_dir():
@@ -251,7 +252,8 @@ def write_sheet(sheet: BuildSheet, out_dir: str | os.PathLike) -> list[Path]:
     parent = target.parent if str(target.parent) else Path(".")
     try:
         parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=parent))
+        outputs.clean_stale_folders(parent)
+        tmp = outputs.temp_folder(target)
     except OSError as err:
         raise CircuitcError(str(target), f"cannot create the output folder: {err.strerror}") from None
     try:

@@ -187,3 +187,47 @@ def test_output_path_that_is_a_file(tmp_path, capsys):
     assert "exists and is not a folder" in capsys.readouterr().err
     with pytest.raises(CircuitcError):
         write_sheet(make_sheet(load_individual(src), "nxt"), tmp_path / "taken")
+
+
+_WRITER = """
+import os, sys, time
+from circuitc.individual import load_individual
+from circuitc.lego.sheet import make_sheet, write_sheet
+sheet = make_sheet(load_individual(sys.argv[1]), "nxt", pictures=False)
+# stop inside write_sheet, after its temporary folder holds a first file: killed, or still writing
+os.fsync = (lambda fd: os.kill(os.getpid(), 9)) if sys.argv[3] == "kill" else (lambda fd: time.sleep(60))
+write_sheet(sheet, sys.argv[2])
+"""
+
+
+def _dot_folders(parent: Path) -> set[str]:
+    return {p.name for p in parent.iterdir() if p.is_dir() and p.name.startswith(".")}
+
+
+def test_a_killed_writers_temporary_folder_is_removed_and_a_live_ones_kept(tmp_path):
+    import os
+    import subprocess
+    import sys
+    import time
+
+    src = tmp_path / "ind.json"
+    src.write_text(json.dumps(individual(brain=SMALL_BRAIN)))
+    out = tmp_path / "sheet"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
+    live = subprocess.Popen([sys.executable, "-c", _WRITER, str(src), str(out), "sleep"], env=env)
+    try:
+        deadline = time.monotonic() + 60
+        while not _dot_folders(tmp_path) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        writing = _dot_folders(tmp_path)
+        assert len(writing) == 1 and str(live.pid) in writing.copy().pop().split(".")
+        killed = subprocess.run([sys.executable, "-c", _WRITER, str(src), str(out), "kill"], env=env)
+        assert killed.returncode == -9
+        stale = _dot_folders(tmp_path) - writing
+        assert len(stale) == 1 and any((tmp_path / stale.copy().pop()).iterdir())  # left by SIGKILL, half written
+        assert main(["build-sheet", str(src), "--kit", "nxt", "-o", str(out), "--no-pictures", "--no-resim"]) == 0
+        assert _dot_folders(tmp_path) == writing  # the killed writer's folder went, the live one's stays
+    finally:
+        live.kill()
+        live.wait()
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".circuitc.")) == sorted(OUTPUT_FILES)
