@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from dataclasses import dataclass
 
 from circuitc.errors import CircuitcError
@@ -110,6 +111,33 @@ def check(est: Estimate, command: str, max_memory_gib: float | None = None, max_
                                      "(--max-hours H raises it); ask for fewer robots, trials or steps")
     if est.seconds > ANNOUNCE_SECONDS:
         print(f"circuitc: {command}: estimated {est.describe()}", file=sys.stderr, flush=True)
+
+
+class StepProgress:
+    """Progress of a long simulated run as a line on stderr every tenth of its steps, with the time left.
+
+    ``StepProgress(command, total)``: called once after every simulated time step (the
+    ``on_step`` of :func:`circuitc.evolve.evaluate.evaluate_controllers`), *total* times in all.
+    """
+
+    def __init__(self, command: str, total: int):
+        self.command, self.total, self.done = command, max(1, int(total)), 0
+        self.every = max(1, self.total // 10)
+        self.started = time.monotonic()
+
+    def __call__(self) -> None:
+        """Count one step; print a line when it ends a tenth of the run."""
+        self.done += 1
+        if self.done % self.every and self.done != self.total:
+            return
+        left = (time.monotonic() - self.started) / self.done * (self.total - self.done)
+        print(f"circuitc: {self.command}: step {self.done}/{self.total} ({100 * self.done // self.total}%), about "
+              f"{_duration(left)} left", file=sys.stderr, flush=True)
+
+
+def step_progress(est: Estimate, command: str, total: int) -> StepProgress | None:
+    """Return a :class:`StepProgress` of *total* steps for a run whose estimate *est* is long, else None."""
+    return StepProgress(command, total) if est.seconds > ANNOUNCE_SECONDS else None
 
 
 def add_options(p) -> None:

@@ -199,10 +199,11 @@ def run_verify(args) -> int:
         notices.other_task(controller.individual, task.name)
     notices.light_without_lights(controller.tree, task.world, controller.source)
     steps = args.steps or task.steps
-    bounds.check(bounds.estimate(args.trials, steps, batches=3, record=True,
-                                 sizes=f"3 controllers x {args.trials} trials x {steps} steps"),
-                 "verify", args.max_memory, args.max_hours)
-    report = verify(controller.tree, task, body, trials=args.trials, seed=args.seed, steps=args.steps)
+    est = bounds.estimate(args.trials, steps, batches=3, record=True,
+                          sizes=f"3 controllers x {args.trials} trials x {steps} steps")
+    bounds.check(est, "verify", args.max_memory, args.max_hours)
+    report = verify(controller.tree, task, body, trials=args.trials, seed=args.seed, steps=args.steps,
+                    on_step=bounds.step_progress(est, "verify", 3 * steps))
     if args.json:
         json.dump(report.as_dict(), sys.stdout, indent=2)
         sys.stdout.write("\n")

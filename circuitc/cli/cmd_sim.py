@@ -97,15 +97,16 @@ def run(args) -> int:
     if not 0 <= args.plot_trial < args.trials:
         raise CircuitcError("--plot-trial", f"must be a trial 0..{args.trials - 1}, got {args.plot_trial}")
     steps = args.steps or task.steps
-    bounds.check(bounds.estimate(args.trials, steps, record=bool(args.plot),
-                                 sizes=f"{args.trials} trials x {steps} steps"), "sim", args.max_memory, args.max_hours)
+    est = bounds.estimate(args.trials, steps, record=bool(args.plot), sizes=f"{args.trials} trials x {steps} steps")
+    bounds.check(est, "sim", args.max_memory, args.max_hours)
     controller = BatchInterpreter(ctl.tree)
     world = task.test_world if args.test else None
     if args.task:
         notices.other_task(ctl.individual, task.name)
     notices.light_without_lights(ctl.tree, task.world if world is None else world, ctl.source)
     res = evaluate_controllers(task, [controller], [body], trials=args.trials, seed=args.seed, steps=args.steps,
-                               world=world, rollout=bool(args.plot or args.animate))
+                               world=world, rollout=bool(args.plot or args.animate),
+                               on_step=bounds.step_progress(est, "sim", steps))
     trials = res.trial_dicts(0)
     if args.plot:
         from sim.plot import plot_trajectory

@@ -94,8 +94,11 @@ class VerifyReport:
                 "identical": self.identical, "controllers": rows}
 
 
-def verify(tree, task, body, *, trials: int, seed: int, steps: int | None = None) -> VerifyReport:
-    """Run the tree, its netlist and its host C build on *task* with the same seeds; compare them."""
+def verify(tree, task, body, *, trials: int, seed: int, steps: int | None = None, on_step=None) -> VerifyReport:
+    """Run the tree, its netlist and its host C build on *task* with the same seeds; compare them.
+
+    *on_step*: called after every simulated time step of the three runs (progress lines).
+    """
     from circuitc.evolve.evaluate import evaluate_controllers
 
     compiled = compile_for_firmware(tree)
@@ -105,7 +108,8 @@ def verify(tree, task, body, *, trials: int, seed: int, steps: int | None = None
     host = HostCircuit.build(emit_core(compiled.ir), layout=layout)
     runs = []
     for name, ctrl in (("tree (interpreter)", reference), ("netlist", netlist), ("host C", host)):
-        res = evaluate_controllers(task, [ctrl], body, trials=trials, seed=seed, steps=steps, rollout=True)
+        res = evaluate_controllers(task, [ctrl], body, trials=trials, seed=seed, steps=steps, rollout=True,
+                                   on_step=on_step)
         roll = res.rollout
         runs.append(ControllerRun(name, np.asarray(roll.indices), np.asarray(res.poses[0]), res.penalty[0],
                                   res.bumps[0]))

@@ -193,7 +193,7 @@ def _layouts_and_starts(world_spec, robots, trial_seeds, trial_of: Sequence[int]
 def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Sequence[Body] | None = None,
                          trials: int | None = None, seed: int | np.random.SeedSequence = 0, *,
                          steps: int | None = None, world=None, record_poses: bool = False,
-                         rollout: bool = False, stats: bool = True) -> TrialResults:
+                         rollout: bool = False, stats: bool = True, on_step=None) -> TrialResults:
     """Run each controller on its body for *trials* trials of *task*; return the results.
 
     *controllers*: trees (``Prog``) or controller objects (see the module docstring), in any
@@ -203,7 +203,8 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
     task's), *world* (default: the task's; e.g. ``task.test_world``). *record_poses* keeps every
     robot's poses; *rollout* keeps a :class:`sim.rollout.Rollout` (poses, records) for plotting.
     ``stats=False`` computes the penalty alone (the other result arrays stay zero): what
-    evolution needs, a little faster.
+    evolution needs, a little faster. *on_step*: called with no argument after every time step of
+    the step-by-step loop (progress lines; evolution's whole-trial rollout does not call it).
     """
     from sim.core import Batch
     from sim.world import load_world
@@ -307,6 +308,8 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
             light_now = (raw * light_cols).max(axis=1) / 1023.0
         rec = batch.step(words)
         acc.add(rec, light_now, raw)
+        if on_step is not None:
+            on_step()
     return acc.results(n, trials, batch)
 
 

@@ -272,6 +272,29 @@ def test_a_long_run_is_announced_and_shows_progress_with_the_time_left(tmp_path,
     assert "generation 1/3" not in capsys.readouterr().err  # --quiet: no progress lines
 
 
+@pytest.mark.parametrize("command, total", [("sim", 20), ("verify", 3 * 20)])
+def test_a_long_sim_or_verify_shows_progress_with_the_time_left(capsys, monkeypatch, command, total):
+    from circuitc import bounds
+
+    if command == "verify":
+        require_tool("gcc")
+    argv = [command, str(EXAMPLES / "evolved-obstacle-avoidance.json"), "--trials", "2", "--steps", "20"]
+    assert main(argv) == 0
+    short = capsys.readouterr()
+    assert short.err == ""  # a short run: no estimate, no progress
+    monkeypatch.setattr(bounds, "ANNOUNCE_SECONDS", 0.0)  # every run counts as long here
+    assert main(argv) == 0
+    long = capsys.readouterr()
+    assert long.out == short.out  # the progress lines change nothing of the result
+    err = long.err.splitlines()
+    assert err[0].startswith(f"circuitc: {command}: estimated about ") and "2 trials x 20 steps" in err[0]
+    every = total // 10
+    assert [line.split(" (")[0] for line in err[1:]] == [f"circuitc: {command}: step {k}/{total}"
+                                                        for k in range(every, total + 1, every)]
+    assert all(line.endswith(" left") for line in err[1:]) and err[-1].startswith(f"circuitc: {command}: step "
+                                                                                    f"{total}/{total} (100%)")
+
+
 def test_run_interrupted_says_how_to_resume(tmp_path):
     folder = tmp_path / "run"
     argv = ["run", "obstacle-avoidance", "--out", "run", "--generations", "30", "--pop", "6", "--islands", "1",
