@@ -239,6 +239,24 @@ def test_run_warns_of_stages_that_will_do_less(tmp_path, capsys, monkeypatch):
                                "(apt-get install gcc-h8300-hms)")
 
 
+def test_run_warns_before_stage_1_that_the_enki_stage_will_be_skipped(tmp_path, capsys, monkeypatch):
+    from circuitc.pipeline.tools import check_tools
+    from circuitc.transfer import enki
+
+    real = shutil.which
+    monkeypatch.setattr(shutil, "which", lambda name, *a, **k: None if name == "g++" else real(name, *a, **k))
+    monkeypatch.setattr(enki, "ENKI_HEADER", tmp_path / "no-such" / "PhysicalEngine.h")
+    notes = check_tools({"transfer"}).notes
+    assert notes == ["transfer: the Enki comparison will be skipped: libenki-dev, g++ not installed "
+                     "(apt-get install libenki-dev g++)"]
+    assert not enki.enki_available()
+    monkeypatch.setattr(enki, "ENKI_LIBRARIES", (tmp_path / "libenki.so",))  # the header alone is not enough
+    monkeypatch.setattr(enki, "ENKI_HEADER", tmp_path / "PhysicalEngine.h")
+    (tmp_path / "PhysicalEngine.h").write_text("")
+    assert check_tools({"transfer"}).notes[0].startswith("transfer: the Enki comparison will be skipped: libenki-dev, g++")
+    assert check_tools({"verify"}).notes == []  # a run that keeps the transfer stage is not warned
+
+
 def test_a_long_run_is_announced_and_shows_progress_with_the_time_left(tmp_path, capsys, monkeypatch):
     from circuitc import bounds
 
@@ -252,6 +270,29 @@ def test_a_long_run_is_announced_and_shows_progress_with_the_time_left(tmp_path,
     assert all(line.endswith(" left") and "best penalty" in line for line in err[1:])
     assert main([*argv[:3], str(tmp_path / "quiet"), *argv[4:], "--quiet"]) == 0
     assert "generation 1/3" not in capsys.readouterr().err  # --quiet: no progress lines
+
+
+@pytest.mark.parametrize("command, total", [("sim", 20), ("verify", 3 * 20)])
+def test_a_long_sim_or_verify_shows_progress_with_the_time_left(capsys, monkeypatch, command, total):
+    from circuitc import bounds
+
+    if command == "verify":
+        require_tool("gcc")
+    argv = [command, str(EXAMPLES / "evolved-obstacle-avoidance.json"), "--trials", "2", "--steps", "20"]
+    assert main(argv) == 0
+    short = capsys.readouterr()
+    assert short.err == ""  # a short run: no estimate, no progress
+    monkeypatch.setattr(bounds, "ANNOUNCE_SECONDS", 0.0)  # every run counts as long here
+    assert main(argv) == 0
+    long = capsys.readouterr()
+    assert long.out == short.out  # the progress lines change nothing of the result
+    err = long.err.splitlines()
+    assert err[0].startswith(f"circuitc: {command}: estimated about ") and "2 trials x 20 steps" in err[0]
+    every = total // 10
+    assert [line.split(" (")[0] for line in err[1:]] == [f"circuitc: {command}: step {k}/{total}"
+                                                        for k in range(every, total + 1, every)]
+    assert all(line.endswith(" left") for line in err[1:]) and err[-1].startswith(f"circuitc: {command}: step "
+                                                                                    f"{total}/{total} (100%)")
 
 
 def test_run_interrupted_says_how_to_resume(tmp_path):
