@@ -22,12 +22,17 @@ class CompiledForFirmware:
     layout: object
 
 
-def compile_for_firmware(tree, *, layout=None, simplify: bool = True) -> CompiledForFirmware:
-    """Compile *tree* with the logic compiler and return the IR of its netlist."""
+def compile_for_firmware(tree, *, layout=None, simplify: bool = True, compiled=None) -> CompiledForFirmware:
+    """Compile *tree* with the logic compiler and return the IR of its netlist.
+
+    *compiled*, a :class:`~circuitc.logic.compile.CompiledCircuit` of *tree* made earlier, is
+    used as it is instead of compiling again (*layout* and *simplify* are then its own).
+    """
     from circuitc.logic import compile_tree
     from circuitc.tree.printer import to_text
 
-    compiled = compile_tree(tree, layout=layout, simplify=simplify)
+    if compiled is None:
+        compiled = compile_tree(tree, layout=layout, simplify=simplify)
     return CompiledForFirmware(ir_from_netlist(compiled.netlist, source=to_text(tree)), compiled, compiled.layout)
 
 

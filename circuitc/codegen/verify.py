@@ -94,11 +94,16 @@ class VerifyReport:
                 "identical": self.identical, "controllers": rows}
 
 
-def verify(tree, task, body, *, trials: int, seed: int, steps: int | None = None) -> VerifyReport:
-    """Run the tree, its netlist and its host C build on *task* with the same seeds; compare them."""
+def verify(tree, task, body, *, trials: int, seed: int, steps: int | None = None,
+           compiled=None) -> VerifyReport:
+    """Run the tree, its netlist and its host C build on *task* with the same seeds; compare them.
+
+    *compiled* is the tree's :class:`~circuitc.logic.compile.CompiledCircuit` where the caller
+    has it already (otherwise the tree is compiled here).
+    """
     from circuitc.evolve.evaluate import evaluate_controllers
 
-    compiled = compile_for_firmware(tree)
+    compiled = compile_for_firmware(tree, compiled=compiled)
     reference = BatchInterpreter(tree, compiled.layout)
     layout = reference.layout
     netlist = NetlistController(compiled.compiled.netlist, layout)

@@ -165,8 +165,11 @@ def _steps(model: str) -> list[dict]:
 
 
 def plan_build(ind: Individual, kit: str, *, source: str = "", multiplexer: bool = False,
-               catalog: Catalog | None = None, ldraw: str | None = None) -> BuildPlan:
+               catalog: Catalog | None = None, ldraw: str | None = None, compiled=None) -> BuildPlan:
     """Snap individual *ind* to the parts of *kit*; return the :class:`BuildPlan`.
+
+    *compiled* is the brain's :class:`~circuitc.logic.compile.CompiledCircuit` where the caller
+    has it already (it says which sensors to mount; otherwise the brain is compiled here).
 
     For a kit with a designed chassis (NXT, EV3) the plan carries the model, checked against the
     LDraw library *ldraw* (default: ``LDRAWDIR``, else the shipped subset), and the measured body.
@@ -178,7 +181,7 @@ def plan_build(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
     if not isinstance(ind.body, BodyPlan):
         raise CircuitcError(f"{source}: body" if source else "body",
                             f"a build sheet needs an evolved body plan, not the fixed body {ind.body.name!r}")
-    plan = snap_body(ind.body, sensors_to_mount(ind.brain), kit_obj, multiplexer=multiplexer, catalog=catalog)
+    plan = snap_body(ind.body, sensors_to_mount(ind.brain, compiled), kit_obj, multiplexer=multiplexer, catalog=catalog)
     lib = resolve_library(ldraw) if ldraw else default_library()
     if kit_obj.key in CHECKED_KITS and lib is not None:
         title = f"circuitc build of {Path(source).name or 'robot'} ({kit_obj.name})"

@@ -101,15 +101,16 @@ def enki_seed(trial_seed) -> int:
 
 
 def transfer(tree, body, task, *, source: str = "robot", trials: int = 100, seed: int = 1, steps: int | None = None,
-             poses: bool = True, stale: bool = False, world=None) -> TransferReport:
+             poses: bool = True, stale: bool = False, world=None, compiled=None) -> TransferReport:
     """Run brain *tree* on *body* for *task* in circuitc's simulator and in Enki; return the
     :class:`TransferReport` (*source* names the robot in errors). *stale* keeps libenki's stale rays;
-    *world* replaces the task's (e.g. ``task.test_world``)."""
+    *world* replaces the task's (e.g. ``task.test_world``); *compiled* is the tree's
+    :class:`~circuitc.logic.compile.CompiledCircuit` where the caller has it already."""
     enki.require_enki()
     if body is None:
         raise CircuitcError(source, "positioned sensors need a body: give an individual file")
     steps = task.steps if steps is None else int(steps)
-    compiled = compile_for_firmware(tree)
+    compiled = compile_for_firmware(tree, compiled=compiled)
     ir, layout = compiled.ir, compiled.layout
     robot, cols = robot_for(body, layout)
     if any(robot.sensors[cols[i]].kind != "ir" for i in ir.sensors_read):

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from circuitc.codegen.cemit import emit_core
 from circuitc.codegen.host import HostCircuit
 from circuitc.codegen.netlist import compile_for_firmware
+from circuitc.logic import compile_tree
 from circuitc.tree import PAPER_BRAIN, BatchInterpreter, parse
 from tests.codegen.test_host_diff import boundary_vectors
 from tests.strategies import trees
@@ -53,3 +54,14 @@ def test_paper_brain_through_the_netlist(host_cc):
     rng = np.random.default_rng(11)
     raw = np.concatenate([rng.integers(0, 1024, (4000, 8)), boundary_vectors(tree, ref.layout, rng)])
     np.testing.assert_array_equal(host.step(raw)[0], ref.step(raw, raw=True)[0])
+
+
+@settings(max_examples=20, deadline=None)
+@given(tree=trees(sequential=True))
+def test_firmware_from_a_circuit_compiled_earlier_is_the_same_ir(tree):
+    # circuitc run compiles once (the tree's own layout, simplified) and hands that circuit on
+    earlier = compile_tree(tree)
+    given_circuit = compile_for_firmware(tree, compiled=earlier)
+    assert given_circuit.compiled is earlier
+    assert given_circuit.ir == compile_for_firmware(tree).ir
+    assert given_circuit.layout == earlier.layout
