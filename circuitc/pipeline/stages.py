@@ -4,6 +4,11 @@ A stage reads what earlier stages left in the run folder, writes its own files i
 sub-folder and returns a JSON-ready summary. :mod:`circuitc.pipeline.run` records each summary
 as ``<stage>/stage.json`` once the stage has finished, so a resumed run skips finished stages
 and reads their summaries back.
+
+The run reads the evolved robot once and compiles its brain once (:meth:`RunContext.best`,
+:meth:`RunContext.compiled`): the circuit, verify, transfer, firmware and build stages all take
+that one :class:`~circuitc.logic.compile.CompiledCircuit`, so what they check, emit and build is
+the same circuit. A resumed run does the same for the stages it runs again.
 """
 
 from __future__ import annotations
@@ -39,6 +44,10 @@ class RunContext:
     #: called with the evolution's state after each generation (progress lines), or None
     on_generation: Callable[[Any], None] | None = None
     summaries: dict[str, dict] = field(default_factory=dict)
+    # the robot the evolve stage left, its compiled brain and its task, each made once a run
+    _best: Individual | None = field(default=None, init=False, repr=False, compare=False)
+    _compiled: Any = field(default=None, init=False, repr=False, compare=False)
+    _task: Any = field(default=None, init=False, repr=False, compare=False)
 
     def stage_dir(self, stage: str) -> Path:
         """Return (creating it) the folder of *stage* inside the run folder."""
@@ -47,13 +56,33 @@ class RunContext:
         return path
 
     def best(self) -> Individual:
-        """Return the evolved individual the evolve stage left."""
-        return load_individual(self.out / "evolve" / "best.json")
+        """Return the evolved individual the evolve stage left (read from ``evolve/best.json`` once)."""
+        if self._best is None:
+            self._best = load_individual(self.out / "evolve" / "best.json")
+        return self._best
+
+    def compiled(self):
+        """Return the :class:`~circuitc.logic.compile.CompiledCircuit` of the best brain (compiled once).
+
+        Every stage that needs the simplified circuit (circuit, verify, transfer, firmware,
+        build) takes this one, so a run compiles its brain once.
+        """
+        from circuitc.logic import compile_tree
+
+        if self._compiled is None:
+            self._compiled = compile_tree(self.best().brain)
+        return self._compiled
 
     def task(self):
         """Return the task with the motor table the best individual was evolved with."""
-        best = self.out / "evolve" / "best.json"
-        return self.evolution_task.for_individual(self.best().extra, where=str(best))
+        if self._task is None:
+            best = self.out / "evolve" / "best.json"
+            self._task = self.evolution_task.for_individual(self.best().extra, where=str(best))
+        return self._task
+
+    def forget_robot(self) -> None:
+        """Drop the loaded robot, its circuit and task (the evolve stage has just written a new one)."""
+        self._best = self._compiled = self._task = None
 
 
 def _relative(ctx: RunContext, path: Path) -> str:
@@ -74,6 +103,7 @@ def stage_evolve(ctx: RunContext) -> dict[str, Any]:
                         on_generation=ctx.on_generation)
     finally:
         executor.close()
+    ctx.forget_robot()
     best = result.best
     ev = task.evolution
     return {
@@ -88,13 +118,12 @@ def stage_evolve(ctx: RunContext) -> dict[str, Any]:
 
 def stage_simplify(ctx: RunContext) -> dict[str, Any]:
     """Compile the best brain: simplify, prove, and export BLIF, AIGER, Verilog and pictures."""
-    from circuitc.logic import compile_tree
     from circuitc.logic.export import aiger, blif, dot, verilog
     from circuitc.tree.printer import to_text
 
     best = ctx.best()
     folder = ctx.stage_dir("circuit")
-    compiled = compile_tree(best.brain)
+    compiled = ctx.compiled()
     if not compiled.proof.equivalent:
         cex = compiled.proof.counterexample
         raise CircuitcError("run: simplify", f"the simplified circuit differs from the tree at raw readings {cex.raw}")
@@ -175,8 +204,8 @@ def stage_build(ctx: RunContext) -> dict[str, Any]:
     # a brain reading more sensors than the brick has ports is built with the kit's multiplexer
     # (plan_build still refuses a kit that has none)
     ports = load_catalog().kit(ctx.kit).brick.input_ports
-    multiplexer = len(sensors_to_mount(best.brain)) > ports
-    plan = plan_build(best, ctx.kit, multiplexer=multiplexer)
+    multiplexer = len(sensors_to_mount(best.brain, ctx.compiled())) > ports
+    plan = plan_build(best, ctx.kit, multiplexer=multiplexer, compiled=ctx.compiled())
     resim = run_resim(best, plan.built, task=ctx.evolution_task, trials=max(1, ctx.verify_trials), seed=ctx.seed,
                       where="evolve/best.json")
     sheet = make_sheet(best, ctx.kit, source="evolve/best.json", multiplexer=multiplexer, resim=resim, plan=plan)
@@ -220,7 +249,8 @@ def stage_verify(ctx: RunContext) -> dict[str, Any]:
         host_compiler()
     except CircuitcError as err:
         raise CircuitcError("run: verify", f"{err.what} (a C compiler is needed to check the compiled circuit)") from None
-    report = verify(best.brain, ctx.task(), best.body, trials=max(1, ctx.verify_trials), seed=ctx.seed)
+    report = verify(best.brain, ctx.task(), best.body, trials=max(1, ctx.verify_trials), seed=ctx.seed,
+                    compiled=ctx.compiled())
     summary = report.as_dict()
     atomic.write_text(ctx.stage_dir("verify") / "verify.json", json.dumps(summary, indent=2) + "\n")
     if not report.identical:
@@ -244,7 +274,8 @@ def stage_transfer(ctx: RunContext) -> dict[str, Any]:
                 "line": f"skipped: {ENKI_PACKAGE} or g++ is not installed"}
     best = ctx.best()
     trials = max(1, ctx.verify_trials)
-    report = transfer(best.brain, best.body, ctx.task(), source="best.json", trials=trials, seed=ctx.seed + 1)
+    report = transfer(best.brain, best.body, ctx.task(), source="best.json", trials=trials, seed=ctx.seed + 1,
+                      compiled=ctx.compiled())
     folder = ctx.stage_dir("transfer")
     plot_transfer(report, folder / "trajectories.png")
     data = report.as_dict()
@@ -271,7 +302,8 @@ def stage_firmware(ctx: RunContext) -> dict[str, Any]:
 
     best = ctx.best()
     task = ctx.task()
-    compiled = compile_for_firmware(best.brain)
+    # the same settings as the circuit stage (the tree's own layout, simplified): one circuit
+    compiled = compile_for_firmware(best.brain, compiled=ctx.compiled())
     ir = compiled.ir
     table = check_table(list(task.motor_table), ir.n_outputs, f"task {task.name}: motors.table")
     period = max(1, round(task.dt * 1000))
