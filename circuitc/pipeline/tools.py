@@ -60,8 +60,8 @@ def check_tools(stages: set[str]) -> ToolCheck:
     if "transfer" in stages:
         from circuitc.transfer.enki import missing_packages
 
-        missing = missing_packages()
-        if missing:
-            notes.append(f"transfer: the Enki comparison will be skipped: {', '.join(missing)} not installed "
-                         f"(apt-get install {' '.join(missing)})")
+        packages = missing_packages()
+        if packages:
+            notes.append(f"transfer: the Enki comparison will be skipped: {', '.join(packages)} not installed "
+                         f"(apt-get install {' '.join(packages)})")
     return ToolCheck(fatal, notes)
