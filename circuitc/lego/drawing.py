@@ -35,6 +35,21 @@ def _poly(box: Box, cls: str, fill: str, extra: str = "") -> str:
     return f'<polygon class="{cls}" points="{pts}" fill="{fill}" stroke="#333" stroke-width="0.4"{extra}/>'
 
 
+def _scale_and_legend(add, half: float, evolved_cm: float, disc: str) -> None:
+    """Add a 5 cm scale bar, the legend of the two outlines (the evolved body and *disc*, the
+    robot's own disc) and the heading label to a top view *half* mm across from its centre."""
+    y0 = half + 6
+    add(f'<line x1="{-half + 6:.2f}" y1="{y0:.2f}" x2="{-half + 56:.2f}" y2="{y0:.2f}" stroke="#000" stroke-width="0.8"/>')
+    for x in (-half + 6, -half + 56):
+        add(f'<line x1="{x:.2f}" y1="{y0 - 1.5:.2f}" x2="{x:.2f}" y2="{y0 + 1.5:.2f}" stroke="#000" stroke-width="0.6"/>')
+    add(f'<text x="{-half + 31:.2f}" y="{y0 + 5:.2f}" font-size="3.5" text-anchor="middle">50 mm</text>')
+    add(f'<text x="{half - 4:.2f}" y="{y0 - 1:.2f}" font-size="3.2" text-anchor="end" fill="{COLOURS["evolved"]}">'
+        f'dashed: evolved body {evolved_cm:g} cm</text>')
+    add(f'<text x="{half - 4:.2f}" y="{y0 + 4:.2f}" font-size="3.2" text-anchor="end" fill="{COLOURS["built"]}">'
+        f'dotted: {disc}</text>')
+    add(f'<text x="0" y="{-half - 3:.2f}" font-size="3.5" text-anchor="middle">front (heading)</text>')
+
+
 def top_view_svg(plan: BuildPlan, *, element_id: str = "robot-top-view") -> str:
     """Return the top-view SVG of *plan*: body discs, chassis, wheels, motors, brick, sensors."""
     evolved_r = plan.evolved.body_size * 5.0
@@ -99,17 +114,7 @@ def top_view_svg(plan: BuildPlan, *, element_id: str = "robot-top-view") -> str:
             f'dominant-baseline="middle" fill="{COLOURS["text"]}">{escape(label)}</text>')
         mx, my = _page(m.mount_x, m.mount_y)
         add(f'<circle class="mount" cx="{mx:.2f}" cy="{my:.2f}" r="1" fill="#000"/>')
-    # scale bar (5 cm) and legend
-    y0 = half + 6
-    add(f'<line x1="{-half + 6:.2f}" y1="{y0:.2f}" x2="{-half + 56:.2f}" y2="{y0:.2f}" stroke="#000" stroke-width="0.8"/>')
-    for x in (-half + 6, -half + 56):
-        add(f'<line x1="{x:.2f}" y1="{y0 - 1.5:.2f}" x2="{x:.2f}" y2="{y0 + 1.5:.2f}" stroke="#000" stroke-width="0.6"/>')
-    add(f'<text x="{-half + 31:.2f}" y="{y0 + 5:.2f}" font-size="3.5" text-anchor="middle">50 mm</text>')
-    add(f'<text x="{half - 4:.2f}" y="{y0 - 1:.2f}" font-size="3.2" text-anchor="end" fill="{COLOURS["evolved"]}">'
-        f'dashed: evolved body {plan.evolved.body_size:g} cm</text>')
-    add(f'<text x="{half - 4:.2f}" y="{y0 + 4:.2f}" font-size="3.2" text-anchor="end" fill="{COLOURS["built"]}">'
-        f'dotted: built robot disc {plan.built.body_size:.1f} cm</text>')
-    add(f'<text x="0" y="{-half - 3:.2f}" font-size="3.5" text-anchor="middle">front (heading)</text>')
+    _scale_and_legend(add, half, plan.evolved.body_size, f"built robot disc {plan.built.body_size:.1f} cm")
     add("</svg>")
     return "\n".join(parts) + "\n"
 
@@ -180,15 +185,6 @@ def model_top_view_svg(plan: BuildPlan, *, element_id: str = "robot-top-view") -
         label = f"{m.terminal.name if m else s.name} ({s.facing_deg:.0f}\u00b0)" + (f" p{m.port}" if m else "")
         add(f'<text class="sensor-label" x="{lx:.2f}" y="{ly:.2f}" font-size="3.2" text-anchor="middle" '
             f'dominant-baseline="middle" fill="{COLOURS["text"]}">{escape(label)}</text>')
-    y0 = half + 6
-    add(f'<line x1="{-half + 6:.2f}" y1="{y0:.2f}" x2="{-half + 56:.2f}" y2="{y0:.2f}" stroke="#000" stroke-width="0.8"/>')
-    for x in (-half + 6, -half + 56):
-        add(f'<line x1="{x:.2f}" y1="{y0 - 1.5:.2f}" x2="{x:.2f}" y2="{y0 + 1.5:.2f}" stroke="#000" stroke-width="0.6"/>')
-    add(f'<text x="{-half + 31:.2f}" y="{y0 + 5:.2f}" font-size="3.5" text-anchor="middle">50 mm</text>')
-    add(f'<text x="{half - 4:.2f}" y="{y0 - 1:.2f}" font-size="3.2" text-anchor="end" fill="{COLOURS["evolved"]}">'
-        f'dashed: evolved body {plan.evolved.body_size:g} cm</text>')
-    add(f'<text x="{half - 4:.2f}" y="{y0 + 4:.2f}" font-size="3.2" text-anchor="end" fill="{COLOURS["built"]}">'
-        f'dotted: measured robot disc {report.body_size_mm / 10:.1f} cm</text>')
-    add(f'<text x="0" y="{-half - 3:.2f}" font-size="3.5" text-anchor="middle">front (heading)</text>')
+    _scale_and_legend(add, half, plan.evolved.body_size, f"measured robot disc {report.body_size_mm / 10:.1f} cm")
     add("</svg>")
     return "\n".join(out) + "\n"
