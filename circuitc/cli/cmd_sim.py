@@ -74,17 +74,11 @@ def run(args) -> int:
     """Simulate and print one line per trial (or JSON)."""
     from circuitc.cli.inputs import load_controller
     from circuitc.evolve.evaluate import evaluate_controllers
-    from circuitc.tasks.config import load_task
     from circuitc.tree.interpret import BatchInterpreter
     from circuitc.tree.validate import validate
 
     ctl = load_controller(args.file)
-    name = args.task or (ctl.individual.task if ctl.individual is not None else None)
-    if name is None:
-        raise CircuitcError("--task", "give the task to run (the file names none)")
-    task = load_task(name)
-    if ctl.individual is not None:
-        task = task.for_individual(ctl.individual.extra, where=ctl.source)
+    task = ctl.task(args.task)
     if args.trials < 1:
         raise CircuitcError("--trials", f"must be a whole number >= 1, got {args.trials}")
     if args.steps is not None and args.steps < 1:

@@ -33,7 +33,6 @@ def register(subparsers) -> None:
 def run(args) -> int:
     """Run the transfer check and print both simulators' figures (or JSON); return 0."""
     from circuitc.cli.inputs import load_controller
-    from circuitc.tasks.config import load_task
     from circuitc.transfer.compare import plot_transfer, transfer
     from circuitc.transfer.enki import require_enki
 
@@ -43,12 +42,7 @@ def run(args) -> int:
     if args.steps is not None and args.steps < 1:
         raise CircuitcError("--steps", f"must be a whole number >= 1, got {args.steps}")
     ctl = load_controller(args.file)
-    name = args.task or (ctl.individual.task if ctl.individual is not None else None)
-    if name is None:
-        raise CircuitcError("--task", "give the task to run (the file names none)")
-    task = load_task(name)
-    if ctl.individual is not None:
-        task = task.for_individual(ctl.individual.extra, where=ctl.source)
+    task = ctl.task(args.task)
     report = transfer(ctl.tree, ctl.body, task, source=ctl.source, trials=args.trials, seed=args.seed, steps=args.steps,
                       poses=bool(args.plot),
                       world=task.test_world if args.test else None)

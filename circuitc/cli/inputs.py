@@ -6,7 +6,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from circuitc.body import KHEPERA, Body
+from circuitc.errors import CircuitcError
 from circuitc.individual import Individual, individual_from_dict, parse_json_text
+from circuitc.tasks.config import Task, load_task
 from circuitc.tree.ast import Prog
 from circuitc.tree.parser import parse, read_text_file
 from circuitc.tree.validate import EVOLVED_BODY_RULES, TreeSummary, distinct_sensors, validate
@@ -21,6 +23,18 @@ class ControllerInput:
     body: Body | None
     individual: Individual | None
     summary: TreeSummary
+
+    def task(self, name: str | None = None) -> Task:
+        """Return the :class:`~circuitc.tasks.config.Task` to run this controller on: *name*
+        (a task name or file), else the individual's own task, set up for the individual's
+        evolved settings; raises the one-line error when neither names a task."""
+        name = name or (self.individual.task if self.individual is not None else None)
+        if name is None:
+            raise CircuitcError("--task", "give the task to run (the file names none)")
+        task = load_task(name)
+        if self.individual is not None:
+            task = task.for_individual(self.individual.extra, where=self.source)
+        return task
 
 
 def load_controller(path: str | Path) -> ControllerInput:
