@@ -16,6 +16,7 @@ import numpy as np
 
 from sim.bodies import RobotSpec
 from sim.geometry import rect_corners
+from sim.plot import draw_obstacles
 from sim.world import Layout
 
 #: how the rays are coloured: a reading of 0 at the low end, 1023 at the high end
@@ -68,12 +69,7 @@ class FrameDrawer:
                     self._cells.append(cell)
         else:
             self._cells = []
-        for x1, y1, x2, y2 in lay.walls:
-            ax.plot([x1, x2], [y1, y2], color="black", lw=2, solid_capstyle="round")
-        for cx, cy, r in lay.circles:
-            ax.add_patch(Circle((cx, cy), r, facecolor="0.55", edgecolor="black", lw=1))
-        for rect in lay.rects:
-            ax.add_patch(Polygon(rect_corners(rect), closed=True, facecolor="0.55", edgecolor="black", lw=1))
+        draw_obstacles(ax, lay)
         for light in lay.lights:
             ax.plot([light.x], [light.y], marker="*", color="gold", markersize=14, markeredgecolor="darkorange")
         self._box = None

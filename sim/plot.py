@@ -19,6 +19,19 @@ from sim.geometry import rect_corners
 FORMATS = (".png", ".svg")
 
 
+def draw_obstacles(ax, lay) -> None:
+    """Draw the walls, round obstacles and blocks of layout *lay* on the matplotlib axes *ax*
+    (the fixed part of the world, the same in a trajectory picture and a replay's frames)."""
+    from matplotlib.patches import Circle, Polygon
+
+    for x1, y1, x2, y2 in lay.walls:
+        ax.plot([x1, x2], [y1, y2], color="black", lw=2, solid_capstyle="round")
+    for cx, cy, r in lay.circles:
+        ax.add_patch(Circle((cx, cy), r, facecolor="0.55", edgecolor="black", lw=1))
+    for rect in lay.rects:
+        ax.add_patch(Polygon(rect_corners(rect), closed=True, facecolor="0.55", edgecolor="black", lw=1))
+
+
 def plot_trajectory(rollout, path, robot: int = 0, *, every: int = 5, title: str | None = None,
                     dpi: int = 150) -> Path:
     """Draw robot *robot* of a :class:`~sim.rollout.Rollout` in its world and save it to *path*.
@@ -52,12 +65,7 @@ def plot_trajectory(rollout, path, robot: int = 0, *, every: int = 5, title: str
             ax.plot([g.x + i * cw] * 2, [g.y, g.y + g.height], color="0.8", lw=0.4)
         for j in range(g.ny + 1):
             ax.plot([g.x, g.x + g.width], [g.y + j * ch] * 2, color="0.8", lw=0.4)
-    for x1, y1, x2, y2 in lay.walls:
-        ax.plot([x1, x2], [y1, y2], color="black", lw=2, solid_capstyle="round")
-    for cx, cy, r in lay.circles:
-        ax.add_patch(Circle((cx, cy), r, facecolor="0.55", edgecolor="black", lw=1))
-    for rect in lay.rects:
-        ax.add_patch(Polygon(rect_corners(rect), closed=True, facecolor="0.55", edgecolor="black", lw=1))
+    draw_obstacles(ax, lay)
     if lay.box is not None:
         ax.add_patch(Polygon(rect_corners(lay.box), closed=True, fill=False, edgecolor="tab:brown", lw=1, ls="--"))
         end = rollout.boxes[-1, robot]
