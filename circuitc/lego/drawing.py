@@ -35,6 +35,16 @@ def _poly(box: Box, cls: str, fill: str, extra: str = "") -> str:
     return f'<polygon class="{cls}" points="{pts}" fill="{fill}" stroke="#333" stroke-width="0.4"{extra}/>'
 
 
+def _svg_open(element_id: str, half: float, top_pad: float, bottom_pad: float) -> str:
+    """Return the opening <svg> tag of a top view *half* mm across from its centre, with room
+    *top_pad* mm above and *bottom_pad* mm below (1 unit = 1 mm)."""
+    size = 2 * half
+    return (f'<svg xmlns="http://www.w3.org/2000/svg" id="{element_id}" class="robot-drawing" '
+            f'width="{size:.2f}mm" height="{size + top_pad + bottom_pad:.2f}mm" '
+            f'viewBox="{-half:.2f} {-half - top_pad:.2f} {size:.2f} {size + top_pad + bottom_pad:.2f}" '
+            f'font-family="sans-serif">')
+
+
 def _scale_and_legend(add, half: float, evolved_cm: float, disc: str) -> None:
     """Add a 5 cm scale bar, the legend of the two outlines (the evolved body and *disc*, the
     robot's own disc) and the heading label to a top view *half* mm across from its centre."""
@@ -63,10 +73,7 @@ def top_view_svg(plan: BuildPlan, *, element_id: str = "robot-top-view") -> str:
     bottom_pad = 18.0
     parts: list[str] = []
     add = parts.append
-    add(f'<svg xmlns="http://www.w3.org/2000/svg" id="{element_id}" class="robot-drawing" '
-        f'width="{size:.2f}mm" height="{size + top_pad + bottom_pad:.2f}mm" '
-        f'viewBox="{-half:.2f} {-half - top_pad:.2f} {size:.2f} {size + top_pad + bottom_pad:.2f}" '
-        f'font-family="sans-serif">')
+    add(_svg_open(element_id, half, top_pad, bottom_pad))
     add(f'<title>Top view of the built robot ({escape(plan.kit.name)}), to scale: 1 unit = 1 mm</title>')
     add('<rect x="{0:.2f}" y="{1:.2f}" width="{2:.2f}" height="{3:.2f}" fill="white"/>'.format(
         -half, -half - top_pad, size, size + top_pad + bottom_pad))
@@ -148,10 +155,7 @@ def model_top_view_svg(plan: BuildPlan, *, element_id: str = "robot-top-view") -
     size = 2 * half
     out: list[str] = []
     add = out.append
-    add(f'<svg xmlns="http://www.w3.org/2000/svg" id="{element_id}" class="robot-drawing" '
-        f'width="{size:.2f}mm" height="{size + top_pad + bottom_pad:.2f}mm" '
-        f'viewBox="{-half:.2f} {-half - top_pad:.2f} {size:.2f} {size + top_pad + bottom_pad:.2f}" '
-        f'font-family="sans-serif">')
+    add(_svg_open(element_id, half, top_pad, bottom_pad))
     add(f'<title>Top view of the built robot ({escape(plan.kit.name)}) from model.ldr, to scale: 1 unit = 1 mm'
         f'</title>')
     add(f'<rect x="{-half:.2f}" y="{-half - top_pad:.2f}" width="{size:.2f}" height="{size + top_pad + bottom_pad:.2f}" '
