@@ -223,12 +223,35 @@ TOP_KEYS = ("base", "name", "description") + SECTIONS
 
 
 def task_from_config(config: Mapping[str, Any], where: str = "") -> Task:
-    """Check a config (a dict as read from TOML, ``base`` already merged) and return its Task."""
+    """Check a config (a dict as read from TOML, ``base`` already merged) and return its Task.
+
+    Each section has its own reader below, called in the order the sections' errors are
+    reported; the top table's unknown keys are reported last.
+    """
     top = _Reader(config, "", where)
     name = top.string("name")
     description = top.string("description", "")
     top.get("base", None)
+    body, kinds = _robot_section(top, where)
+    rules = _brain_section(top, where, body, kinds)
+    rows = _motors_section(top, where, rules.outputs)
+    world, test_world = _world_section(top, where)
+    steps, trials, final_trials, dt = _evaluation_section(top, where)
+    fitness = _fitness_section(top, where, rules.terminals.kinds)
+    evolution = _evolution_section(top, where)
+    test = _Reader(top.get("test", {}), "test", where)
+    test_trials = test.integer("trials", 100, lo=1, hi=100000)
+    test.finish()
+    robust = _robust_model(top.get("robust", None), where)
+    top.finish()
+    return Task(name=name, description=description, body=body, rules=rules, motor_table=rows,
+                world=world, test_world=test_world, steps=steps, trials=trials, final_trials=final_trials,
+                dt=dt, fitness=fitness, evolution=evolution, test_trials=test_trials,
+                config=copy.deepcopy(dict(config)), source=where, robust=robust)
 
+
+def _robot_section(top: _Reader, where: str) -> tuple[str, list[str]]:
+    """``[robot]``: return the body (``khepera`` or ``evolved``) and the sensor kind names."""
     robot = _Reader(top.get("robot", {}), "robot", where)
     body = robot.string("body", "khepera", BODIES)
     kinds_raw = robot.get("sensors", ["IR"])
@@ -237,7 +260,11 @@ def task_from_config(config: Mapping[str, Any], where: str = "") -> Task:
             or len(set(kinds_raw)) != len(kinds_raw)):
         raise robot.fail("sensors", f"must be a non-empty list of distinct \"IR\" and \"LIGHT\", got {kinds_raw!r}")
     robot.finish()
+    return body, kinds_raw
 
+
+def _brain_section(top: _Reader, where: str, body: str, kinds: list[str]) -> TreeRules:
+    """``[brain]``: return the tree rules for a robot of *body* with the sensor *kinds*."""
     brain = _Reader(top.get("brain", {}), "brain", where)
     outputs = brain.integer("outputs", 3, lo=1, hi=8)
     functions = brain.get("functions", list(FUNCTIONS))
@@ -246,15 +273,12 @@ def task_from_config(config: Mapping[str, Any], where: str = "") -> Task:
             or len(set(functions)) != len(functions)):
         raise brain.fail("functions", f"must be a non-empty list of distinct names from {', '.join(FUNCTIONS)}, "
                                       f"got {functions!r}")
-    init = brain.get("init_depth", [2, 6])
-    if (not isinstance(init, list) or len(init) != 2 or not all(isinstance(d, int) and not isinstance(d, bool) for d in init)
-            or not 2 <= init[0] <= init[1]):
-        raise brain.fail("init_depth", f"must be [low, high] whole numbers with 2 <= low <= high, got {init!r}")
+    init = _init_depth(brain)
     max_depth = brain.integer("max_depth", 13, lo=2, hi=64)
     if init[1] > max_depth:
         raise brain.fail("init_depth", f"the initial depth {init[1]} exceeds max_depth {max_depth}")
     terminals = Terminals(
-        kinds=tuple(SensorKind(k) for k in kinds_raw),
+        kinds=tuple(SensorKind(k) for k in kinds),
         positioned=body == "evolved",
         position_digits=brain.integer("position_digits", 2, lo=1, hi=4),
         threshold_digits=brain.integer("threshold_digits", 2, lo=1, hi=4),
@@ -267,9 +291,21 @@ def task_from_config(config: Mapping[str, Any], where: str = "") -> Task:
         raise brain.fail("max_sensors", f"must be 0 (no limit) or at least the {len(terminals.kinds)} sensor kinds, "
                                         f"got {max_sensors}")
     brain.finish()
-    rules = TreeRules(terminals=terminals, outputs=outputs, functions=tuple(functions),
-                      init_depth=(init[0], init[1]), max_depth=max_depth, max_sensors=max_sensors or None)
+    return TreeRules(terminals=terminals, outputs=outputs, functions=tuple(functions),
+                     init_depth=(init[0], init[1]), max_depth=max_depth, max_sensors=max_sensors or None)
 
+
+def _init_depth(brain: _Reader) -> list[int]:
+    """``brain.init_depth``: the [low, high] depths of a first generation's trees."""
+    init = brain.get("init_depth", [2, 6])
+    if (not isinstance(init, list) or len(init) != 2 or not all(isinstance(d, int) and not isinstance(d, bool) for d in init)
+            or not 2 <= init[0] <= init[1]):
+        raise brain.fail("init_depth", f"must be [low, high] whole numbers with 2 <= low <= high, got {init!r}")
+    return init
+
+
+def _motors_section(top: _Reader, where: str, outputs: int) -> tuple[tuple[float, float], ...]:
+    """``[motors]``: return the 2^*outputs* wheel commands (left, right) of the motor table."""
     motors = _Reader(top.get("motors", {}), "motors", where)
     table = motors.get("table", [list(r) for r in DEFAULT_MOTOR_TABLE] if outputs == 3 else ...)
     if not isinstance(table, list) or len(table) != 2 ** outputs:
@@ -283,19 +319,31 @@ def task_from_config(config: Mapping[str, Any], where: str = "") -> Task:
             raise _key_error(where, f"motors.table[{i}]", f"must be [left, right] with numbers in -1..1, got {row!r}")
         rows.append((float(row[0]), float(row[1])))
     motors.finish()
+    return tuple(rows)
 
+
+def _world_section(top: _Reader, where: str) -> tuple[Any, Any]:
+    """``[world]``: return the evolution world and the test world (the first when none is given)."""
     world_sec = _Reader(top.get("world", {}), "world", where)
     world = _world_source(world_sec, "name", "inline", where)
     test_world = _world_source(world_sec, "test", "test_inline", where, default=world)
     world_sec.finish()
+    return world, test_world
 
+
+def _evaluation_section(top: _Reader, where: str) -> tuple[int, int, int, float]:
+    """``[evaluation]``: return steps per trial, trials, final trials and the time step dt."""
     ev = _Reader(top.get("evaluation", {}), "evaluation", where)
     steps = ev.integer("steps", 400, lo=1, hi=100000)
     trials = ev.integer("trials", 4, lo=1, hi=10000)
     final_trials = ev.integer("final_trials", 20, lo=0, hi=10000)
     dt = ev.number("dt", 0.1, hi=1.0, positive=True)
     ev.finish()
+    return steps, trials, final_trials, dt
 
+
+def _fitness_section(top: _Reader, where: str, kinds: tuple[SensorKind, ...]) -> FitnessSpec:
+    """``[fitness]``: return the penalty's spec, checked against the robot's sensor *kinds*."""
     fit = _Reader(top.get("fitness", {}), "fitness", where)
     function = fit.string("function", choices=FITNESS_FUNCTIONS)
     response = fit.string("response", "ir", RESPONSES)
@@ -305,9 +353,13 @@ def task_from_config(config: Mapping[str, Any], where: str = "") -> Task:
                           gamma=fit.number("gamma", 0.0, lo=0.0), response=response,
                           bump=fit.number("bump", 0.0, lo=0.0))
     fit.finish()
-    if function == "phototaxis" and SensorKind.LIGHT not in terminals.kinds:
+    if function == "phototaxis" and SensorKind.LIGHT not in kinds:
         raise _key_error(where, "robot.sensors", "the phototaxis function needs \"LIGHT\" among the sensors")
+    return fitness
 
+
+def _evolution_section(top: _Reader, where: str) -> EvolutionSpec:
+    """``[evolution]``: return the run's settings (the paper's where a key is left out)."""
     evo = _Reader(top.get("evolution", {}), "evolution", where)
     d = EvolutionSpec()
     islands = evo.integer("islands", d.islands, lo=1, hi=1024)
@@ -336,16 +388,7 @@ def task_from_config(config: Mapping[str, Any], where: str = "") -> Task:
     if islands > 1 and n_dims * k >= population:
         raise evo.fail("migration_rate", f"{n_dims} neighbours x {k} migrants would replace the whole population")
     evo.finish()
-
-    test = _Reader(top.get("test", {}), "test", where)
-    test_trials = test.integer("trials", 100, lo=1, hi=100000)
-    test.finish()
-    robust = _robust_model(top.get("robust", None), where)
-    top.finish()
-    return Task(name=name, description=description, body=body, rules=rules, motor_table=tuple(rows),
-                world=world, test_world=test_world, steps=steps, trials=trials, final_trials=final_trials,
-                dt=dt, fitness=fitness, evolution=evolution, test_trials=test_trials,
-                config=copy.deepcopy(dict(config)), source=where, robust=robust)
+    return evolution
 
 
 def _world_source(reader: _Reader, name: str, inline: str, where: str, default: Any = ...) -> Any:
