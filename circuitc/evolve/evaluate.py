@@ -207,35 +207,83 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
     evolution needs, a little faster. *on_step*: called with no argument after every time step of
     the step-by-step loop (progress lines; evolution's whole-trial rollout does not call it).
     """
-    from sim.core import Batch
-    from sim.world import load_world
-
     controllers = list(controllers)
     n = len(controllers)
     if n == 0:
         raise ValueError("no controllers to evaluate")
     trials = task.trials if trials is None else int(trials)
     steps = task.steps if steps is None else int(steps)
+    body_list = _body_list(task, bodies, n)
+    tseeds = seeding.trial_seeds(_seed_sequence(seed), trials)
+    world_spec = _load_world_spec(task, world)
+
+    # a tree's compiled brain (cached across calls) carries its layout
+    brains = {i: _compiled(c) for i, c in enumerate(controllers) if isinstance(c, Prog)}
+    robots_of, cols_of = _robots_and_columns(task, controllers, body_list, brains)
+    table = np.asarray(task.motor_table, dtype=np.float64)
+    _check_outputs(task, controllers, len(table))
+
+    tree_ids = [i for i, c in enumerate(controllers) if isinstance(c, Prog)]
+    keep = record_poses or rollout
+    whole_trials = _whole_trials(task, stats or keep, len(tree_ids) == n)
+    order = _batch_order(n, trials, max(1, numba.get_num_threads()) if whole_trials else 1)
+    robots = [robots_of[r // trials] for r in order]
+    batch = _make_batch(task, world_spec, robots, tseeds, order, trials, table)
+    pop = _population(brains, tree_ids, cols_of, order, trials)
+    groups = [_ObjectGroup(controllers[i], np.arange(i * trials, (i + 1) * trials), cols_of[i])
+              for i in range(n) if not isinstance(controllers[i], Prog)]
+
+    R = n * trials
+    acc = _Accumulator(task, batch, R, steps, len(table), keep, stats or keep)
+    if whole_trials:
+        assert pop is not None  # every controller is a tree
+        _run_whole_trials(acc, batch, pop[0], steps, order)
+    else:
+        light_cols = _light_columns(robots, batch.m) if acc.fitness.needs_light else None
+        _run_step_by_step(acc, batch, pop, groups, steps, light_cols, on_step)
+    return acc.results(n, trials, batch)
+
+
+def _seed_sequence(seed: int | np.random.SeedSequence) -> np.random.SeedSequence:
+    """*seed* as the SeedSequence the trial seeds spawn from."""
+    return seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
+
+
+def _whole_trials(task: Task, stats: bool, all_trees: bool) -> bool:
+    """True when the trials can run in one compiled call each: only the penalty is wanted (no
+    *stats*, poses or rollout), every controller is a tree, and the fitness needs no light."""
+    return not stats and task.fitness.function != "phototaxis" and all_trees
+
+
+def _body_list(task: Task, bodies: Body | Sequence[Body] | None, n: int) -> list[Body]:
+    """The body of each of the *n* controllers: one given for all, one each, or the Khepera."""
     if bodies is None:
         if task.coevolve:
             raise CircuitcError("body", f"task {task.name} evolves the body: give a body for each controller")
-        bodies = [KHEPERA] * n
+        out: list[Body] = [KHEPERA] * n
     elif isinstance(bodies, (BodyPlan, FixedBody)):
-        bodies = [bodies] * n
+        out = [bodies] * n
     else:
-        bodies = list(bodies)
-    if len(bodies) != n:
-        raise ValueError(f"{n} controllers but {len(bodies)} bodies")
-    base = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
-    tseeds = seeding.trial_seeds(base, trials)
+        out = list(bodies)
+    if len(out) != n:
+        raise ValueError(f"{n} controllers but {len(out)} bodies")
+    return out
+
+
+def _load_world_spec(task: Task, world):
+    """The simulator's world for *world* (default: the task's), user errors as CircuitcError."""
+    from sim.world import load_world
+
     try:
-        world_spec = load_world(_world_source(task, world))
+        return load_world(_world_source(task, world))
     except ValueError as err:  # SimConfigError
         raise world_error(task, "world", err) from None
 
+
+def _robots_and_columns(task: Task, controllers: list, bodies: list[Body], brains: dict) -> tuple[list, list]:
+    """Per controller: the simulator robot of its body with its sensors, and the reading column
+    of each of its inputs (robots of equal body and layout shared)."""
     light = any(k is SensorKind.LIGHT for k in task.rules.terminals.kinds)
-    # a tree's compiled brain (cached across calls) carries its layout
-    brains = {i: _compiled(c) for i, c in enumerate(controllers) if isinstance(c, Prog)}
     layouts = [brains[i].layout if i in brains else c.layout for i, c in enumerate(controllers)]
     # a tree that reads no sensor has the Khepera's layout; on an evolved body it reads nothing
     layouts = [_NO_SENSORS if i in brains and not isinstance(b, FixedBody) and not distinct_sensors(controllers[i])
@@ -249,54 +297,67 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
         robot, cols = spec_cache[key]
         robots_of.append(robot)
         cols_of.append(cols)
+    return robots_of, cols_of
 
-    table = np.asarray(task.motor_table, dtype=np.float64)
-    tree_ids = [i for i, c in enumerate(controllers) if isinstance(c, Prog)]
+
+def _check_outputs(task: Task, controllers: list, n_commands: int) -> None:
+    """Raise CircuitcError when a controller has more outputs than the motor table has commands."""
     for c in controllers:
         outs = len(c.outputs) if isinstance(c, Prog) else getattr(c, "n_outputs", None)
-        if outs is not None and 2 ** outs > len(table):
+        if outs is not None and 2 ** outs > n_commands:
             raise CircuitcError("brain", f"the controller has {outs} outputs ({2 ** outs} commands) but task "
-                                         f"{task.name}'s motor table has {len(table)} commands")
+                                         f"{task.name}'s motor table has {n_commands} commands")
 
-    # robot r = controller r // trials, trial r % trials. Evolution's whole-trial rollout splits
-    # the batch into one block of robots per thread: there the batch holds the robots
-    # interleaved (controllers 0, B, 2B, ..., then 1, B + 1, ...), so that every block gets a
-    # like share of the population; a robot's result does not depend on its place in a batch.
-    R = n * trials
-    whole_trials = (not (stats or record_poses or rollout) and task.fitness.function != "phototaxis"
-                    and len(tree_ids) == n)
-    blocks = max(1, numba.get_num_threads()) if whole_trials else 1
-    order = sorted(range(R), key=lambda r: ((r // trials) % blocks, r))  # batch place -> robot row
-    robots = [robots_of[r // trials] for r in order]
+
+def _batch_order(n: int, trials: int, blocks: int) -> list[int]:
+    """The robot row at each batch place. Robot r = controller r // trials, trial r % trials.
+
+    Evolution's whole-trial rollout splits the batch into one block of robots per thread: there
+    the batch holds the robots interleaved (controllers 0, B, 2B, ..., then 1, B + 1, ...), so
+    that every block gets a like share of the population; a robot's result does not depend on
+    its place in a batch.
+    """
+    return sorted(range(n * trials), key=lambda r: ((r // trials) % blocks, r))
+
+
+def _make_batch(task: Task, world_spec, robots: list, tseeds, order: list[int], trials: int, table: np.ndarray):
+    """The :class:`sim.core.Batch` of *robots* (in batch *order*), each in its trial's world."""
+    from sim.core import Batch
+
     robot_seeds = [tseeds[r % trials] for r in order]
     try:
         world_layouts, starts = _layouts_and_starts(world_spec, robots, tseeds, [r % trials for r in order])
     except ValueError as err:  # SimConfigError: no room for the robot
         raise world_error(task, "world", err) from None
-    batch = Batch(robots, world_layouts, robot_seeds, motor_table=table, dt=task.dt, start_poses=starts,
-                  robust=task.robust)
+    return Batch(robots, world_layouts, robot_seeds, motor_table=table, dt=task.dt, start_poses=starts,
+                 robust=task.robust)
 
-    pop = None
-    if tree_ids:
-        brain_index = {i: k for k, i in enumerate(tree_ids)}
-        # the controller steps the tree-driven robots in batch order
-        rows = [k for k, r in enumerate(order) if r // trials in brain_index]
-        brain_of = [brain_index[order[k] // trials] for k in rows]
-        pop = (PopulationController([brains[i] for i in tree_ids], brain_of,
-                                    [cols_of[i] for i in tree_ids]), np.asarray(rows, np.int64))
-    groups = [_ObjectGroup(controllers[i], np.arange(i * trials, (i + 1) * trials), cols_of[i])
-              for i in range(n) if not isinstance(controllers[i], Prog)]
 
-    acc = _Accumulator(task, batch, R, steps, len(table), record_poses or rollout, stats or record_poses or rollout)
-    light_cols = _light_columns(robots, batch.m) if acc.fitness.needs_light else None
-    if whole_trials:
-        # the whole trial in one compiled call, summing the penalty as it goes: the same steps and
-        # sums, to the last bit
-        fit = acc.fitness
-        if steps > 0:
-            fit.set_sums(batch.rollout_sums(pop[0].table_policy(), steps, fit.terms() or (), fit.start_sums()), steps)
-        acc.fitness.reorder(np.argsort(order))  # back to robot rows
-        return acc.results(n, trials, batch)
+def _population(brains: dict, tree_ids: list[int], cols_of: list, order: list[int], trials: int):
+    """The population controller of the tree-driven robots and their batch places (None without trees)."""
+    if not tree_ids:
+        return None
+    brain_index = {i: k for k, i in enumerate(tree_ids)}
+    # the controller steps the tree-driven robots in batch order
+    rows = [k for k, r in enumerate(order) if r // trials in brain_index]
+    brain_of = [brain_index[order[k] // trials] for k in rows]
+    return (PopulationController([brains[i] for i in tree_ids], brain_of, [cols_of[i] for i in tree_ids]),
+            np.asarray(rows, np.int64))
+
+
+def _run_whole_trials(acc: "_Accumulator", batch, pop: PopulationController, steps: int, order: list[int]) -> None:
+    """Run the whole trial in one compiled call, summing the penalty as it goes (the same steps
+    and sums as the step-by-step loop, to the last bit); leave the sums in robot-row order."""
+    fit = acc.fitness
+    if steps > 0:
+        fit.set_sums(batch.rollout_sums(pop.table_policy(), steps, fit.terms() or (), fit.start_sums()), steps)
+    fit.reorder(np.argsort(order))  # back to robot rows
+
+
+def _run_step_by_step(acc: "_Accumulator", batch, pop, groups: list, steps: int, light_cols, on_step) -> None:
+    """Step every robot *steps* times: observe, let each controller choose its command, move,
+    and add the step's records to *acc*."""
+    R = acc.R
     words = np.zeros(R, np.int64)
     for _ in range(steps):
         raw = batch.observe()
@@ -311,7 +372,6 @@ def evaluate_controllers(task: Task, controllers: Sequence, bodies: Body | Seque
         acc.add(rec, light_now, raw)
         if on_step is not None:
             on_step()
-    return acc.results(n, trials, batch)
 
 
 def _light_columns(robots, m: int) -> np.ndarray:
