@@ -89,35 +89,71 @@ def build_firmware(ir: CircuitIR, target: Target, *, table: Table | None = None,
     anything the user can fix (too many sensors for the ports, a bad table, a bad period).
     """
     ir.validate()
+    period = _period(target, period_ms)
+    table, table_source = _checked_table(ir, table, table_source)
+    scale = Fraction(1) if command_scale is None else Fraction(command_scale)
+    table, table_source = _scaled(table, table_source, scale)
+    filt = _motor_filter(motor_filter_s, period)
+    rows = scale_table(table, target.motors)
+    wires = _wires(target, ir, ports)
+    core = emit_core(ir, title=title)
+    context = _template_context(ir, target, title, wires, rows, table_source, period, filt)
+    files = dict(core.files())
+    for out, template in target.files.items():
+        files[out] = render(template, **context)
+    notes = [f"{w.sensor} -> port {w.port.name} ({w.mode.name}"
+             + (f", {w.angle_error:.1f} deg from the circuit's sensor" if w.angle_error is not None else "") + ")"
+             for w in wires]
+    return Firmware(target, ir, core, files, wires, rows, table_source, period, notes, scale, filt)
+
+
+def _period(target: Target, period_ms: int | None) -> int:
+    """The control period in ms: *period_ms*, else the target's; raises CircuitcError outside 1..60000."""
     period = target.period_ms if period_ms is None else int(period_ms)
     if not 1 <= period <= 60000:
         raise CircuitcError("--period-ms", f"the control period must be 1..60000 ms, got {period_ms}")
+    return period
+
+
+def _checked_table(ir: CircuitIR, table: Table | None, table_source: str) -> tuple[Table, str]:
+    """The motor table for *ir*'s outputs and where it came from (circuitc's default without one)."""
     if table is None:
-        table = default_table(ir.n_outputs)
-        table_source = table_source or f"circuitc's default table for {ir.n_outputs} outputs (docs/firmware.md)"
-    else:
-        table = check_table(list(table), ir.n_outputs)
-    scale = Fraction(1) if command_scale is None else Fraction(command_scale)
+        return default_table(ir.n_outputs), (table_source
+                                             or f"circuitc's default table for {ir.n_outputs} outputs (docs/firmware.md)")
+    return check_table(list(table), ir.n_outputs), table_source
+
+
+def _scaled(table: Table, table_source: str, scale: Fraction) -> tuple[Table, str]:
+    """*table* with every command multiplied by *scale* in (0, 1], and its source saying so."""
     if not 0 < scale <= 1:
         raise CircuitcError("--command-scale", f"must be in (0, 1], got {format_fraction(scale)}")
-    if scale != 1:
-        table = tuple((l * scale, r * scale) for l, r in table)
-        table_source = f"{table_source}, scaled by {format_fraction(scale)}"
-    filt = None
-    if motor_filter_s is not None:
-        if not (isinstance(motor_filter_s, (int, float)) and 0 <= motor_filter_s <= 60):
-            raise CircuitcError("--motor-filter-s", f"the filter time constant must be 0..60 s, got {motor_filter_s}")
-        if motor_filter_s > 0:
-            filt = MotorFilter(period / 1000.0, float(motor_filter_s))
-    rows = scale_table(table, target.motors)
+    if scale == 1:
+        return table, table_source
+    return tuple((l * scale, r * scale) for l, r in table), f"{table_source}, scaled by {format_fraction(scale)}"
+
+
+def _motor_filter(motor_filter_s: float | None, period: int) -> MotorFilter | None:
+    """The first-order command filter of time constant *motor_filter_s* (None for none or 0)."""
+    if motor_filter_s is None:
+        return None
+    if not (isinstance(motor_filter_s, (int, float)) and 0 <= motor_filter_s <= 60):
+        raise CircuitcError("--motor-filter-s", f"the filter time constant must be 0..60 s, got {motor_filter_s}")
+    return MotorFilter(period / 1000.0, float(motor_filter_s)) if motor_filter_s > 0 else None
+
+
+def _wires(target: Target, ir: CircuitIR, ports: Sequence[PortRequest]) -> tuple[Wire, ...]:
+    """The port each sensor the circuit reads is wired to (*ports*: the user's pins)."""
     if target.ports:
-        wires = assign(target.name, target.ports, target.modes, ir.sensors, ir.sensors_read, ports,
-                       target.default_modes)
-    else:
-        if ports:
-            raise CircuitcError("--port", f"the {target.name} target has no sensor ports to pin")
-        wires = _host_wires(target, ir)
-    core = emit_core(ir, title=title)
+        return assign(target.name, target.ports, target.modes, ir.sensors, ir.sensors_read, ports,
+                      target.default_modes)
+    if ports:
+        raise CircuitcError("--port", f"the {target.name} target has no sensor ports to pin")
+    return _host_wires(target, ir)
+
+
+def _template_context(ir: CircuitIR, target: Target, title: str, wires: Sequence[Wire], rows: Sequence[ScaledRow],
+                      table_source: str, period: int, filt: MotorFilter | None) -> dict:
+    """The names the target's templates (main.c, Makefile, README) are rendered with."""
     scales: dict[str, LinearScale] = {}
     for w in wires:
         scales.setdefault(_scale_name(w.mode), w.mode.scale)
@@ -128,7 +164,7 @@ def build_firmware(ir: CircuitIR, target: Target, *, table: Table | None = None,
         "angle_error": "" if w.angle_error is None else f"{w.angle_error:.1f} deg",
     } for w in wires]
     read = set(ir.sensors_read)
-    context = dict(
+    return dict(
         version=__version__,
         target=target,
         title=title or ir.source,
@@ -153,13 +189,6 @@ def build_firmware(ir: CircuitIR, target: Target, *, table: Table | None = None,
         filter=filt,
         filter_c=filt.c_function() if filt else "",
     )
-    files = dict(core.files())
-    for out, template in target.files.items():
-        files[out] = render(template, **context)
-    notes = [f"{w.sensor} -> port {w.port.name} ({w.mode.name}"
-             + (f", {w.angle_error:.1f} deg from the circuit's sensor" if w.angle_error is not None else "") + ")"
-             for w in wires]
-    return Firmware(target, ir, core, files, wires, rows, table_source, period, notes, scale, filt)
 
 
 def write_firmware(fw: Firmware, out_dir: str | Path) -> list[Path]:
