@@ -13,7 +13,7 @@ import math
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from sim import geometry as geo
 from sim.errors import SimConfigError
@@ -197,7 +197,25 @@ def parse_world(config: Mapping[str, Any], where: str = "") -> WorldSpec:
     name = cfg.get("name", "custom")
     if not isinstance(name, str):
         raise SimConfigError(at("name"), "must be a string")
+    walls, bounds = _parse_walls(cfg, at)
+    circles, rects = _parse_obstacles(cfg, at)
+    box = _parse_box(cfg, at, walls, circles, rects)
+    lights = _parse_lights(cfg, at)
+    grid = _parse_grid(cfg["grid"], at, bounds) if "grid" in cfg else None
+    start = _parse_start(cfg.get("start", {}), at("start"), bounds, box)
+    random_obstacles = None
+    if "random_obstacles" in cfg:
+        random_obstacles = _parse_random(cfg["random_obstacles"], at("random_obstacles"), bounds)
+    virtual_ir = cfg.get("virtual_ir", 0)
+    if isinstance(virtual_ir, bool) or not isinstance(virtual_ir, int) or not 0 <= virtual_ir <= 64:
+        raise SimConfigError(at("virtual_ir"), f"must be a whole number from 0 to 64, got {virtual_ir!r}")
+    base = Layout(tuple(walls), tuple(circles), tuple(rects), box, tuple(lights), grid, bounds, start, virtual_ir)
+    return WorldSpec(name, base, random_obstacles, dict(cfg))
 
+
+def _parse_walls(cfg: Mapping[str, Any], at: Callable[[str], str]
+                 ) -> tuple[list[tuple[float, float, float, float]], tuple[float, float, float, float]]:
+    """The wall segments (the arena's four, then ``walls``) and the bounds (x0, y0, x1, y1) they span."""
     walls: list[tuple[float, float, float, float]] = []
     bounds = None
     if "arena" in cfg:
@@ -215,7 +233,12 @@ def parse_world(config: Mapping[str, Any], where: str = "") -> WorldSpec:
         xs = [v for s in walls for v in (s[0], s[2])]
         ys = [v for s in walls for v in (s[1], s[3])]
         bounds = (min(xs), min(ys), max(xs), max(ys))
+    return walls, bounds
 
+
+def _parse_obstacles(cfg: Mapping[str, Any], at: Callable[[str], str]
+                     ) -> tuple[list[tuple[float, float, float]], list[tuple[float, float, float, float, float]]]:
+    """The fixed ``obstacles``: circles (cx, cy, r) and rectangles (cx, cy, w, h, angle)."""
     circles: list[tuple[float, float, float]] = []
     rects: list[tuple[float, float, float, float, float]] = []
     for i, item in enumerate(_list(cfg.get("obstacles", []), at("obstacles"))):
@@ -231,15 +254,23 @@ def parse_world(config: Mapping[str, Any], where: str = "") -> WorldSpec:
         else:
             _table(item, key, ("shape", "center", "radius", "size", "angle"))
             raise SimConfigError(f"{key}.shape", f"must be \"circle\" or \"rect\", got {shape!r}")
+    return circles, rects
 
-    box = None
-    if "box" in cfg:
-        item = _table(cfg["box"], at("box"), ("center", "size", "angle"))
-        box = _rect(item, at("box"))
-        segs = walls + [e for r in rects for e in geo.rect_edges(r)]
-        if geo.rect_overlaps(box, segs, circles, rects):
-            raise SimConfigError(at("box"), "the box overlaps a wall or an obstacle")
 
+def _parse_box(cfg: Mapping[str, Any], at: Callable[[str], str], walls: list, circles: list, rects: list):
+    """The pushable ``box`` (cx, cy, w, h, angle), None without one; it must not overlap anything."""
+    if "box" not in cfg:
+        return None
+    item = _table(cfg["box"], at("box"), ("center", "size", "angle"))
+    box = _rect(item, at("box"))
+    segs = walls + [e for r in rects for e in geo.rect_edges(r)]
+    if geo.rect_overlaps(box, segs, circles, rects):
+        raise SimConfigError(at("box"), "the box overlaps a wall or an obstacle")
+    return box
+
+
+def _parse_lights(cfg: Mapping[str, Any], at: Callable[[str], str]) -> list[Light]:
+    """The ``lights`` (position, intensity, half distance)."""
     lights = []
     for i, item in enumerate(_list(cfg.get("lights", []), at("lights"))):
         key = at(f"lights[{i}]")
@@ -247,27 +278,19 @@ def parse_world(config: Mapping[str, Any], where: str = "") -> WorldSpec:
         x, y = _vector(item.get("position"), 2, f"{key}.position")
         lights.append(Light(x, y, _number(item.get("intensity", 1.0), f"{key}.intensity", lo=0.0),
                             _number(item.get("half_distance", 0.1), f"{key}.half_distance", positive=True)))
+    return lights
 
-    grid = None
-    if "grid" in cfg:
-        item = _table(cfg["grid"], at("grid"), ("origin", "size", "cells"))
-        gx, gy = _vector(item.get("origin", [bounds[0], bounds[1]]), 2, at("grid.origin"))
-        gw, gh = _vector(item.get("size", [bounds[2] - bounds[0], bounds[3] - bounds[1]]), 2, at("grid.size"), positive=True)
-        cells = item.get("cells")
-        if (not isinstance(cells, (list, tuple)) or len(cells) != 2
-                or not all(isinstance(c, int) and not isinstance(c, bool) and 1 <= c <= 10000 for c in cells)):
-            raise SimConfigError(at("grid.cells"), f"must be two whole numbers [nx, ny] from 1 to 10000, got {cells!r}")
-        grid = Grid(gx, gy, gw, gh, int(cells[0]), int(cells[1]))
 
-    start = _parse_start(cfg.get("start", {}), at("start"), bounds, box)
-    random_obstacles = None
-    if "random_obstacles" in cfg:
-        random_obstacles = _parse_random(cfg["random_obstacles"], at("random_obstacles"), bounds)
-    virtual_ir = cfg.get("virtual_ir", 0)
-    if isinstance(virtual_ir, bool) or not isinstance(virtual_ir, int) or not 0 <= virtual_ir <= 64:
-        raise SimConfigError(at("virtual_ir"), f"must be a whole number from 0 to 64, got {virtual_ir!r}")
-    base = Layout(tuple(walls), tuple(circles), tuple(rects), box, tuple(lights), grid, bounds, start, virtual_ir)
-    return WorldSpec(name, base, random_obstacles, dict(cfg))
+def _parse_grid(value, at: Callable[[str], str], bounds) -> Grid:
+    """The exploration ``grid`` (default: the walls' bounds) with its [nx, ny] cells."""
+    item = _table(value, at("grid"), ("origin", "size", "cells"))
+    gx, gy = _vector(item.get("origin", [bounds[0], bounds[1]]), 2, at("grid.origin"))
+    gw, gh = _vector(item.get("size", [bounds[2] - bounds[0], bounds[3] - bounds[1]]), 2, at("grid.size"), positive=True)
+    cells = item.get("cells")
+    if (not isinstance(cells, (list, tuple)) or len(cells) != 2
+            or not all(isinstance(c, int) and not isinstance(c, bool) and 1 <= c <= 10000 for c in cells)):
+        raise SimConfigError(at("grid.cells"), f"must be two whole numbers [nx, ny] from 1 to 10000, got {cells!r}")
+    return Grid(gx, gy, gw, gh, int(cells[0]), int(cells[1]))
 
 
 def _parse_start(item, where: str, bounds, box) -> StartSpec:
