@@ -104,6 +104,61 @@ def circle_arrays(layouts: Sequence[Layout], groups=None):
     return circ, count
 
 
+def _check_settings(n: int, dt, noise) -> None:
+    """Raise for an empty batch, a control period *dt* that is not a positive number of
+    seconds, or a *noise* level outside [0, 1)."""
+    if n == 0:
+        raise ValueError("a batch needs at least one robot (one seed per robot)")
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise SimConfigError("dt", f"the control period must be a positive number of seconds, got {dt!r}")
+    if not (isinstance(noise, (int, float)) and 0.0 <= noise < 1.0):
+        raise SimConfigError("noise", f"the noise level must be a number in [0, 1), got {noise!r}")
+
+
+def _robot_list(robots, n: int) -> list[RobotSpec]:
+    """*robots* (one RobotSpec for all, or n of them) as a list of n."""
+    robots = [robots] * n if isinstance(robots, RobotSpec) else list(robots)
+    if len(robots) != n or not all(isinstance(r, RobotSpec) for r in robots):
+        raise ValueError(f"expected one RobotSpec or {n} of them (one per seed)")
+    return robots
+
+
+def _layouts_of(worlds, seeds: list) -> list[Layout]:
+    """Each robot's layout: *worlds* (one for all, or one per seed) drawn with the robot's seed;
+    a world given once is loaded once."""
+    n = len(seeds)
+    if isinstance(worlds, (str, dict, WorldSpec, Layout)) or hasattr(worlds, "keys") or hasattr(worlds, "__fspath__"):
+        worlds = [worlds] * n
+    worlds = list(worlds)
+    if len(worlds) != n:
+        raise ValueError(f"expected one world or {n} of them (one per seed)")
+    specs: dict[int, WorldSpec] = {}
+    layouts = []
+    for w, seed in zip(worlds, seeds):
+        if isinstance(w, Layout):
+            layouts.append(w)
+            continue
+        key = id(w)
+        if key not in specs:
+            specs[key] = load_world(w)
+        layouts.append(specs[key].layout(seed))
+    return layouts
+
+
+def _motor_tables(table, n: int) -> list[np.ndarray]:
+    """*table* (one [k, 2] table, an [n, k, 2] array, or a sequence of n tables) as n arrays."""
+    per_robot = isinstance(table, (list, tuple)) and table and np.ndim(table[0]) == 2
+    arr = None if per_robot else np.asarray(table, dtype=np.float64)
+    tables = [np.asarray(t, dtype=np.float64) for t in table] if arr is None else None
+    if arr is not None and arr.ndim == 2:
+        tables = [arr] * n
+    elif arr is not None and arr.ndim == 3:
+        tables = list(arr)
+    if tables is None or len(tables) != n:
+        raise SimConfigError("motor_table", f"must be one [k, 2] table or {n} of them (one per robot)")
+    return tables
+
+
 class Batch:
     """n robots in n independent worlds, stepped together.
 
@@ -126,31 +181,10 @@ class Batch:
                  noise: float = NOISE_LEVEL, robust: RobustModel | None = None):
         seeds = list(seeds)
         n = len(seeds)
-        if n == 0:
-            raise ValueError("a batch needs at least one robot (one seed per robot)")
-        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
-            raise SimConfigError("dt", f"the control period must be a positive number of seconds, got {dt!r}")
-        if not (isinstance(noise, (int, float)) and 0.0 <= noise < 1.0):
-            raise SimConfigError("noise", f"the noise level must be a number in [0, 1), got {noise!r}")
+        _check_settings(n, dt, noise)
         self.n, self.dt, self.seeds, self.noise = n, float(dt), seeds, float(noise)
-        robots = [robots] * n if isinstance(robots, RobotSpec) else list(robots)
-        if len(robots) != n or not all(isinstance(r, RobotSpec) for r in robots):
-            raise ValueError(f"expected one RobotSpec or {n} of them (one per seed)")
-        if isinstance(worlds, (str, dict, WorldSpec, Layout)) or hasattr(worlds, "keys") or hasattr(worlds, "__fspath__"):
-            worlds = [worlds] * n
-        worlds = list(worlds)
-        if len(worlds) != n:
-            raise ValueError(f"expected one world or {n} of them (one per seed)")
-        specs: dict[int, WorldSpec] = {}
-        layouts = []
-        for w, seed in zip(worlds, seeds):
-            if isinstance(w, Layout):
-                layouts.append(w)
-                continue
-            key = id(w)
-            if key not in specs:
-                specs[key] = load_world(w)
-            layouts.append(specs[key].layout(seed))
+        robots = _robot_list(robots, n)
+        layouts = _layouts_of(worlds, seeds)
         robots = [r.with_virtual_ir(lay.virtual_ir) if lay.virtual_ir and not r.virtual_sensors else r
                   for r, lay in zip(robots, layouts)]
         self.robust = robust if robust is not None else OFF
@@ -162,17 +196,27 @@ class Batch:
         uses_table = any(s.model == "lut" for r in robots for s in r.sensors + r.virtual_sensors)
         self._table = load_table(ir_table) if uses_table else None
         self._pack_motor_table(motor_table)
-        if start_poses is None:
-            poses = [start_pose(lay, r.radius, seed) for lay, r, seed in zip(layouts, robots, seeds)]
-        else:
-            poses = np.asarray(start_poses, dtype=np.float64)
-            if poses.shape != (n, 3) or not np.all(np.isfinite(poses)):
-                raise ValueError(f"start_poses must be a finite [{n}, 3] array of (x, y, heading)")
-        poses = np.asarray(poses, dtype=np.float64).reshape(n, 3)
+        poses = self._start_poses(start_poses)
         self.keys = np.empty(n, dtype=np.uint64)
         for seed, idx in _groups(seeds):  # robots of one trial share its seed object
             self.keys[idx] = robot_key(seed)
         self.x, self.y, self.th = poses[:, 0].copy(), poses[:, 1].copy(), poses[:, 2].copy()
+        self._init_state()
+
+    def _start_poses(self, start_poses) -> np.ndarray:
+        """The [n, 3] start poses: *start_poses* checked, else each robot's drawn from its seed."""
+        n = self.n
+        if start_poses is None:
+            poses = [start_pose(lay, r.radius, seed) for lay, r, seed in zip(self.layouts, self.robots, self.seeds)]
+        else:
+            poses = np.asarray(start_poses, dtype=np.float64)
+            if poses.shape != (n, 3) or not np.all(np.isfinite(poses)):
+                raise ValueError(f"start_poses must be a finite [{n}, 3] array of (x, y, heading)")
+        return np.asarray(poses, dtype=np.float64).reshape(n, 3)
+
+    def _init_state(self) -> None:
+        """The wheel speeds, box start, step count, broad-phase lists and visited cells at step 0."""
+        n = self.n
         self.wl = np.zeros(n)
         self.wr = np.zeros(n)
         self.box_start = np.stack([self.bcx, self.bcy], axis=1).copy()
@@ -262,31 +306,8 @@ class Batch:
         self.front_idx = np.zeros((n, max(1, len(front))), dtype=np.int64)
         self.front_count = np.zeros(n, dtype=np.int64)
         for (r, idx), ir, light in zip(groups, irs, lights):
-            self.is_ir[idx, :len(r.sensors)] = [s.kind == "ir" for s in r.sensors]
-            self.n_virtual[idx] = len(r.virtual_sensors)
-            self.n_ir[idx] = len(ir)
-            if ir:
-                self.ir_slot[idx, :len(ir)] = [slot for slot, _ in ir]
-                self.ir_mount[idx, :len(ir), :4] = [(s.x, s.y, s.range * s.range * _CULL, s.range) for _, s in ir]
-                self.ir_rays[idx, :len(ir)] = [[(math.cos(s.direction + off * s.aperture),
-                                                 math.sin(s.direction + off * s.aperture))
-                                                for off in RAY_OFFSETS] for _, s in ir]
-                self.ir_lut[idx, :len(ir)] = [s.model == "lut" for _, s in ir]
-            self.reach[idx] = max((math.hypot(s.x, s.y) + s.range for _, s in ir), default=0.0) + _EPS
-            self.n_light[idx] = len(light)
-            if light:
-                self.light_slot[idx, :len(light)] = [slot for slot, _ in light]
-                self.light_body[idx, :len(light)] = [(s.x, s.y, math.cos(s.direction), math.sin(s.direction)) for _, s in light]
-            valid = [f for f in front if 0 <= f < len(r.sensors)]
-            self.front_idx[idx, :len(valid)] = valid
-            self.front_count[idx] = len(valid)
-        for i, (r, v) in enumerate(zip(rs, self.variations)):
-            q = 0
-            for j, s in enumerate(r.sensors):
-                if s.kind == "ir":
-                    self.ir_mount[i, q, 4:7] = (v.gain[j], v.offset[j], v.curve)
-                    self.floor[i, j] = v.floor
-                    q += 1
+            self._pack_body_sensors(r, idx, ir, light, front)
+        self._pack_sensor_variations()
         # the same mounts and rays, laid out for sense_ir's vectorised segment loop
         self._mount_x = np.ascontiguousarray(self.ir_mount[:, :, 0])
         self._mount_y = np.ascontiguousarray(self.ir_mount[:, :, 1])
@@ -295,6 +316,38 @@ class Batch:
         self._ray_y = np.ascontiguousarray(self.ir_rays[:, :, :, 1].transpose(0, 2, 1).reshape(n, K * mi))
         self.has_light_sensor = self.n_light > 0
         self.channels = np.r_[np.arange(m), VIRTUAL_CHANNEL_BASE + np.arange(mv)].astype(np.int64)
+
+    def _pack_body_sensors(self, r: RobotSpec, idx, ir: list, light: list, front: list[int]) -> None:
+        """Fill the sensor arrays of the robots *idx* that share body *r* (*ir*, *light*: its
+        (reading slot, sensor) pairs; *front*: the sensors averaged into the ``front`` record)."""
+        self.is_ir[idx, :len(r.sensors)] = [s.kind == "ir" for s in r.sensors]
+        self.n_virtual[idx] = len(r.virtual_sensors)
+        self.n_ir[idx] = len(ir)
+        if ir:
+            self.ir_slot[idx, :len(ir)] = [slot for slot, _ in ir]
+            self.ir_mount[idx, :len(ir), :4] = [(s.x, s.y, s.range * s.range * _CULL, s.range) for _, s in ir]
+            self.ir_rays[idx, :len(ir)] = [[(math.cos(s.direction + off * s.aperture),
+                                             math.sin(s.direction + off * s.aperture))
+                                            for off in RAY_OFFSETS] for _, s in ir]
+            self.ir_lut[idx, :len(ir)] = [s.model == "lut" for _, s in ir]
+        self.reach[idx] = max((math.hypot(s.x, s.y) + s.range for _, s in ir), default=0.0) + _EPS
+        self.n_light[idx] = len(light)
+        if light:
+            self.light_slot[idx, :len(light)] = [slot for slot, _ in light]
+            self.light_body[idx, :len(light)] = [(s.x, s.y, math.cos(s.direction), math.sin(s.direction)) for _, s in light]
+        valid = [f for f in front if 0 <= f < len(r.sensors)]
+        self.front_idx[idx, :len(valid)] = valid
+        self.front_count[idx] = len(valid)
+
+    def _pack_sensor_variations(self) -> None:
+        """Each robot's drawn IR gain, offset and curve (sim.robust) and its noise floor."""
+        for i, (r, v) in enumerate(zip(self.robots, self.variations)):
+            q = 0
+            for j, s in enumerate(r.sensors):
+                if s.kind == "ir":
+                    self.ir_mount[i, q, 4:7] = (v.gain[j], v.offset[j], v.curve)
+                    self.floor[i, j] = v.floor
+                    q += 1
 
     def _pack_world(self):
         lays = self.layouts
@@ -347,16 +400,7 @@ class Batch:
         self.table = None
         if table is None:
             return
-        per_robot = isinstance(table, (list, tuple)) and table and np.ndim(table[0]) == 2
-        arr = None if per_robot else np.asarray(table, dtype=np.float64)
-        tables = [np.asarray(t, dtype=np.float64) for t in table] if arr is None else None
-        if arr is not None and arr.ndim == 2:
-            tables = [arr] * self.n
-        elif arr is not None and arr.ndim == 3:
-            tables = list(arr)
-        if tables is None or len(tables) != self.n:
-            raise SimConfigError("motor_table", f"must be one [k, 2] table or {self.n} of them (one per robot)")
-        groups = _groups(tables)
+        groups = _groups(_motor_tables(table, self.n))
         for t, idx in groups:
             where = f"motor_table[{idx[0]}]"
             if t.ndim != 2 or t.shape[1] != 2 or t.shape[0] == 0:

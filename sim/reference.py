@@ -120,19 +120,7 @@ class ReferenceRobot:
         self.table = None if motor_table is None else [tuple(float(v) for v in row) for row in np.asarray(motor_table)]
         needs_lut = any(s.model == "lut" for s in robot.sensors + robot.virtual_sensors)
         self.ir_table = load_table(ir_table) if needs_lut else None
-        self.box_segs = [segment_params(e) for e in rect_edges(layout.box)] if layout.box is not None else []
-        self.static_segs = [segment_params(e) for e in layout.static_segments()]
-        # walls are seen from both sides; box and obstacle edges (closed shapes) from outside only
-        self.static_one_sided = [False] * len(layout.walls) + [True] * (len(self.static_segs) - len(layout.walls))
-        self.circles = list(layout.circles)
-        if layout.box is not None:
-            self.bx, self.by = layout.box[0], layout.box[1]
-            self.box_off = [(ax - self.bx, ay - self.by) for ax, ay, _, _, _ in self.box_segs]
-            self.bcos, self.bsin = math.cos(layout.box[4]), math.sin(layout.box[4])
-            self.bhx, self.bhy = 0.5 * layout.box[2], 0.5 * layout.box[3]
-        else:
-            self.bx = self.by = 0.0
-        self.box_start = (self.bx, self.by)
+        self._set_surfaces(layout)
         box_half = 0.5 * min(layout.box[2], layout.box[3]) if layout.box is not None else None
         self.k = substeps_for(robot.max_speed * gmax, self.dt, robot.radius, box_half, self.noise)
         self.h = self.dt / self.k
@@ -149,6 +137,22 @@ class ReferenceRobot:
                         for off, w in zip(RAY_OFFSETS, self.var.weights)] for s in group]
                       for group in (robot.sensors, robot.virtual_sensors)]
         self._seen = (-1, None)
+
+    def _set_surfaces(self, layout: Layout) -> None:
+        """The layout's segments (box edges, then walls and obstacle edges), circles and box."""
+        self.box_segs = [segment_params(e) for e in rect_edges(layout.box)] if layout.box is not None else []
+        self.static_segs = [segment_params(e) for e in layout.static_segments()]
+        # walls are seen from both sides; box and obstacle edges (closed shapes) from outside only
+        self.static_one_sided = [False] * len(layout.walls) + [True] * (len(self.static_segs) - len(layout.walls))
+        self.circles = list(layout.circles)
+        if layout.box is not None:
+            self.bx, self.by = layout.box[0], layout.box[1]
+            self.box_off = [(ax - self.bx, ay - self.by) for ax, ay, _, _, _ in self.box_segs]
+            self.bcos, self.bsin = math.cos(layout.box[4]), math.sin(layout.box[4])
+            self.bhx, self.bhy = 0.5 * layout.box[2], 0.5 * layout.box[3]
+        else:
+            self.bx = self.by = 0.0
+        self.box_start = (self.bx, self.by)
 
     # ------------------------------------------------------------------ sensing
     def _segments(self):
