@@ -37,16 +37,7 @@ def machine_description() -> str:
 
 def run(args) -> int:
     """Run the chosen benchmark (or all present) and print a table or JSON; return 0."""
-    names = bench.available()
-    if args.name:
-        if args.name not in bench.BENCHMARKS:
-            raise CircuitcError("bench", f"unknown benchmark {args.name!r}; choose from {', '.join(bench.BENCHMARKS)}")
-        if args.name not in names:
-            raise CircuitcError("bench", f"benchmark {args.name!r} is not available in this installation")
-        why = bench.missing_requirement(args.name)
-        if why is not None:
-            raise CircuitcError(f"bench {args.name}", why)
-        names = [args.name]
+    names = _chosen(args.name) if args.name else bench.available()
     skipped = {name: why for name in names if (why := bench.missing_requirement(name)) is not None}
     rows = []
     left_out: list[tuple[str, str, str]] = []  # (benchmark, case, why): rows a benchmark that runs leaves out here
@@ -61,6 +52,24 @@ def run(args) -> int:
                   sys.stdout, indent=2)
         sys.stdout.write("\n")
         return 0
+    _print_table(rows, left_out, skipped)
+    return 0
+
+
+def _chosen(name: str) -> list[str]:
+    """The one benchmark *name* as a list; raises CircuitcError when it is unknown or cannot run here."""
+    if name not in bench.BENCHMARKS:
+        raise CircuitcError("bench", f"unknown benchmark {name!r}; choose from {', '.join(bench.BENCHMARKS)}")
+    if name not in bench.available():
+        raise CircuitcError("bench", f"benchmark {name!r} is not available in this installation")
+    why = bench.missing_requirement(name)
+    if why is not None:
+        raise CircuitcError(f"bench {name}", why)
+    return [name]
+
+
+def _print_table(rows: list, left_out: list[tuple[str, str, str]], skipped: dict[str, str]) -> None:
+    """Print the machine, one line per row (value, baseline, ratio), then what was skipped."""
     print(f"machine: {machine_description()}")
     header = ("benchmark", "case", "circuitc", "baseline", "ratio")
     table = [header]
@@ -75,4 +84,3 @@ def run(args) -> int:
         print(f"{name}: row {case!r} skipped: {why}")
     for name, why in skipped.items():
         print(f"{name}: skipped: {why}")
-    return 0

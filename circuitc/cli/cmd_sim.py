@@ -79,10 +79,7 @@ def run(args) -> int:
 
     ctl = load_controller(args.file)
     task = ctl.task(args.task)
-    if args.trials < 1:
-        raise CircuitcError("--trials", f"must be a whole number >= 1, got {args.trials}")
-    if args.steps is not None and args.steps < 1:
-        raise CircuitcError("--steps", f"must be a whole number >= 1, got {args.steps}")
+    _check_counts(args)
     body = parse_body(args.body) if args.body else ctl.body
     if body is None:
         raise CircuitcError("--body", f"{ctl.source} uses positioned sensors: give the body it runs on (--body paper, "
@@ -102,6 +99,25 @@ def run(args) -> int:
                                world=world, rollout=bool(args.plot or args.animate),
                                on_step=bounds.step_progress(est, "sim", steps))
     trials = res.trial_dicts(0)
+    _write_pictures(args, task, res)
+    summary = _summary(args, task, res)
+    if args.json:
+        print(json.dumps({"summary": summary, "trials": trials}, indent=2))
+        return 0
+    _print_trials(args, task, world, res, trials, summary)
+    return 0
+
+
+def _check_counts(args) -> None:
+    """Raise CircuitcError for a --trials or --steps below 1."""
+    if args.trials < 1:
+        raise CircuitcError("--trials", f"must be a whole number >= 1, got {args.trials}")
+    if args.steps is not None and args.steps < 1:
+        raise CircuitcError("--steps", f"must be a whole number >= 1, got {args.steps}")
+
+
+def _write_pictures(args, task, res) -> None:
+    """Write the --plot trajectory picture and the --animate replay of the chosen trial, if asked."""
     if args.plot:
         from sim.plot import plot_trajectory
 
@@ -115,7 +131,11 @@ def run(args) -> int:
             write_replay(replay_from_rollout(res.rollout, args.plot_trial, title=title), args.animate)
         except ValueError as err:  # no ffmpeg for an .mp4
             raise CircuitcError("--animate", str(err)) from None
-    summary = {
+
+
+def _summary(args, task, res) -> dict:
+    """The JSON-ready means over the trials of controller 0."""
+    return {
         "task": task.name, "trials": args.trials, "seed": args.seed, "steps": args.steps or task.steps,
         "world": "test" if args.test else "training",
         "mean_penalty": float(res.penalty[0].mean()), "successes": int(res.successes[0]),
@@ -124,9 +144,10 @@ def run(args) -> int:
         "mean_box_distance": float(res.box_distance[0].mean()),
         "mean_box_steps": float(res.box_steps[0].mean()),
     }
-    if args.json:
-        print(json.dumps({"summary": summary, "trials": trials}, indent=2))
-        return 0
+
+
+def _print_trials(args, task, world, res, trials: list[dict], summary: dict) -> None:
+    """Print one line per trial (coverage and box columns where they mean something), then the means."""
     box = bool(np.any(res.box_distance > 0) or task.fitness.function == "box-pushing")
     grid = _has_grid(task, world)  # coverage means something only where the world has a grid
     head = f"{'trial':>5}  {'penalty':>10}  {'bumps':>5}  {'distance/m':>10}" + (f"  {'coverage':>8}" if grid else "")
@@ -147,4 +168,3 @@ def run(args) -> int:
         print(f"trajectory of trial {args.plot_trial}: {args.plot}")
     if args.animate:
         print(f"replay of trial {args.plot_trial}: {args.animate}")
-    return 0
