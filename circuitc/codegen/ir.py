@@ -24,7 +24,7 @@ number in the IR is a float.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -143,26 +143,9 @@ class CircuitIR:
         for i, g in enumerate(self.gates):
             if g.op not in OPS:
                 raise ValueError(f"gate {i}: unknown op {g.op!r}")
-            if g.op == CONST:
-                if g.args or g.value not in (0, 1):
-                    raise ValueError(f"gate {i}: CONST takes no arguments and a value 0 or 1")
-            elif g.op == GT:
-                if len(g.args) != 1 or not 0 <= g.args[0] < m:
-                    raise ValueError(f"gate {i}: GT reads one sensor column in 0..{m - 1}")
-                if not isinstance(g.value, int) or not -1 <= g.value <= RAW_MAX:
-                    raise ValueError(f"gate {i}: GT threshold must be an integer in -1..{RAW_MAX}, got {g.value!r}")
-            elif g.op == GT2:
-                if len(g.args) != 2 or not all(0 <= a < m for a in g.args):
-                    raise ValueError(f"gate {i}: GT2 reads two sensor columns in 0..{m - 1}")
-            elif g.op == STATE:
-                if g.args or not isinstance(g.value, int) or not 0 <= g.value < d:
-                    raise ValueError(f"gate {i}: STATE reads one state bit in 0..{d - 1}")
-            else:
-                arity_ok = len(g.args) == 1 if g.op == NOT else len(g.args) >= 1
-                if not arity_ok:
-                    raise ValueError(f"gate {i}: wrong number of arguments for {g.op}")
-                if not all(0 <= a < i for a in g.args):
-                    raise ValueError(f"gate {i}: {g.op} may only use earlier gates")
+            problem = _GATE_RULES.get(g.op, _logic_gate_problem)(i, g, m, d)
+            if problem is not None:
+                raise ValueError(f"gate {i}: {problem}")
         for k, o in enumerate(self.outputs):
             if not 0 <= o < n:
                 raise ValueError(f"output {k}: no gate {o}")
@@ -239,3 +222,47 @@ def relabel(ir: CircuitIR, sensors: Sequence[str]) -> CircuitIR:
     if len(sensors) != ir.n_sensors:
         raise ValueError("relabel needs one name per sensor column")
     return CircuitIR(tuple(sensors), ir.gates, ir.outputs, ir.next_state, ir.source)
+
+
+# ----------------------------------------------------------------------------- gate rules
+# each takes (index, gate, sensor columns, state bits) and returns what is wrong, or None
+
+def _const_problem(i: int, g: Gate, m: int, d: int) -> str | None:
+    if g.args or g.value not in (0, 1):
+        return "CONST takes no arguments and a value 0 or 1"
+    return None
+
+
+def _gt_problem(i: int, g: Gate, m: int, d: int) -> str | None:
+    if len(g.args) != 1 or not 0 <= g.args[0] < m:
+        return f"GT reads one sensor column in 0..{m - 1}"
+    if not isinstance(g.value, int) or not -1 <= g.value <= RAW_MAX:
+        return f"GT threshold must be an integer in -1..{RAW_MAX}, got {g.value!r}"
+    return None
+
+
+def _gt2_problem(i: int, g: Gate, m: int, d: int) -> str | None:
+    if len(g.args) != 2 or not all(0 <= a < m for a in g.args):
+        return f"GT2 reads two sensor columns in 0..{m - 1}"
+    return None
+
+
+def _state_problem(i: int, g: Gate, m: int, d: int) -> str | None:
+    if g.args or not isinstance(g.value, int) or not 0 <= g.value < d:
+        return f"STATE reads one state bit in 0..{d - 1}"
+    return None
+
+
+def _logic_gate_problem(i: int, g: Gate, m: int, d: int) -> str | None:
+    """AND, OR (one or more earlier gates) and NOT (exactly one)."""
+    arity_ok = len(g.args) == 1 if g.op == NOT else len(g.args) >= 1
+    if not arity_ok:
+        return f"wrong number of arguments for {g.op}"
+    if not all(0 <= a < i for a in g.args):
+        return f"{g.op} may only use earlier gates"
+    return None
+
+
+_GATE_RULES: dict[str, Callable[[int, Gate, int, int], str | None]] = {
+    CONST: _const_problem, GT: _gt_problem, GT2: _gt2_problem, STATE: _state_problem,
+}
