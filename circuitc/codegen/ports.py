@@ -159,6 +159,29 @@ def assign(target_name: str, ports: Sequence[Port], modes: dict[str, Mode], sens
         raise CircuitcError(f"target {target_name}", f"the circuit reads {len(read)} sensors ({listed}) but the "
                                                      f"{target_name} has only {len(ports)} sensor ports; it cannot be "
                                                      f"wired without dropping a sensor")
+    pinned = _pinned(target_name, ports, sensors, read, requests)
+    free_cols = [c for c in read if c not in pinned]
+    free_ports = [p for p in ports if all(p is not q for q, _ in pinned.values())]
+    chosen: dict[int, Port] = {c: p for c, (p, _) in pinned.items()}
+    if ports and all(p.angle is not None for p in ports):
+        chosen.update(_match_angles(free_cols, [sensor_angle(sensors[c]) for c in free_cols], free_ports))
+    else:
+        chosen.update(zip(free_cols, free_ports))
+    wires = []
+    for col in read:
+        port = chosen[col]
+        mode = _mode_for(target_name, modes, default_modes, sensors[col], port, pinned.get(col, (None, None))[1])
+        angle = sensor_angle(sensors[col])
+        error = angle_between(angle, port.angle) if (angle is not None and port.angle is not None) else None
+        wires.append(Wire(col, sensors[col], port, mode, angle, error))
+    return tuple(wires)
+
+
+def _pinned(target_name: str, ports: Sequence[Port], sensors: Sequence[str], read: list[int],
+            requests: Sequence[PortRequest]) -> dict[int, tuple[Port, str | None]]:
+    """The port (and mode asked for, if any) of each column a request pins; raises CircuitcError
+    for a sensor the circuit does not read, an unknown port, or a sensor or port given twice."""
+    names = [sensors[i] for i in read]
     by_name = {p.name.lower(): p for p in ports}
     column_of = {sensors[i]: i for i in read}
     pinned: dict[int, tuple[Port, str | None]] = {}
@@ -178,37 +201,26 @@ def assign(target_name: str, ports: Sequence[Port], modes: dict[str, Mode], sens
         if any(p is port for p, _ in pinned.values()):
             raise CircuitcError("--port", f"port {port.name} is given to two sensors")
         pinned[col] = (port, req.mode)
+    return pinned
 
-    def mode_for(col: int, port: Port, asked: str | None) -> Mode:
-        kind = sensor_kind(sensors[col])
-        name = asked or default_modes.get(kind)
-        choices = [m for m in port.modes if modes[m].kind == kind]
-        if name is None or name not in port.modes or modes[name].kind != kind:
-            if asked is not None:
-                raise CircuitcError("--port", f"port {port.name} of the {target_name} has no mode {asked!r} for "
-                                              f"{kind} sensors (modes: {', '.join(choices) or 'none'})")
-            if not choices:
-                raise CircuitcError(f"target {target_name}", f"{sensors[col]}: the {target_name} firmware wires no "
-                                                             f"{kind} sensors (its ports read "
-                                                             f"{', '.join(sorted({modes[m].kind for m in port.modes}))})")
-            name = choices[0]
-        return modes[name]
 
-    free_cols = [c for c in read if c not in pinned]
-    free_ports = [p for p in ports if all(p is not q for q, _ in pinned.values())]
-    chosen: dict[int, Port] = {c: p for c, (p, _) in pinned.items()}
-    if ports and all(p.angle is not None for p in ports):
-        chosen.update(_match_angles(free_cols, [sensor_angle(sensors[c]) for c in free_cols], free_ports))
-    else:
-        chosen.update(zip(free_cols, free_ports))
-    wires = []
-    for col in read:
-        port = chosen[col]
-        mode = mode_for(col, port, pinned.get(col, (None, None))[1])
-        angle = sensor_angle(sensors[col])
-        error = angle_between(angle, port.angle) if (angle is not None and port.angle is not None) else None
-        wires.append(Wire(col, sensors[col], port, mode, angle, error))
-    return tuple(wires)
+def _mode_for(target_name: str, modes: dict[str, Mode], default_modes: dict[str, str], sensor: str, port: Port,
+              asked: str | None) -> Mode:
+    """The hardware mode *port* reads *sensor* in: the one *asked* for, else its kind's default,
+    else the port's first mode for that kind; raises CircuitcError when there is none."""
+    kind = sensor_kind(sensor)
+    name = asked or default_modes.get(kind)
+    choices = [m for m in port.modes if modes[m].kind == kind]
+    if name is None or name not in port.modes or modes[name].kind != kind:
+        if asked is not None:
+            raise CircuitcError("--port", f"port {port.name} of the {target_name} has no mode {asked!r} for "
+                                          f"{kind} sensors (modes: {', '.join(choices) or 'none'})")
+        if not choices:
+            raise CircuitcError(f"target {target_name}", f"{sensor}: the {target_name} firmware wires no "
+                                                         f"{kind} sensors (its ports read "
+                                                         f"{', '.join(sorted({modes[m].kind for m in port.modes}))})")
+        name = choices[0]
+    return modes[name]
 
 
 def _match_angles(cols: list[int], angles: list[float | None], ports: list[Port]) -> dict[int, Port]:
