@@ -161,15 +161,9 @@ def _number(value, key: str) -> float:
 
 
 def _checked_state(data: dict, where: str) -> RunState:
+    """The RunState of a checkpoint's JSON *data*; raises CircuitcError naming what is damaged."""
     try:
-        config = data.get("config")
-        if not isinstance(config, dict) or not isinstance(config.get("evolution"), dict):
-            raise _Damaged("config must be the run's task config (an object with an evolution table)")
-        ev = config["evolution"]
-        islands, population = ev.get("islands"), ev.get("population")
-        generations = ev.get("generations")
-        if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in (islands, population, generations)):
-            raise _Damaged("config.evolution: islands, population and generations must be whole numbers >= 1")
+        config, islands, population, generations = _checked_config(data)
         robot = config.get("robot")
         coevolve = isinstance(robot, dict) and robot.get("body") == "evolved"
         seed = _int(data, "seed", 0, 2 ** 63 - 1)
@@ -178,33 +172,58 @@ def _checked_state(data: dict, where: str) -> RunState:
         done = data.get("done", False)
         if not isinstance(done, bool):
             raise _Damaged(f"done must be true or false, got {done!r:.60}")
-        pops = _list(data.get("populations"), "populations")
-        if len(pops) != islands:
-            raise _Damaged(f"{len(pops)} populations, but the config has {islands} islands")
-        populations = []
-        for i, pop in enumerate(pops):
-            pop = _list(pop, f"populations[{i}]")
-            if len(pop) != population:
-                raise _Damaged(f"populations[{i}] has {len(pop)} individuals, but the config has {population}")
-            populations.append([_genome(g, f"populations[{i}][{k}]", coevolve) for k, g in enumerate(pop)])
+        populations = _checked_populations(data, islands, population, coevolve)
         log = _list(data.get("log"), "log")
         if not all(isinstance(r, dict) for r in log):
             raise _Damaged("log must be a list of objects (one per island and generation)")
         if len(log) != generation * islands:
             raise _Damaged(f"log has {len(log)} rows, but {generation} generations x {islands} islands need "
                            f"{generation * islands}")
-        hall = []
-        for k, h in enumerate(_list(data.get("hall"), "hall")):
-            if not isinstance(h, dict):
-                raise _Damaged(f"hall[{k}] must be an object")
-            hall.append(HallEntry(_int(h, "generation", 0, generations), _int(h, "island", 0, islands - 1),
-                                  _genome(h, f"hall[{k}]", coevolve), _number(h.get("fitness"), f"hall[{k}].fitness")))
-        if len(hall) != generation:
-            raise _Damaged(f"hall has {len(hall)} entries, but the run is at generation {generation}")
+        hall = _checked_hall(data, generation, generations, islands, coevolve)
     except _Damaged as err:
         raise CircuitcError(where, f"damaged checkpoint: {err}; {_what_to_do(where)}") from None
     return RunState(seed=seed, config=config, generation=generation, populations=populations, log=list(log),
                     hall=hall, evaluations=evaluations, done=done)
+
+
+def _checked_config(data: dict) -> tuple[dict, int, int, int]:
+    """The run's task config and its islands, population and generations (raises _Damaged)."""
+    config = data.get("config")
+    if not isinstance(config, dict) or not isinstance(config.get("evolution"), dict):
+        raise _Damaged("config must be the run's task config (an object with an evolution table)")
+    ev = config["evolution"]
+    islands, population = ev.get("islands"), ev.get("population")
+    generations = ev.get("generations")
+    if not all(isinstance(v, int) and not isinstance(v, bool) and v >= 1 for v in (islands, population, generations)):
+        raise _Damaged("config.evolution: islands, population and generations must be whole numbers >= 1")
+    return config, islands, population, generations
+
+
+def _checked_populations(data: dict, islands: int, population: int, coevolve: bool) -> list:
+    """Each island's genomes, *islands* lists of *population* (raises _Damaged)."""
+    pops = _list(data.get("populations"), "populations")
+    if len(pops) != islands:
+        raise _Damaged(f"{len(pops)} populations, but the config has {islands} islands")
+    populations = []
+    for i, pop in enumerate(pops):
+        pop = _list(pop, f"populations[{i}]")
+        if len(pop) != population:
+            raise _Damaged(f"populations[{i}] has {len(pop)} individuals, but the config has {population}")
+        populations.append([_genome(g, f"populations[{i}][{k}]", coevolve) for k, g in enumerate(pop)])
+    return populations
+
+
+def _checked_hall(data: dict, generation: int, generations: int, islands: int, coevolve: bool) -> list[HallEntry]:
+    """The hall of fame, one best per generation so far (raises _Damaged)."""
+    hall = []
+    for k, h in enumerate(_list(data.get("hall"), "hall")):
+        if not isinstance(h, dict):
+            raise _Damaged(f"hall[{k}] must be an object")
+        hall.append(HallEntry(_int(h, "generation", 0, generations), _int(h, "island", 0, islands - 1),
+                              _genome(h, f"hall[{k}]", coevolve), _number(h.get("fitness"), f"hall[{k}].fitness")))
+    if len(hall) != generation:
+        raise _Damaged(f"hall has {len(hall)} entries, but the run is at generation {generation}")
+    return hall
 
 
 def _what_to_do(where: str) -> str:
