@@ -14,6 +14,7 @@ from circuitc.codegen.fixedpoint import exact
 from circuitc.codegen.firmware import build_firmware, write_firmware
 from circuitc.codegen.motors import check_table, load_table
 from circuitc.codegen.ports import parse_port_option
+from circuitc.codegen.request import FirmwareRequest, control_period_ms
 from circuitc.codegen.targets import TARGETS, get_target
 from circuitc.codegen.toolchains import check_target
 from circuitc.errors import CircuitcError
@@ -104,33 +105,17 @@ def run_compile(args) -> int:
                                   known=("circuit.h", "circuit.c"))
     folder.check()
     controller = load_controller(args.file)
-    requests = [parse_port_option(p) for p in args.port]
-    build = None
-    if controller.individual is not None:
-        build = build_settings(controller.individual.extra, target.name, controller.source)
-    scale = tau = None
-    if build is not None:
-        scale, tau = build.command_scale, build.motor_filter_s
-        pinned = {r.sensor for r in requests}
-        requests += [r for r in build.ports if r.sensor not in pinned]
-    if args.command_scale is not None:
-        try:
-            scale = exact(args.command_scale)
-        except (TypeError, ValueError, ZeroDivisionError):
-            raise CircuitcError("--command-scale", f"must be a number in (0, 1], got {args.command_scale!r}") from None
-    if args.motor_filter_s is not None:
-        tau = args.motor_filter_s
+    request = _firmware_request(args, controller, target.name)
     result = netlist.compile_for_firmware(controller.tree, simplify=not args.no_simplify)
     ir = result.ir
-    if build is not None:
-        read = {ir.sensors[i] for i in ir.sensors_read}
-        requests = [r for r in requests if r.sensor in read or r not in build.ports]
+    request = request.for_circuit(ir)
     table, source, task = _table_for(args, controller, ir.n_outputs)
     period = args.period_ms
     if period is None and task is not None:
-        period = max(1, round(task.dt * 1000))
-    fw = build_firmware(ir, target, table=table, table_source=source, period_ms=period, ports=requests,
-                        title=to_text(controller.tree), command_scale=scale, motor_filter_s=tau)
+        period = control_period_ms(task.dt)
+    fw = build_firmware(ir, target, table=table, table_source=source, period_ms=period, ports=request.ports,
+                        title=to_text(controller.tree), command_scale=request.command_scale,
+                        motor_filter_s=request.motor_filter_s)
     report = None
     if args.check or args.json:
         if args.sdk and not target.is_sdk_root(Path(args.sdk)):
@@ -144,19 +129,40 @@ def run_compile(args) -> int:
     with folder:
         written = write_firmware(fw, args.output)
     if not args.json:
-        print(f"wrote {len(written)} files to {args.output} for {target.name} ({target.title})")
-        print(f"  circuit: {ir.n_outputs} outputs, {len(ir.sensors_read)} of {ir.n_sensors} inputs read, "
-              f"{len(ir.gates)} gates, {ir.n_state} state bits")
-        for note in fw.notes:
-            print(f"  wire: {note}")
-        if build is not None:
-            print(f"  build record ({build.kit}): command scale {fw.summary()['command_scale']}, "
-                  f"motor filter {'none' if fw.motor_filter is None else f'{fw.motor_filter.tau_s:g} s'}")
-        if report is not None:
-            _print_check(report)
+        _print_compiled(args, fw, written, request, report)
     if report is not None and report.status == "failed" and args.check:
         return 1
     return 0
+
+
+def _firmware_request(args, controller, target_name: str) -> FirmwareRequest:
+    """The ports, scale and filter of the command line laid over the individual's build record."""
+    ports = [parse_port_option(p) for p in args.port]
+    build = None
+    if controller.individual is not None:
+        build = build_settings(controller.individual.extra, target_name, controller.source)
+    scale = None
+    if args.command_scale is not None:
+        try:
+            scale = exact(args.command_scale)
+        except (TypeError, ValueError, ZeroDivisionError):
+            raise CircuitcError("--command-scale", f"must be a number in (0, 1], got {args.command_scale!r}") from None
+    return FirmwareRequest.merged(build, ports, scale, args.motor_filter_s)
+
+
+def _print_compiled(args, fw, written, request: FirmwareRequest, report) -> None:
+    """Print what was written: the circuit, the wiring, the build record's settings, the check."""
+    ir, target, build = fw.ir, fw.target, request.build
+    print(f"wrote {len(written)} files to {args.output} for {target.name} ({target.title})")
+    print(f"  circuit: {ir.n_outputs} outputs, {len(ir.sensors_read)} of {ir.n_sensors} inputs read, "
+          f"{len(ir.gates)} gates, {ir.n_state} state bits")
+    for note in fw.notes:
+        print(f"  wire: {note}")
+    if build is not None:
+        print(f"  build record ({build.kit}): command scale {fw.summary()['command_scale']}, "
+              f"motor filter {'none' if fw.motor_filter is None else f'{fw.motor_filter.tau_s:g} s'}")
+    if report is not None:
+        _print_check(report)
 
 
 def _print_check(report) -> None:

@@ -296,6 +296,7 @@ def stage_firmware(ctx: RunContext) -> dict[str, Any]:
     from circuitc.codegen.firmware import build_firmware, write_firmware
     from circuitc.codegen.motors import check_table
     from circuitc.codegen.netlist import compile_for_firmware
+    from circuitc.codegen.request import control_period_ms
     from circuitc.codegen.targets import TARGETS
     from circuitc.codegen.toolchains import check_target
     from circuitc.tree.printer import to_text
@@ -306,7 +307,7 @@ def stage_firmware(ctx: RunContext) -> dict[str, Any]:
     compiled = compile_for_firmware(best.brain, compiled=ctx.compiled())
     ir = compiled.ir
     table = check_table(list(task.motor_table), ir.n_outputs, f"task {task.name}: motors.table")
-    period = max(1, round(task.dt * 1000))
+    period = control_period_ms(task.dt)
     folder = ctx.stage_dir("firmware")
     targets = []
     for name, target in TARGETS.items():
