@@ -224,7 +224,7 @@ def broadphase(lo, hi, x, y, seg, seg_lo, seg_hi, circ, n_circ, reach, cand_seg,
 # ----------------------------------------------------------------------------- IR sensing
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, radius, reach,
+def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, radius, reach,  # noqa: C901
              near_margin, n_ir, mount, rays, is_lut, weights, near, resp, table, nd, na, angle_scale, cell_bound,
              mount_x, mount_y, mount_r2, ray_x, ray_y):
     """Cast every IR ray of robots lo ... hi - 1 and write each sensor's response into ``resp[i, q]``.
@@ -253,6 +253,10 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
     look-up between table rows k and k + 1 (:attr:`sim.lut.IRTable.cell_bounds`): a ray whose
     bound times its weight cannot exceed the sensor's reading so far is skipped, which leaves
     the maximum, and so the reading, exactly as it was.
+
+    Its cyclomatic complexity (radon 37) is above the project's 20 on purpose: the segment and
+    circle loops are written out inside one compiled loop nest, because a shared helper, even
+    inlined, measured about 25 % slower (see above); ``noqa: C901`` on the definition says so.
     """
     mi = mount.shape[1]
     K = rays.shape[2]
