@@ -8,41 +8,10 @@ import shlex
 import sys
 
 from circuitc import bounds, notices, outputs
-from circuitc.errors import CircuitcError
 from circuitc.cli import options
-
-#: config key -> the option that sets it (to name the option in errors)
-OPTION_OF = {
-    "evolution.islands": "--islands",
-    "evolution.population": "--pop",
-    "evolution.generations": "--generations",
-    "evaluation.trials": "--trials",
-    "evaluation.steps": "--steps",
-}
-
-
-def _add_task_options(p, generations_help: str = "generations (default: the task's)") -> None:
-    from circuitc.tasks.config import builtin_tasks
-
-    p.add_argument("task", help=f"a built-in task ({', '.join(builtin_tasks())}) or a task TOML file")
-    p.add_argument("--config", metavar="F", help="a task TOML whose keys are laid over TASK's")
-    p.add_argument("--islands", type=int, metavar="N", help="islands, a power of two (default: the task's, 2)")
-    p.add_argument("--pop", type=int, metavar="N", help="individuals per island (default: the task's, 50)")
-    p.add_argument("--generations", type=int, metavar="N", help=generations_help)
-    p.add_argument("--trials", type=int, metavar="N", help="trials per individual and generation (default: the task's)")
-    p.add_argument("--steps", type=int, metavar="N", help="time steps per trial (default: the task's)")
-    p.add_argument("--seed", type=options.seed, default=0, metavar="S", help="the run seed (default: 0)")
-    group = p.add_mutually_exclusive_group()
-    group.add_argument("--workers", type=int, metavar="N", help="evaluate in N local worker processes")
-    group.add_argument("--scheduler", metavar="ADDRESS", help="evaluate on the Dask cluster at ADDRESS (tcp://host:8786)")
-    p.add_argument("--worker-timeout", type=float, default=60.0, metavar="S",
-                   help="with --scheduler: stop (resumable) after S seconds with no live Dask worker (default: 60)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--json", action="store_true", help="print the summary as one JSON object (progress goes to stderr)")
-    p.add_argument("--force", action="store_true",
-                   help="write into --out even when it holds files this command did not make")
-    bounds.add_options(p)
-
+from circuitc.cli.evolving import (add_task_options, check_run_size, executor_from_args, load_task_from_args, print_json,
+                                   progress_lines, show_progress)
+from circuitc.errors import CircuitcError
 
 def register(subparsers) -> None:
     """Add ``evolve``, ``experiment`` and ``coupling`` to *subparsers*."""
@@ -53,7 +22,7 @@ def register(subparsers) -> None:
         "evolve", help="evolve a robot (brain, and body where the task says) for a task",
         description=f"Evolve a robot for TASK ({tasks}, or a TOML file). DIR receives config.toml, log.csv, "
                     "checkpoint.json (every generation), best.json and fitness.png.")
-    _add_task_options(p)
+    add_task_options(p)
     p.add_argument("--out", required=True, metavar="DIR", type=options.output_folder, help="the run folder")
     p.add_argument("--resume", action="store_true", help="continue the run in DIR from its checkpoint")
     p.set_defaults(func=run_evolve)
@@ -63,7 +32,7 @@ def register(subparsers) -> None:
         description="Run TASK --runs times with seeds S, S+1, ...; write curves.csv and curves.png (best and "
                     "population mean per generation, averaged over runs), the best robot of all runs as best.json "
                     "and its trajectory as trajectory.png. Finished runs are kept: run it again to resume.")
-    _add_task_options(p)
+    add_task_options(p)
     p.add_argument("--runs", type=int, default=10, metavar="N", help="independent runs (default: 10)")
     p.add_argument("--out", required=True, metavar="DIR", type=options.output_folder,
                    help="the experiment folder (one run-NN folder per run)")
@@ -89,89 +58,6 @@ def register(subparsers) -> None:
     p.set_defaults(func=run_coupling)
 
 
-def load_task_from_args(args):
-    """Return the task named by ``args.task`` / ``args.config`` with the command-line overrides."""
-    from circuitc.tasks.config import load_task
-
-    return _with_overrides(load_task(args.task, args.config), args)
-
-
-def _with_overrides(task, args):
-    overrides = {
-        "evolution__islands": args.islands, "evolution__population": args.pop,
-        "evolution__generations": args.generations, "evaluation__trials": args.trials,
-        "evaluation__steps": getattr(args, "steps", None),
-    }
-    if all(v is None for v in overrides.values()):
-        return task
-    try:
-        return task.with_overrides(**overrides)
-    except CircuitcError as err:
-        key = err.where.split(": ")[-1]
-        option = OPTION_OF.get(key)
-        if option is None:
-            raise
-        raise CircuitcError(option, err.what) from None
-
-
-def check_run_size(task, args, command: str, runs: int = 1) -> bounds.Estimate:
-    """Refuse an evolution over the memory or time limits (see :mod:`circuitc.bounds`); announce a long one.
-
-    Returns the estimate."""
-    ev = task.evolution
-    robots = ev.islands * ev.population * task.trials
-    sizes = (f"{runs} runs x " if runs > 1 else "") + (f"{ev.generations} generations x {ev.islands} islands x "
-                                                        f"{ev.population} x {task.trials} trials x {task.steps} steps")
-    est = bounds.estimate(robots, task.steps, batches=runs * (ev.generations + 1), compiled=True, sizes=sizes)
-    bounds.check(est, command, args.max_memory, args.max_hours)
-    return est
-
-
-class ProgressLines:
-    """Progress of a long evolution as a line on stderr every tenth of it, with the time left.
-
-    For runs whose progress bar is not shown (stderr is not a terminal): called with the state
-    after each generation (``evolve(on_generation=...)``).
-    """
-
-    def __init__(self, command: str, generations: int):
-        import time
-
-        self.command, self.generations, self.clock = command, generations, time.monotonic
-        self.started, self.first = self.clock(), None
-        self.every = max(1, generations // 10)
-
-    def __call__(self, state) -> None:
-        """Print a line when *state* ends a tenth of the run."""
-        g = state.generation
-        if self.first is None:
-            self.first = g - 1
-        if g % self.every and g != self.generations:
-            return
-        done = g - self.first
-        left = (self.clock() - self.started) / max(done, 1) * (self.generations - g)
-        best = min(r["best"] for r in state.log if r["generation"] == g - 1)
-        print(f"circuitc: {self.command}: generation {g}/{self.generations}, best penalty {best:.4g}, about "
-              f"{bounds.describe_seconds(left)} left", file=sys.stderr, flush=True)
-
-
-def progress_lines(args, est: bounds.Estimate, command: str, generations: int):
-    """Return a :class:`ProgressLines` for a long run without a progress bar, else None."""
-    if args.quiet or _progress(args) or est.seconds <= bounds.ANNOUNCE_SECONDS:
-        return None
-    return ProgressLines(command, generations)
-
-
-def _executor(args):
-    from circuitc.evolve.executors import make_executor
-
-    if args.workers is not None and args.workers < 1:
-        raise CircuitcError("--workers", f"must be a whole number >= 1, got {args.workers}")
-    if not args.worker_timeout > 0:  # also refuses nan
-        raise CircuitcError("--worker-timeout", f"must be a number of seconds > 0, got {args.worker_timeout}")
-    return make_executor(args.workers, args.scheduler, args.worker_timeout)
-
-
 def resume_command(command: str, args) -> str:
     """Return the command line that resumes this *command* (``evolve`` adds ``--resume``;
     ``experiment`` is resumed by running it again)."""
@@ -184,15 +70,6 @@ def resume_command(command: str, args) -> str:
 def _cluster_lost(err, command: str, args) -> CircuitcError:
     what = f"{err.what}; the checkpoint in {args.out} is kept; resume with: {resume_command(command, args)}"
     return CircuitcError(err.where, what)
-
-
-def print_json(value) -> None:
-    """Print *value* as one JSON object on stdout (the summary under --json)."""
-    print(json.dumps(value, indent=2, default=str))
-
-
-def _progress(args) -> bool:
-    return not args.quiet and sys.stderr.isatty()
 
 
 def run_evolve(args) -> int:
@@ -209,12 +86,12 @@ def run_evolve(args) -> int:
     check_worlds(task)
     notices.task_light_without_lights(task)
     lines = progress_lines(args, check_run_size(task, args, "evolve"), "evolve", task.evolution.generations)
-    executor = _executor(args)
+    executor = executor_from_args(args)
     try:
         with folder:
             outputs.resume_hint = outputs.resume_command("--resume")
             result = evolve(task, seed=args.seed, out=args.out, executor=executor, resume=args.resume,
-                            progress=_progress(args), on_generation=lines)
+                            progress=show_progress(args), on_generation=lines)
     except ClusterLost as err:
         raise _cluster_lost(err, "evolve", args) from None
     finally:
@@ -250,13 +127,13 @@ def run_experiment(args) -> int:
     folder = outputs.OutputFolder(args.out, "experiment", force=args.force, known=("curves.csv", "run-00"))
     folder.check()
     check_run_size(task, args, "experiment", runs=args.runs)
-    executor = _executor(args)
+    executor = executor_from_args(args)
     log = (lambda line: print(line, file=sys.stderr, flush=True)) if args.json else print
     try:
         with folder:
             outputs.resume_hint = outputs.resume_command(None)  # finished runs are kept: the same command resumes
             summary = experiment(task, runs=args.runs, out=args.out, seed=args.seed, executor=executor,
-                                 progress=_progress(args), log=log)
+                                 progress=show_progress(args), log=log)
     except ClusterLost as err:
         raise _cluster_lost(err, "experiment", args) from None
     finally:

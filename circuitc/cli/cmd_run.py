@@ -7,8 +7,8 @@ import sys
 from pathlib import Path
 
 from circuitc import notices, outputs
-from circuitc.cli.cmd_evolve import (_add_task_options, _executor, _progress, check_run_size, load_task_from_args,
-                                     print_json, progress_lines)
+from circuitc.cli.evolving import (add_task_options, check_run_size, executor_from_args, load_task_from_args, print_json,
+                                   progress_lines, show_progress)
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
 
@@ -20,7 +20,7 @@ def register(subparsers) -> None:
         description="Evolve a robot for TASK, simplify and prove its circuit, verify it in the simulator (tree, "
                     "netlist and compiled C), emit firmware for every target, make the LEGO build sheet and write "
                     "DIR/report.html. A failed stage keeps what earlier stages wrote; --resume carries on.")
-    _add_task_options(p)
+    add_task_options(p)
     p.add_argument("--out", required=True, metavar="DIR", type=options.output_folder, help="run folder")
     p.add_argument("--resume", action="store_true", help="carry on an interrupted or failed run in DIR")
     p.add_argument("--kit", default="nxt", choices=("rcx", "nxt", "ev3"), help="LEGO kit of the build sheet (default nxt)")
@@ -37,14 +37,14 @@ def run(args) -> int:
     if args.verify_trials < 1:
         raise CircuitcError("--verify-trials", f"must be at least 1, got {args.verify_trials}")
     task = load_task_from_args(args)
-    _executor(args).close()  # check --workers / --scheduler before hours of work
+    executor_from_args(args).close()  # check --workers / --scheduler before hours of work
     out = Path(args.out)
     folder = outputs.OutputFolder(out, "run", force=args.force, known=("evolve/stage.json", "evolve/checkpoint.json"))
     folder.check()
     notices.task_light_without_lights(task)
     lines = progress_lines(args, check_run_size(task, args, "run"), "run: evolve", task.evolution.generations)
     ctx = RunContext(evolution_task=task, out=out, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
-                     kit=args.kit, verify_trials=args.verify_trials, resume=args.resume, progress=_progress(args),
+                     kit=args.kit, verify_trials=args.verify_trials, resume=args.resume, progress=show_progress(args),
                      worker_timeout=args.worker_timeout,
                      log=lambda line: print(line, file=sys.stderr, flush=True) if not args.quiet else None,
                      warn=notices.warn_line, on_generation=lines)
