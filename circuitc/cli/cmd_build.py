@@ -52,8 +52,7 @@ def run_build_sheet(args) -> int:
     ctl = load_controller(args.file)
     if ctl.individual is None:
         raise CircuitcError(ctl.source, "a build sheet needs an individual file (brain and body), not a bare tree")
-    if args.trials < 1:
-        raise CircuitcError("--trials", f"must be at least 1, got {args.trials}")
+    options.positive_int(args.trials, "--trials")
     plan = plan_build(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer, ldraw=args.ldraw)
     resim = None
     if not args.no_resim:

@@ -119,8 +119,7 @@ def run_experiment(args) -> int:
     """Run the repeated experiment and print the averaged final figures."""
     from circuitc.evolve.experiment import run_experiment as experiment
 
-    if args.runs < 1:
-        raise CircuitcError("--runs", f"must be a whole number >= 1, got {args.runs}")
+    options.positive_int(args.runs, "--runs")
     from circuitc.evolve.executors import ClusterLost
 
     task = load_task_from_args(args)
@@ -197,9 +196,7 @@ def run_coupling(args) -> int:
     task = load_task(name).for_individual(ind.extra, where=args.file)
     if args.steps is not None:
         task = task.with_overrides(evaluation__steps=args.steps)
-    trials = task.test_trials if args.trials is None else args.trials
-    if trials < 1:
-        raise CircuitcError("--trials", f"must be a whole number >= 1, got {trials}")
+    trials = task.test_trials if args.trials is None else options.positive_int(args.trials, "--trials")
     levels = [_levels(getattr(args, k), f"--{k}") for k in ("sizes", "bases", "radii")]
     bodies = 1
     for given, default in zip(levels, (3, 3, 4)):

@@ -197,10 +197,8 @@ def run_verify(args) -> int:
     """Run ``circuitc verify``; return 0 when all three controllers agree, else 1."""
     from circuitc.codegen.verify import verify
 
-    if args.trials < 1:
-        raise CircuitcError("--trials", f"must be at least 1, got {args.trials}")
-    if args.steps is not None and args.steps < 1:
-        raise CircuitcError("--steps", f"must be at least 1, got {args.steps}")
+    options.positive_int(args.trials, "--trials")
+    options.positive_int(args.steps, "--steps")
     controller = load_controller(args.file)
     task, body = _task_and_body(args, controller)
     if args.task:

@@ -9,7 +9,6 @@ from pathlib import Path
 from circuitc import notices, outputs
 from circuitc.cli.evolving import (add_task_options, check_run_size, executor_from_args, load_task_from_args, print_json,
                                    progress_lines, show_progress)
-from circuitc.errors import CircuitcError
 from circuitc.cli import options
 
 
@@ -34,8 +33,7 @@ def run(args) -> int:
     from circuitc.pipeline.run import run_pipeline
     from circuitc.pipeline.stages import RunContext
 
-    if args.verify_trials < 1:
-        raise CircuitcError("--verify-trials", f"must be at least 1, got {args.verify_trials}")
+    options.positive_int(args.verify_trials, "--verify-trials")
     task = load_task_from_args(args)
     executor_from_args(args).close()  # check --workers / --scheduler before hours of work
     out = Path(args.out)

@@ -79,7 +79,8 @@ def run(args) -> int:
 
     ctl = load_controller(args.file)
     task = ctl.task(args.task)
-    _check_counts(args)
+    options.positive_int(args.trials, "--trials")
+    options.positive_int(args.steps, "--steps")
     body = parse_body(args.body) if args.body else ctl.body
     if body is None:
         raise CircuitcError("--body", f"{ctl.source} uses positioned sensors: give the body it runs on (--body paper, "
@@ -106,14 +107,6 @@ def run(args) -> int:
         return 0
     _print_trials(args, task, world, res, trials, summary)
     return 0
-
-
-def _check_counts(args) -> None:
-    """Raise CircuitcError for a --trials or --steps below 1."""
-    if args.trials < 1:
-        raise CircuitcError("--trials", f"must be a whole number >= 1, got {args.trials}")
-    if args.steps is not None and args.steps < 1:
-        raise CircuitcError("--steps", f"must be a whole number >= 1, got {args.steps}")
 
 
 def _write_pictures(args, task, res) -> None:

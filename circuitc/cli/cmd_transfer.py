@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 
 from circuitc.cli import options
-from circuitc.errors import CircuitcError
 
 
 def register(subparsers) -> None:
@@ -37,10 +36,8 @@ def run(args) -> int:
     from circuitc.transfer.enki import require_enki
 
     require_enki()
-    if args.trials < 1:
-        raise CircuitcError("--trials", f"must be a whole number >= 1, got {args.trials}")
-    if args.steps is not None and args.steps < 1:
-        raise CircuitcError("--steps", f"must be a whole number >= 1, got {args.steps}")
+    options.positive_int(args.trials, "--trials")
+    options.positive_int(args.steps, "--steps")
     ctl = load_controller(args.file)
     task = ctl.task(args.task)
     report = transfer(ctl.tree, ctl.body, task, source=ctl.source, trials=args.trials, seed=args.seed, steps=args.steps,

@@ -124,8 +124,7 @@ def executor_from_args(args):
     """The executor of ``--workers`` / ``--scheduler`` (local by default), options checked first."""
     from circuitc.evolve.executors import make_executor
 
-    if args.workers is not None and args.workers < 1:
-        raise CircuitcError("--workers", f"must be a whole number >= 1, got {args.workers}")
+    options.positive_int(args.workers, "--workers")
     if not args.worker_timeout > 0:  # also refuses nan
         raise CircuitcError("--worker-timeout", f"must be a number of seconds > 0, got {args.worker_timeout}")
     return make_executor(args.workers, args.scheduler, args.worker_timeout)

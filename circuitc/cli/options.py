@@ -1,4 +1,5 @@
-"""Argument types shared by the commands: seeds, output files and folders, input folders.
+"""Argument types shared by the commands: seeds, output files and folders, input folders; and
+the check of a count (:func:`positive_int`).
 
 Each is an ``argparse`` type: it returns the checked value or raises
 ``argparse.ArgumentTypeError``, which the parser turns into the one-line error (exit 2) before
@@ -25,6 +26,18 @@ def seed(text: str) -> int:
         raise argparse.ArgumentTypeError(f"a seed must be a whole number, got {text!r}") from None
     if not 0 <= value <= MAX_SEED:
         raise argparse.ArgumentTypeError(f"a seed must be between 0 and 2**63 - 1, got {text}")
+    return value
+
+
+def positive_int(value: int | None, option: str) -> int | None:
+    """Return the count *value* of *option* (trials, steps, runs, workers) when it is at least 1,
+    or None when the option was not given; raise the one-line error naming *option* otherwise.
+
+    A check after parsing rather than an argparse type, so that the error's place is the option
+    itself (``--trials: must be a whole number >= 1, got 0``), as for the checks of the task.
+    """
+    if value is not None and value < 1:
+        raise CircuitcError(option, f"must be a whole number >= 1, got {value}")
     return value
 
 
