@@ -73,27 +73,11 @@ def register(subparsers) -> None:
     p.set_defaults(func=run_verify)
 
 
-def _task_for(name, controller):
-    """Return the task of *controller*: *name*, else the individual's, else obstacle avoidance
-    for its body (the Khepera's, or the co-evolution one for an evolved body). The individual's
-    own ``motor_table`` (written by ``circuitc evolve``) replaces the task's."""
-    from circuitc.body import FixedBody
-    from circuitc.tasks.config import load_task
-
-    name = name or (controller.individual.task if controller.individual else None)
-    if name is None:
-        name = "obstacle-avoidance" if isinstance(controller.body, FixedBody) else "coevolve-obstacle-avoidance"
-    task = load_task(name)
-    if controller.individual is not None:
-        task = task.for_individual(controller.individual.extra, where=controller.source)
-    return task
-
-
 def _table_for(args, controller, n_outputs: int):
     """Return ``(table, source text, task or None)``: the option's table, else the task's."""
     if args.motor_table:
         return load_table(args.motor_table, n_outputs), f"motor table from {args.motor_table}", None
-    task = _task_for(args.task, controller)
+    task = controller.task(args.task, default=controller.default_task())
     where = f"task {task.name}: motors.table"
     return check_table(list(task.motor_table), n_outputs, where), f"the motor table of task {task.name}", task
 
@@ -190,7 +174,7 @@ def _task_and_body(args, controller):
     if body is None:
         raise CircuitcError(controller.source, "a tree with positioned sensors needs its body: give an individual "
                                                ".json file (brain and body)")
-    return _task_for(args.task, controller), body
+    return controller.task(args.task, default=controller.default_task()), body
 
 
 def run_verify(args) -> int:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from circuitc.body import KHEPERA, Body
+from circuitc.body import KHEPERA, Body, FixedBody
 from circuitc.errors import CircuitcError
 from circuitc.individual import Individual, individual_from_dict, parse_json_text
 from circuitc.tasks.config import Task, load_task
@@ -24,17 +24,22 @@ class ControllerInput:
     individual: Individual | None
     summary: TreeSummary
 
-    def task(self, name: str | None = None) -> Task:
+    def task(self, name: str | None = None, *, default: str | None = None) -> Task:
         """Return the :class:`~circuitc.tasks.config.Task` to run this controller on: *name*
-        (a task name or file), else the individual's own task, set up for the individual's
-        evolved settings; raises the one-line error when neither names a task."""
-        name = name or (self.individual.task if self.individual is not None else None)
+        (a task name or file), else the individual's own task, else *default*, set up for the
+        individual's evolved settings; raises the one-line error when none names a task."""
+        name = name or (self.individual.task if self.individual is not None else None) or default
         if name is None:
             raise CircuitcError("--task", "give the task to run (the file names none)")
         task = load_task(name)
         if self.individual is not None:
             task = task.for_individual(self.individual.extra, where=self.source)
         return task
+
+    def default_task(self) -> str:
+        """The task a controller that names none runs on: obstacle avoidance for its body (the
+        Khepera's, or the co-evolution one for an evolved body)."""
+        return "obstacle-avoidance" if isinstance(self.body, FixedBody) else "coevolve-obstacle-avoidance"
 
 
 def load_controller(path: str | Path) -> ControllerInput:
