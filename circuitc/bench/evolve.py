@@ -51,14 +51,12 @@ def _task(sizes: dict):
 
 def run_circuitc(sizes: dict, workers: int | None = None) -> tuple[float, float]:
     """Return (wall seconds, best penalty) of the circuitc run at *sizes*."""
-    from circuitc.evolve.evaluate import clear_caches
     from circuitc.evolve.executors import make_executor
     from circuitc.evolve.run import evolve
 
     task = _task(sizes)
     executor = make_executor(workers)
-    # cold, as a fresh `circuitc evolve` (the same seed would find every brain compiled already)
-    clear_caches()
+    # cold, as a fresh `circuitc evolve`: the run fills caches of its own (circuitc.evolve.caches)
     try:
         start = time.perf_counter()
         result = evolve(task, seed=0, executor=executor)

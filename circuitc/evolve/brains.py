@@ -35,6 +35,7 @@ from typing import Sequence
 
 import numpy as np
 
+from circuitc.evolve import caches
 from circuitc.tree.ast import Compare, Const, Node, Op, Operand, Prog, Sensor
 from circuitc.tree.interpret import RAW_MAX, SensorLayout, flatten, layout_of_sensors
 from circuitc.tree.validate import distinct_sensors, sensor_order_key
@@ -43,19 +44,6 @@ from sim.policy import TablePolicy
 
 #: outputs with more atoms + delays than this become gate blocks
 MAX_TABLE_INPUTS = 12
-#: compiled outputs kept per process, by (output, layout, input limit)
-_OUTPUT_CACHE: dict = {}
-_OUTPUT_CACHE_SIZE = 12288
-#: each output's distinct sensors, by output
-_OUTPUT_SENSORS: dict = {}
-#: raw-scale constants of thresholds, by (literal, side)
-_RAW_CONST: dict = {}
-
-
-def clear_caches() -> None:
-    """Forget every compiled output kept by this process (a benchmark starts each run cold)."""
-    for cache in (_OUTPUT_CACHE, _OUTPUT_SENSORS, _RAW_CONST):
-        cache.clear()
 
 # netlist node kinds
 _ATOM, _CONST, _DELAY, _GATE = 0, 1, 2, 3
@@ -123,13 +111,14 @@ def _operand(node: Operand, layout: SensorLayout, left: bool) -> tuple[int, int,
     if isinstance(node, Sensor):
         return layout.index(node), 0, 1
     key = (node.text, left)
-    hit = _RAW_CONST.get(key)
+    raw_const = caches.active().raw_const
+    hit = raw_const.get(key)
     if hit is None:
         t = node.value * RAW_MAX
         # left constant t:  t > raw  <=>  ceil(1023 t) > raw;   right: raw > t  <=>  raw > floor(1023 t);
         # clamped to -1 ... 1024, which changes no comparison with a raw reading 0 ... 1023
         c = math.ceil(t) if left else math.floor(t)
-        hit = _RAW_CONST[key] = (0, max(-1, min(RAW_MAX + 1, c)), 0)
+        hit = raw_const[key] = (0, max(-1, min(RAW_MAX + 1, c)), 0)
     return hit
 
 
@@ -290,12 +279,13 @@ def _layout_of(outs: Sequence[Node]) -> SensorLayout:
     """Return :func:`~circuitc.tree.interpret.sensor_layout` of the tree with outputs *outs*,
     from each output's distinct sensors (cached: most outputs are shared with a parent)."""
     seen: dict[tuple, Sensor] = {}
+    cache = caches.active().output_sensors
     for o in outs:
-        used = _OUTPUT_SENSORS.get(o)
+        used = cache.get(o)
         if used is None:
-            if len(_OUTPUT_SENSORS) >= _OUTPUT_CACHE_SIZE:
-                _OUTPUT_SENSORS.clear()
-            used = _OUTPUT_SENSORS[o] = tuple(distinct_sensors(o))
+            if len(cache) >= caches.OUTPUTS_SIZE:
+                cache.clear()
+            used = cache[o] = tuple(distinct_sensors(o))
         for sensor in used:
             # the first occurrence in the tree's pre-order, as distinct_sensors keeps it
             seen.setdefault(sensor.key, sensor)
@@ -303,16 +293,17 @@ def _layout_of(outs: Sequence[Node]) -> SensorLayout:
 
 
 def _cached_output(root: Node, layout: SensorLayout, max_inputs: int) -> CompiledOutput:
-    """Return the compiled output *root* over *layout*, compiling it once per process."""
+    """Return the compiled output *root* over *layout*, compiling it once per run (:mod:`~circuitc.evolve.caches`)."""
     key = (root, layout, max_inputs)
-    hit = _OUTPUT_CACHE.get(key)
+    cache = caches.active().outputs
+    hit = cache.get(key)
     if hit is None:
-        if len(_OUTPUT_CACHE) >= _OUTPUT_CACHE_SIZE:
-            _OUTPUT_CACHE.clear()
+        if len(cache) >= caches.OUTPUTS_SIZE:
+            cache.clear()
         hit = _compile_output(root, layout, max_inputs)
         if hit.table is not None:
             hit.table.flags.writeable = False
-        _OUTPUT_CACHE[key] = hit
+        cache[key] = hit
     return hit
 
 

@@ -31,6 +31,7 @@ import numpy as np
 
 from circuitc.body import KHEPERA, Body, BodyPlan, FixedBody
 from circuitc.errors import CircuitcError
+from circuitc.evolve import caches
 from circuitc.evolve import seeds as seeding
 from circuitc.evolve.brains import PopulationController, compile_brain
 from circuitc.tasks.config import Task
@@ -40,22 +41,7 @@ from circuitc.tree.ast import Prog, SensorKind
 from circuitc.tree.interpret import BatchInterpreter, SensorLayout
 from circuitc.tree.validate import distinct_sensors
 
-#: compiled brains kept per process, by tree (reused across generations and calls)
-_BRAIN_CACHE: dict = {}
-_BRAIN_CACHE_SIZE = 4096
-
-
 _NO_SENSORS = SensorLayout(())
-
-
-def clear_caches() -> None:
-    """Forget the compiled brains and the breeding operators' tree points kept by this process,
-    so that the next run starts as a fresh process does (its compiled loops aside)."""
-    from circuitc.evolve import brains, gp
-
-    _BRAIN_CACHE.clear()
-    brains.clear_caches()
-    gp.clear_caches()
 
 
 @dataclass
@@ -148,12 +134,14 @@ def robot_for(body: Body, layout: SensorLayout, light: bool = False):
 
 
 def _compiled(tree: Prog):
-    hit = _BRAIN_CACHE.get(tree)
+    """The compiled brain of *tree*, compiled once per run (reused across generations and calls)."""
+    cache = caches.active().brains
+    hit = cache.get(tree)
     if hit is None:
-        if len(_BRAIN_CACHE) >= _BRAIN_CACHE_SIZE:
-            _BRAIN_CACHE.clear()
+        if len(cache) >= caches.BRAINS_SIZE:
+            cache.clear()
         hit = compile_brain(tree)
-        _BRAIN_CACHE[tree] = hit
+        cache[tree] = hit
     return hit
 
 

@@ -29,6 +29,7 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
+from circuitc.evolve import caches
 from circuitc.tree.ast import Boolean, Compare, Const, Gate, Node, Op, Prog, Sensor, children_of, walk
 from circuitc.tree.rules import Terminals, TreeRules
 from circuitc.tree.validate import depth
@@ -197,25 +198,17 @@ class _Places:
         return Point(tuple(path), self.nodes[i], len(path), self.height[i])
 
 
-#: the points of recently bred trees, by id (each entry keeps its tree, so an id is never stale)
-_POINTS: dict[int, _Places] = {}
-_CACHE_SIZE = 4096
-
-
-def clear_caches() -> None:
-    """Forget the points kept of recently bred trees."""
-    _POINTS.clear()
-
-
 def _points_of(tree: Node) -> _Places:
     """Return the non-root points of *tree*, computed once per tree object (a parent is picked
     by many tournaments)."""
-    hit = _POINTS.get(id(tree))
+    # the points of recently bred trees, by id (each entry keeps its tree, so an id is never stale)
+    points = caches.active().points
+    hit = points.get(id(tree))
     if hit is not None and hit.tree is tree:
         return hit
-    if len(_POINTS) >= _CACHE_SIZE:
-        _POINTS.clear()
-    entry = _POINTS[id(tree)] = _Places(tree)
+    if len(points) >= caches.POINTS_SIZE:
+        points.clear()
+    entry = points[id(tree)] = _Places(tree)
     return entry
 
 

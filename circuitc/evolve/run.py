@@ -44,6 +44,7 @@ import numpy as np
 from circuitc import atomic
 from circuitc.body import KHEPERA
 from circuitc.errors import CircuitcError
+from circuitc.evolve import caches
 from circuitc.evolve import checkpoint as ckpt
 from circuitc.evolve import ga, gp, islands, seeds
 from circuitc.evolve.checkpoint import Genome, HallEntry, RunState
@@ -203,7 +204,15 @@ def evolve(task: Task, seed: int = 0, out: str | Path | None = None, executor=No
     None to keep everything in memory. *executor*: where evaluations run (default: serial).
     *resume*: continue the checkpoint in *out*. *progress*: show a progress bar.
     *on_generation*: called with the state after each checkpoint (tests use it to interrupt).
+    The run owns its memo tables (:mod:`circuitc.evolve.caches`): it starts cold, as a fresh
+    process does, whatever ran before it here.
     """
+    with caches.run_scope():
+        return _evolve(task, seed, out, executor, resume, progress, on_generation)
+
+
+def _evolve(task: Task, seed: int, out: str | Path | None, executor, resume: bool, progress: bool,
+            on_generation: Callable[[RunState], None] | None) -> RunResult:
     executor = executor or SerialExecutor()
     folder = Path(out) if out is not None else None
     if folder is not None:
