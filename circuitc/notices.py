@@ -29,6 +29,7 @@ def warn_line(line: str) -> None:
 
 def light_without_lights(tree, world, where: str) -> None:
     """Warn when *tree* reads LIGHT sensors but *world* (a world name, file or spec) has no light."""
+    from sim.errors import SimConfigError
     from sim.world import load_world
 
     from circuitc.tree.ast import SensorKind
@@ -39,7 +40,7 @@ def light_without_lights(tree, world, where: str) -> None:
         return
     try:
         spec = load_world(world)
-    except ValueError:
+    except SimConfigError:
         return  # the run itself reports a world that cannot be loaded
     if not spec.base.lights:
         warn(where, f"the brain reads {len(reads)} LIGHT sensor{'s' if len(reads) > 1 else ''}, but the world "
@@ -48,6 +49,7 @@ def light_without_lights(tree, world, where: str) -> None:
 
 def task_light_without_lights(task, where: str = "task") -> None:
     """Warn when *task* lets brains read LIGHT sensors but its world has no light."""
+    from sim.errors import SimConfigError
     from sim.world import load_world
 
     from circuitc.tree.ast import SensorKind
@@ -56,8 +58,8 @@ def task_light_without_lights(task, where: str = "task") -> None:
         return
     try:
         spec = load_world(task.world)
-    except ValueError:
-        return
+    except SimConfigError:
+        return  # the run itself reports a world that cannot be loaded
     if not spec.base.lights:
         warn(f"{where} {task.name}", f"brains may read LIGHT sensors, but the world {spec.name!r} has no light")
 

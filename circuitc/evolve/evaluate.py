@@ -40,6 +40,7 @@ from circuitc.tasks.worlds import world_error
 from circuitc.tree.ast import Prog, SensorKind
 from circuitc.tree.interpret import BatchInterpreter, SensorLayout
 from circuitc.tree.validate import distinct_sensors
+from sim.errors import SimConfigError
 
 _NO_SENSORS = SensorLayout(())
 
@@ -264,7 +265,7 @@ def _load_world_spec(task: Task, world):
 
     try:
         return load_world(_world_source(task, world))
-    except ValueError as err:  # SimConfigError
+    except SimConfigError as err:
         raise world_error(task, "world", err) from None
 
 
@@ -315,7 +316,7 @@ def _make_batch(task: Task, world_spec, robots: list, tseeds, order: list[int], 
     robot_seeds = [tseeds[r % trials] for r in order]
     try:
         world_layouts, starts = _layouts_and_starts(world_spec, robots, tseeds, [r % trials for r in order])
-    except ValueError as err:  # SimConfigError: no room for the robot
+    except SimConfigError as err:  # no room for the robot
         raise world_error(task, "world", err) from None
     return Batch(robots, world_layouts, robot_seeds, motor_table=table, dt=task.dt, start_poses=starts,
                  robust=task.robust)

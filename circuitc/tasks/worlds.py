@@ -19,6 +19,7 @@ def check_worlds(task: Task, seeds: tuple[int, ...] = (0, 1, 2)) -> None:
     """Load the task's world and test world and place its largest robot in each (trial
     *seeds*); raise :class:`CircuitcError` naming the world and the problem. Returns None."""
     from sim import bodies
+    from sim.errors import SimConfigError
     from sim.world import load_world, start_pose
 
     if task.coevolve:
@@ -30,5 +31,5 @@ def check_worlds(task: Task, seeds: tuple[int, ...] = (0, 1, 2)) -> None:
             spec = load_world(source)
             for seed in seeds:
                 start_pose(spec.layout(seed), radius, seed)
-        except ValueError as err:  # SimConfigError and the checks of world files
+        except SimConfigError as err:  # a bad world or file, or no room for the robot; bugs propagate
             raise world_error(task, label, err) from None
