@@ -8,6 +8,7 @@ import shlex
 import sys
 
 from circuitc import bounds, notices, outputs
+from circuitc.body import BodyPlan
 from circuitc.cli import options
 from circuitc.cli.evolving import (add_task_options, check_run_size, executor_from_args, load_task_from_args, print_json,
                                    progress_lines, show_progress)
@@ -109,6 +110,7 @@ def run_evolve(args) -> int:
     print(f"  brain  {to_text(best.brain)}")
     if task.coevolve:
         b = best.body
+        assert isinstance(b, BodyPlan)  # an evolved body
         print(f"  body   time constant {b.motor_time_constant:g} s, wheel base {b.wheel_base:g} cm, "
               f"wheel radius {b.wheel_radius:g} cm, body size {b.body_size:g} cm")
     print(f"  files  {args.out}/best.json, log.csv, fitness.png, config.toml, checkpoint.json")
@@ -160,7 +162,7 @@ def _levels(text: str | None, option: str):
     if text is None:
         return None
     lo, hi = BOUNDS[_LEVEL_GENE[option]]
-    out = []
+    out: list[float | str] = []
     for item in text.split(","):
         item = item.strip()
         if item in ("evolved", "body"):

@@ -6,6 +6,7 @@ import json
 import math
 import re
 import sys
+from typing import Any
 
 from circuitc.body import BodyPlan
 from circuitc.cli.inputs import load_controller
@@ -58,8 +59,8 @@ _RAW_ITEM = re.compile(r"[0-9]+\Z", re.ASCII)
 _NORMALIZED_ITEM = re.compile(r"(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z", re.ASCII)
 
 
-def _parse_vector(text: str, option: str, raw: bool) -> list:
-    values = []
+def _parse_vector(text: str, option: str, raw: bool) -> list[float]:
+    values: list[float] = []
     for i, item in enumerate(text.split(",")):
         item = item.strip()
         if raw:
@@ -84,7 +85,7 @@ def run_eval(args) -> int:
     vectors = args.raw if raw else args.normalized
     option = "--raw" if raw else "--normalized"
     state = None
-    steps = []
+    steps: list[dict[str, Any]] = []
     for k, text in enumerate(vectors):
         where = f"{option} #{k + 1}" if len(vectors) > 1 else option
         values = _parse_vector(text, where, raw)
@@ -101,9 +102,9 @@ def run_eval(args) -> int:
         sys.stdout.write("\n")
         return 0
     for k, step in enumerate(steps):
-        bits = " ".join(f"y{i}={b}" for i, b in enumerate(step["bits"]))
+        shown = " ".join(f"y{i}={b}" for i, b in enumerate(step["bits"]))
         prefix = f"step {k + 1}: " if len(steps) > 1 else ""
-        print(f"{prefix}word {step['word']}  {bits}")
+        print(f"{prefix}word {step['word']}  {shown}")
     return 0
 
 

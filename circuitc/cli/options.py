@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import overload
 
 from circuitc.errors import CircuitcError
 from circuitc.outputs import check_replaceable, is_stdout
@@ -29,6 +30,10 @@ def seed(text: str) -> int:
     return value
 
 
+@overload
+def positive_int(value: int, option: str) -> int: ...
+@overload
+def positive_int(value: None, option: str) -> None: ...
 def positive_int(value: int | None, option: str) -> int | None:
     """Return the count *value* of *option* (trials, steps, runs, workers) when it is at least 1,
     or None when the option was not given; raise the one-line error naming *option* otherwise.

@@ -152,6 +152,6 @@ def run_pipeline(ctx: RunContext, resume_hint: str = "") -> dict[str, dict]:
         summary = {**summary, FILES_KEY: stage_files(ctx.out, name, folder)}
         ctx.summaries[name] = summary
         atomic.write_text(marker, json.dumps(summary, indent=2, default=str) + "\n")
-        note = summary.get("line") if isinstance(summary, dict) else None
-        ctx.log(f"[{k}/{total}] {name}: {note}" if note else f"[{k}/{total}] {name}: done")
+        line = summary.get("line") if isinstance(summary, dict) else None
+        ctx.log(f"[{k}/{total}] {name}: {line}" if line else f"[{k}/{total}] {name}: done")
     return ctx.summaries
