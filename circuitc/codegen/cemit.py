@@ -12,6 +12,7 @@ always yields the previous step's value.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 from circuitc import __version__
 from circuitc.codegen.ir import AND, CONST, GT, GT2, NOT, OR, RAW_MAX, STATE, CircuitIR, used_gates
@@ -42,7 +43,7 @@ def _expr(ir: CircuitIR, i: int) -> tuple[str, str]:
     if g.op == GT:
         s = g.args[0]
         name = ir.sensors[s]
-        if g.value < 0:
+        if cast(int, g.value) < 0:
             # raw >= 0 always exceeds -1; writing the comparison would draw -Wtype-limits
             return "1", f"{name} > -1: always true"
         return f"raw[{s}] > {g.value}", f"{name} > {g.value}/{RAW_MAX}"

@@ -15,7 +15,7 @@ from typing import Sequence
 from circuitc import __version__
 from circuitc.atomic import write_text
 from circuitc.codegen.cemit import CoreSources, emit_core
-from circuitc.codegen.fixedpoint import LinearScale, MotorFilter
+from circuitc.codegen.fixedpoint import LinearScale, LookupScale, MotorFilter
 from circuitc.codegen.ir import CircuitIR
 from circuitc.codegen.motors import ScaledRow, Table, check_table, default_table, format_fraction, scale_table
 from circuitc.codegen.ports import Mode, Port, PortRequest, Wire, assign, sensor_angle, sensor_kind
@@ -154,7 +154,7 @@ def _wires(target: Target, ir: CircuitIR, ports: Sequence[PortRequest]) -> tuple
 def _template_context(ir: CircuitIR, target: Target, title: str, wires: Sequence[Wire], rows: Sequence[ScaledRow],
                       table_source: str, period: int, filt: MotorFilter | None) -> dict:
     """The names the target's templates (main.c, Makefile, README) are rendered with."""
-    scales: dict[str, LinearScale] = {}
+    scales: dict[str, LinearScale | LookupScale] = {}
     for w in wires:
         scales.setdefault(_scale_name(w.mode), w.mode.scale)
     wire_rows = [{

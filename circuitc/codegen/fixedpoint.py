@@ -167,7 +167,7 @@ class LookupScale:
                 f"({self.lo} -> {self.table[0]}, {self.hi} -> {self.table[-1]}){': ' + self.what if self.what else ''}")
 
 
-def distance_table(readings: int, cm_per_reading: Fraction, range_cm: Fraction) -> tuple[int, ...]:
+def distance_table(readings: int, cm_per_reading: Fraction, range_cm: Fraction | int) -> tuple[int, ...]:
     """Return the simulated IR sensor's raw value for each reading 0..readings-1 of a distance
     sensor whose reading k means ``k * cm_per_reading`` cm, against a simulated range of
     *range_cm*: ``floor(1023 * ir_response(d / range) + 0.5)``, the simulator's noiseless

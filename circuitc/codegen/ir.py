@@ -24,7 +24,7 @@ number in the IR is a float.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Callable, Sequence, cast
 
 import numpy as np
 
@@ -118,7 +118,7 @@ class CircuitIR:
         depends on the reading (``raw > -1`` and ``raw[i] > raw[i]`` do not).
         """
         live = used_gates(self)
-        read = set()
+        read: set[int] = set()
         for i, g in enumerate(self.gates):
             if not live[i] or not is_reading(g):
                 continue
@@ -168,7 +168,7 @@ class CircuitIR:
             if g.op == CONST:
                 vals.append(np.full(n, bool(g.value)))
             elif g.op == GT:
-                vals.append(x[:, g.args[0]] > g.value)
+                vals.append(x[:, g.args[0]] > cast(int, g.value))
             elif g.op == GT2:
                 vals.append(x[:, g.args[0]] > x[:, g.args[1]])
             elif g.op == AND:
@@ -189,7 +189,7 @@ class CircuitIR:
 def is_reading(g: Gate) -> bool:
     """True when comparator *g* depends on its reading (not ``raw > -1`` or ``raw[i] > raw[i]``)."""
     if g.op == GT:
-        return g.value >= 0
+        return cast(int, g.value) >= 0
     if g.op == GT2:
         return g.args[0] != g.args[1]
     return False

@@ -20,9 +20,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Sequence
+from typing import Sequence, cast
 
-from circuitc.codegen.fixedpoint import LinearScale
+from circuitc.codegen.fixedpoint import LinearScale, LookupScale
 from circuitc.errors import CircuitcError
 
 
@@ -48,7 +48,7 @@ class Mode:
 
     name: str
     kind: str  # "IR" or "LIGHT"
-    scale: LinearScale
+    scale: LinearScale | LookupScale
     description: str
 
 
@@ -135,10 +135,10 @@ def parse_port_option(text: str) -> PortRequest:
         raise CircuitcError("--port", f"expected SENSOR=PORT or SENSOR=PORT:MODE (like \"IR 0.97=S2\"), got {text!r}")
     sensor, _, rest = text.rpartition("=")
     port, _, mode = rest.partition(":")
-    sensor, port, mode = " ".join(sensor.split()), port.strip(), mode.strip() or None
+    sensor, port, mode_name = " ".join(sensor.split()), port.strip(), mode.strip() or None
     if not sensor or not port:
         raise CircuitcError("--port", f"expected SENSOR=PORT or SENSOR=PORT:MODE, got {text!r}")
-    return PortRequest(sensor, port, mode)
+    return PortRequest(sensor, port, mode_name)
 
 
 def assign(target_name: str, ports: Sequence[Port], modes: dict[str, Mode], sensors: Sequence[str],
@@ -232,10 +232,10 @@ def _match_angles(cols: list[int], angles: list[float | None], ports: list[Port]
 
     def cost(i: int, j: int) -> float:
         a = angles[i]
-        return 0.0 if a is None else angle_between(a, ports[j].angle)
+        return 0.0 if a is None else angle_between(a, cast(float, ports[j].angle))  # every port has an angle here
 
     # best[mask] after placing the first popcount(mask) columns; ties keep the lower port
-    best = {0: (0.0, ())}
+    best: dict[int, tuple[float, tuple[int, ...]]] = {0: (0.0, ())}
     for i in range(len(cols)):
         nxt: dict[int, tuple[float, tuple[int, ...]]] = {}
         for mask, (c, picks) in best.items():

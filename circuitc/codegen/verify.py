@@ -114,6 +114,7 @@ def verify(tree, task, body, *, trials: int, seed: int, steps: int | None = None
         res = evaluate_controllers(task, [ctrl], body, trials=trials, seed=seed, steps=steps, rollout=True,
                                    on_step=on_step)
         roll = res.rollout
+        assert res.poses is not None  # kept with the rollout
         runs.append(ControllerRun(name, np.asarray(roll.indices), np.asarray(res.poses[0]), res.penalty[0],
                                   res.bumps[0]))
     n_steps = runs[0].indices.shape[0]
