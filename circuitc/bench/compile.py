@@ -16,7 +16,9 @@ numbers are reported, never asserted. ``quick`` runs two small cases once.
 
 from __future__ import annotations
 
+import functools
 import time
+from typing import Callable, TypeVar
 
 from circuitc.bench import BenchRow
 from circuitc.logic.compile import compile_tree
@@ -31,13 +33,18 @@ QUICK = [(6, 20), (13, 20)]
 TREES = 5
 
 
-def _best(fn, repeat: int) -> tuple[float, object]:
-    best, result = None, None
+_T = TypeVar("_T")
+
+
+def _best(fn: Callable[[], _T], repeat: int) -> tuple[float, _T]:
+    """The fastest of *repeat* (>= 1) calls of *fn*, seconds, and the last call's result."""
+    best = None
     for _ in range(repeat):
         start = time.perf_counter()
         result = fn()
         elapsed = time.perf_counter() - start
         best = elapsed if best is None else min(best, elapsed)
+    assert best is not None, "repeat must be at least 1"
     return best, result
 
 
@@ -50,17 +57,17 @@ def run(quick: bool = False) -> list[BenchRow]:
         times, base_times, mine, base, before = [], [], 0, 0, 0
         for j in range(trees_per_case):
             tree = evolved_like(1000 * k + j, depth, atoms, outputs=2, delays=0.05)
-            seconds, compiled = _best(lambda tree=tree: compile_tree(tree), 1)
+            seconds, compiled = _best(functools.partial(compile_tree, tree), 1)
             times.append(seconds)
             mine += compiled.metrics_after["aig_ands"]
             before += compiled.metrics_before["aig_ands"]
             if use_abc:
                 aig, keys = compiled.original.to_aig()
                 blif = aig_blif(aig, [f"x{i}" for i in range(len(keys))], [f"z{i}" for i in range(len(aig.outputs))])
-                base_s, (_, stats) = _best(lambda blif=blif: abc_stats(blif, ABC_SCRIPT), 1)
+                base_s, (_, stats) = _best(functools.partial(abc_stats, blif, ABC_SCRIPT), 1)
                 base += stats.ands
             else:
-                base_s, _ = _best(lambda tree=tree: Netlist.from_tree(tree), 3)
+                base_s, _ = _best(functools.partial(Netlist.from_tree, tree), 3)
                 base += compiled.metrics_before["aig_ands"]
             base_times.append(base_s)
         goal = {20: "; goal < 1 s", 80: "; goal < 10 s"}.get(atoms, "") if depth == 13 else ""

@@ -18,9 +18,10 @@ from circuitc.body import KHEPERA
 from circuitc.codegen.netlist import compile_for_firmware
 from circuitc.evolve.evaluate import evaluate_controllers, robot_for
 from circuitc.tree import parse
-from circuitc.tasks.config import load_task
+from circuitc.tasks.config import Task, load_task
 from circuitc.transfer import enki, scenario
 from circuitc.transfer.compare import enki_robot_for, enki_seed, trial_starts
+from sim.bodies import RobotSpec
 
 #: a small avoider (turn away from what the front and side sensors see): the benchmark times the
 #: simulators, so any brain that moves about the arena will do
@@ -30,7 +31,7 @@ ENKI_NAME = "Enki (libenki 1.6.99, C++, one robot per world, 10 physics sub-step
 
 
 @functools.lru_cache(maxsize=None)
-def _program() -> tuple[enki.EnkiProgram, object, object]:
+def _program() -> tuple[enki.EnkiProgram, Task, RobotSpec]:
     """Build the Enki program of :data:`BRAIN` once a process; return it, the task and the robot."""
     tree = parse(BRAIN)
     task = load_task("obstacle-avoidance")

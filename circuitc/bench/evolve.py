@@ -28,6 +28,7 @@ import os
 import random
 import statistics
 import time
+from typing import cast
 
 import numba
 import numpy as np
@@ -60,7 +61,7 @@ def run_circuitc(sizes: dict, workers: int | None = None) -> tuple[float, float]
     try:
         start = time.perf_counter()
         result = evolve(task, seed=0, executor=executor)
-        return time.perf_counter() - start, float(result.best.fitness)
+        return time.perf_counter() - start, float(cast(float, result.best.fitness))  # a run's best is evaluated
     finally:
         executor.close()
 

@@ -14,6 +14,7 @@ Rows, all for the paper's brain (SPEC 1.1) compiled through the logic netlist:
 from __future__ import annotations
 
 import time
+from typing import cast
 
 import numpy as np
 
@@ -80,7 +81,7 @@ def run(quick: bool = False) -> list[BenchRow]:
         goal = RCX_CODE_GOAL if name == "rcx" else None
         note = f"{target.cc} {' '.join(target.core_flags)}; sections " + ", ".join(
             f"{k} {v}" for k, v in obj.sections.items())
-        rows.append(BenchRow("firmware", f"paper brain: circuit.o code bytes, {name}", float(obj.text), "B",
+        rows.append(BenchRow("firmware", f"paper brain: circuit.o code bytes, {name}", float(cast(int, obj.text)), "B",
                              float(goal) if goal else None, "512 B goal" if goal else "", higher_is_better=False,
                              note=note))
     return rows

@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from circuitc.codegen.ir import CircuitIR, Gate
+from circuitc.logic.compile import CompiledCircuit
+from circuitc.tree.interpret import SensorLayout
 
 
 @dataclass(frozen=True)
@@ -18,8 +20,8 @@ class CompiledForFirmware:
     """The IR to emit plus what the logic compiler reported about the circuit."""
 
     ir: CircuitIR
-    compiled: object
-    layout: object
+    compiled: CompiledCircuit
+    layout: SensorLayout
 
 
 def compile_for_firmware(tree, *, layout=None, simplify: bool = True, compiled=None) -> CompiledForFirmware:
