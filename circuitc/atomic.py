@@ -13,7 +13,7 @@ import os
 import sys
 import tempfile
 from pathlib import Path
-from typing import IO, Iterator
+from typing import IO, Iterator, cast
 
 from circuitc.errors import CircuitcError
 from circuitc.outputs import check_replaceable, clean_temporaries, is_stdout
@@ -29,7 +29,7 @@ def atomic_open(path: str | os.PathLike, mode: str = "w", encoding: str | None =
     """
     if is_stdout(path):
         try:
-            yield _Unclosed(sys.stdout.buffer if "b" in mode else sys.stdout)
+            yield cast(IO, _Unclosed(sys.stdout.buffer if "b" in mode else sys.stdout))  # an IO that stays open
             sys.stdout.flush()
         except BrokenPipeError:
             raise

@@ -24,7 +24,8 @@ their order, or on how a population is split into chunks.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Sequence
+from fractions import Fraction
+from typing import Any, Sequence, cast
 
 import numba
 import numpy as np
@@ -96,7 +97,7 @@ class TrialResults:
 # ----------------------------------------------------------------------------- robots
 
 def _positions(layout: SensorLayout, kind: SensorKind) -> list[float]:
-    return [float(s.position) for s in layout.sensors if s.kind is kind]
+    return [float(cast(Fraction, s.position)) for s in layout.sensors if s.kind is kind]  # positioned sensors
 
 
 def robot_for(body: Body, layout: SensorLayout, light: bool = False):
@@ -114,7 +115,7 @@ def robot_for(body: Body, layout: SensorLayout, light: bool = False):
             raise CircuitcError("brain", "positioned sensors (IR <p>) need an evolved body, not the Khepera")
         uses_light = light or any(s.kind is SensorKind.LIGHT for s in layout.sensors)
         robot = simbodies.khepera(light=uses_light)
-        cols = [s.index + (8 if s.kind is SensorKind.LIGHT else 0) for s in layout.sensors]
+        cols = [cast(int, s.index) + (8 if s.kind is SensorKind.LIGHT else 0) for s in layout.sensors]  # numbered
         return robot, cols
     if any(not s.positioned for s in layout.sensors):
         raise CircuitcError("brain", "numbered sensors (IR<k>) belong to the Khepera; an evolved body takes "
@@ -392,11 +393,11 @@ class _Accumulator:
         self.rows = np.arange(R)
         self.last_x, self.last_y = batch.x.copy(), batch.y.copy()
         self.keep = keep_poses
-        poses = batch.poses() if keep_poses else None
-        self.poses = [poses] if keep_poses else None
-        self.boxes = [batch.boxes()] if keep_poses else None
-        self.records: dict[str, list] = {} if keep_poses else None
-        self.sensors: list | None = [] if keep_poses else None  # the readings each step started from
+        # filled only when keeping poses
+        self.poses: list[np.ndarray] = [batch.poses()] if keep_poses else []
+        self.boxes: list[np.ndarray] = [batch.boxes()] if keep_poses else []
+        self.records: dict[str, list] = {}
+        self.sensors: list[np.ndarray] = []  # the readings each step started from
 
     def add(self, rec: dict, light: np.ndarray | None, raw: np.ndarray | None = None) -> None:
         self.fitness.add(rec, light)
@@ -448,5 +449,7 @@ def _make_rollout(poses: np.ndarray, boxes: np.ndarray, records: dict, batch, se
 
     stacked = {k: np.stack(v) for k, v in records.items()}
     readings = np.stack(sensors) if sensors else None
+    # a run of no steps records no command or index (None)
     return Rollout({k: v for k, v in stacked.items() if k not in ("command", "index")}, poses, boxes,
-                   stacked.get("command"), stacked.get("index"), readings, None, batch)
+                   cast(np.ndarray, stacked.get("command")), cast(np.ndarray, stacked.get("index")), readings, None,
+                   batch)

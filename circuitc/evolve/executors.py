@@ -152,7 +152,7 @@ class DaskExecutor:
         self.worker_timeout = float(worker_timeout)
         if isinstance(scheduler, Client):
             self.client, self._own = scheduler, False
-            self.address = str(scheduler.scheduler.address)
+            self.address = str(scheduler.scheduler.address)  # type: ignore[union-attr]  # a live client has one
         else:
             try:
                 self.client, self._own = Client(scheduler, timeout="20s"), True

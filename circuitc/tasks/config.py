@@ -537,7 +537,7 @@ def _robust_model(table, where: str):
     enabled = sec.get("enabled", True)
     if not isinstance(enabled, bool):
         raise sec.fail("enabled", f"must be true or false, got {enabled!r}")
-    values = {}
+    values: dict[str, Any] = {}
     for name in ROBUST_RANGES:
         if name in table:
             pair = sec.get(name)

@@ -64,6 +64,7 @@ class Penalty:
     def _add_terms(self, rows: list) -> None:
         """Add the summed term of every step of *rows* (one array ``[steps, n]`` per term)."""
         terms = self.terms()
+        assert terms is not None  # rows are summed for a function with terms only
         self.sum = _sum_terms(np.array(self.sum, dtype=np.float64), np.array([t[1] for t in terms], dtype=np.float64),
                               np.array([t[2] for t in terms]), np.stack([np.asarray(r, dtype=np.float64) for r in rows]))
 
