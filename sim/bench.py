@@ -21,6 +21,7 @@ robots (:func:`scaling_rows`).
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import time
@@ -180,7 +181,7 @@ class _Clock:
         self.wall = math.inf
         self.cpu = math.inf
 
-    def time(self, fn: Callable[[], None]) -> None:
+    def time(self, fn: Callable[[], object]) -> None:
         w, c = time.perf_counter(), time.process_time()
         fn()
         w, c = time.perf_counter() - w, time.process_time() - c
@@ -188,7 +189,7 @@ class _Clock:
             self.wall, self.cpu = w, c
 
 
-def _one_thread(fn: Callable[[], None]) -> None:
+def _one_thread(fn: Callable[[], object]) -> None:
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
@@ -204,8 +205,8 @@ def rollout_time(world, n: int, steps: int, rounds: int, warmup: int = 20) -> _C
     for _ in range(rounds):
         batch = avoider_batch(world, n)
         policy = avoider_policy(n)
-        _one_thread(lambda b=batch, p=policy: b.rollout_tables(p, warmup))
-        clock.time(lambda b=batch, p=policy: _one_thread(lambda: b.rollout_tables(p, steps)))
+        _one_thread(functools.partial(batch.rollout_tables, policy, warmup))
+        clock.time(functools.partial(_one_thread, functools.partial(batch.rollout_tables, policy, steps)))
     return clock
 
 
@@ -237,6 +238,7 @@ def stage_times(world, n: int, steps: int, warmup: int = 20) -> dict[str, float]
     obs = np.empty((n, b.m), np.int32)
     virtual = np.empty((n, b.mv), np.int32)
     index = np.zeros(n, np.int64)
+    assert P.node_kind is not None  # the avoider has gates
     value = np.zeros(len(P.node_kind), np.int64)
     cmd = np.empty((n, 2))
     bump = np.zeros(n, bool)

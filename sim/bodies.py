@@ -259,4 +259,5 @@ def robot_from_body(body, *, ir_positions: Sequence[float] = (), light_positions
     if body == "khepera":
         return khepera(**options)
     values = check_body(body)
-    return parametric_robot(**values, ir_positions=ir_positions, light_positions=light_positions, **options)
+    return parametric_robot(values["motor_time_constant"], values["wheel_radius"], values["body_size"],
+                            values["wheel_base"], ir_positions=ir_positions, light_positions=light_positions, **options)

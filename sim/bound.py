@@ -76,6 +76,7 @@ def dump_ray_tests(batch: Batch, policy: TablePolicy, steps: int) -> RayDump:
     rays, segs, circs = [], [], []
     n_rays, n_segs, n_circs = [], [], []
     index = np.zeros(n, np.int64)
+    assert policy.node_kind is not None  # a gate policy
     value = np.zeros(len(policy.node_kind), np.int64)
     for _ in range(steps):
         _policy_step(batch, policy, index, value)  # observe() runs the broad phase when due

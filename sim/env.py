@@ -80,6 +80,7 @@ class RobotEnv:
             raise RuntimeError("call reset() before step()")
         if self.batch.steps >= self.max_steps:
             raise RuntimeError(f"the episode was truncated after {self.max_steps} steps: call reset() before step()")
+        act: np.ndarray
         if isinstance(action, (int, np.integer)):
             act = np.array([int(action)], dtype=np.int64)
         else:

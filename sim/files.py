@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Callable
 
 
-def write_atomically(path: str | os.PathLike, write: Callable[[Path], None]) -> Path:
+def write_atomically(path: str | os.PathLike, write: Callable[[Path], object]) -> Path:
     """Call ``write(tmp)`` to fill a temporary file next to *path*, then rename it to *path*.
 
     Takes the target path and a function that writes the whole file at the path it is given;

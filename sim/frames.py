@@ -109,13 +109,14 @@ class FrameDrawer:
         segs = sensor_segments(self.robot, pose)
         values = np.clip(np.asarray(readings, dtype=np.float64)[:len(segs)] / 1023.0, 0.0, 1.0)
         self._rays.set_segments(list(segs))
-        self._rays.set_colors(self._cmap(0.15 + 0.85 * values))
+        self._rays.set_colors(self._cmap(0.15 + 0.85 * values))  # type: ignore[arg-type]  # RGBA rows, as matplotlib takes them
         if trail is None:
             self._trail_xy.append((x, y))
             trail = self._trail_xy
         trail = np.asarray(trail, dtype=np.float64).reshape(-1, 2)
         self._trail.set_data(trail[:, 0], trail[:, 1])
         if self._box is not None and box is not None:
+            assert self.layout.box is not None  # the box patch is drawn for a layout with a box only
             w, h = self.layout.box[2], self.layout.box[3]
             a = float(box[2]) if len(box) > 2 else self.layout.box[4]
             self._box.set_xy(rect_corners((float(box[0]), float(box[1]), w, h, a)))

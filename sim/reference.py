@@ -11,14 +11,14 @@ never its array code: every sensor, ray, surface and sub-step is an explicit Pyt
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import Sequence, cast
 
 import numpy as np
 
 from sim.bodies import RobotSpec
 from sim.core import DEFAULT_DT, DEFAULT_FRONT
 from sim.geometry import rect_edges, segment_params
-from sim.lut import load_table
+from sim.lut import IRTable, load_table
 from sim.noise import NOISE_LEVEL, VIRTUAL_CHANNEL_BASE, WHEEL_CHANNELS, robot_key, uniform_scalar
 from sim.physics import BOX_FRACTIONS, BUMP_DEPTH, CONTACT_ITERATIONS, lag_constants, substeps_for
 from sim.kernels import FLOOR_CHANNEL_BASE
@@ -125,18 +125,21 @@ class ReferenceRobot:
         self.k = substeps_for(robot.max_speed * gmax, self.dt, robot.radius, box_half, self.noise)
         self.h = self.dt / self.k
         self.lag_a, self.lag_c = lag_constants(self.h, robot.motor_time_constant)
+        self.x: float
+        self.y: float
+        self.th: float
         self.x, self.y, self.th = start if start is not None else start_pose(layout, robot.radius, seed)
         self.wl = self.wr = 0.0
         self.steps = 0
         self.front = [f for f in front_sensors if 0 <= f < len(robot.sensors)]
         self.front_n = max(len(self.front), 1)
         self.grid = layout.grid
-        self.visited = set()
+        self.visited: set[int] = set()
         self._visit()
         self._rays = [[[(s.x, s.y, math.cos(s.direction + off * s.aperture), math.sin(s.direction + off * s.aperture), w)
                         for off, w in zip(RAY_OFFSETS, self.var.weights)] for s in group]
                       for group in (robot.sensors, robot.virtual_sensors)]
-        self._seen = (-1, None)
+        self._seen: tuple[int, tuple[list[int], list[int]] | None] = (-1, None)
 
     def _set_surfaces(self, layout: Layout) -> None:
         """The layout's segments (box edges, then walls and obstacle edges), circles and box."""
@@ -191,7 +194,9 @@ class ReferenceRobot:
             x = dist / sensor.range
             if not x < 1.0:
                 continue
-            value = self.ir_table.lookup_scalar(x, cos) if sensor.model == "lut" else analytic_response_scalar(x)
+            # a look-up-table sensor implies the table is loaded (__init__)
+            value = (cast(IRTable, self.ir_table).lookup_scalar(x, cos) if sensor.model == "lut"
+                     else analytic_response_scalar(x))
             best = max(best, value * weight)
         return best
 
@@ -215,8 +220,9 @@ class ReferenceRobot:
 
     def observe(self) -> tuple[list[int], list[int]]:
         """Return ``(readings, virtual readings)``: raw 0 ... 1023 ints of this step (read once per step)."""
-        if self._seen[0] == self.steps:
-            return self._seen[1]
+        step, seen = self._seen
+        if step == self.steps and seen is not None:
+            return seen
         c, s = math.cos(self.th), math.sin(self.th)
         segs, circles = self._body_surfaces(c, s)
         out = []
@@ -329,7 +335,7 @@ class ReferenceRobot:
         robot = self.robot
         if isinstance(action, (int, np.integer)):
             index = int(action)
-            left, right = self.table[index]
+            left, right = cast(list, self.table)[index]  # an index needs a motor table
         else:
             index = -1
             left, right = (min(max(float(v), -1.0), 1.0) for v in action)

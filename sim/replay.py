@@ -64,6 +64,7 @@ class Replay:
         lo = [xs.min() - reach, ys.min() - reach]
         hi = [xs.max() + reach, ys.max() + reach]
         if self.boxes is not None:
+            assert self.layout.box is not None  # box positions are kept for a layout with a box only
             half = 0.5 * max(self.layout.box[2], self.layout.box[3]) + reach
             lo = [min(lo[0], self.boxes[:, 0].min() - half), min(lo[1], self.boxes[:, 1].min() - half)]
             hi = [max(hi[0], self.boxes[:, 0].max() + half), max(hi[1], self.boxes[:, 1].max() + half)]
@@ -131,7 +132,9 @@ def write_replay(replay: Replay, path, *, fps: float | None = None, size: tuple[
     from sim.frames import FrameDrawer
 
     drawer = FrameDrawer(replay.robot, replay.layout, size=size, bounds=replay.view())
-    writer = animation.PillowWriter(fps=fps) if suffix == ".gif" else animation.FFMpegWriter(fps=fps, codec="libx264")
+    # matplotlib takes a float frame rate (the stubs say int): 1 / dt need not be whole
+    writer = (animation.PillowWriter(fps=fps) if suffix == ".gif"  # type: ignore[arg-type]
+              else animation.FFMpegWriter(fps=fps, codec="libx264"))  # type: ignore[arg-type]
 
     def frame(t):
         box = replay.boxes[t] if replay.boxes is not None else None

@@ -70,6 +70,7 @@ def run(batch: Batch, policy: Callable[[np.ndarray], np.ndarray], steps: int, *,
     for t in range(T):
         raw = batch.observe()
         if record_sensors:
+            assert sensors is not None and virtual is not None
             sensors[t] = raw
             virtual[t] = batch.virtual_readings()
         rec = batch.step(policy(raw))

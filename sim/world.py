@@ -13,7 +13,7 @@ import math
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, cast
 
 from sim import geometry as geo
 from sim.errors import SimConfigError
@@ -312,7 +312,7 @@ def _parse_start(item, where: str, bounds, box) -> StartSpec:
         if box is None:
             raise SimConfigError(f"{where}.around_box", "this world has no box")
         around = _interval(item["around_box"], f"{where}.around_box", lo=0.0)
-    return StartSpec(region, heading, clearance, around)
+    return StartSpec(cast(tuple[float, float, float, float], region), heading, clearance, around)
 
 
 def _parse_random(item, where: str, bounds) -> RandomObstacles:
@@ -336,7 +336,8 @@ def _parse_random(item, where: str, bounds) -> RandomObstacles:
     seed = item.get("seed")
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
         raise SimConfigError(f"{where}.seed", f"must be a whole number >= 0, got {seed!r}")
-    return RandomObstacles((int(count[0]), int(count[1])), tuple(shapes), radius, size, region, clearance, seed)
+    return RandomObstacles((int(count[0]), int(count[1])), tuple(shapes), radius, size,
+                           cast(tuple[float, float, float, float], region), clearance, seed)
 
 
 def _draw_obstacles(ro: RandomObstacles, rng, walls, circles: list, rects: list, box) -> None:
@@ -360,13 +361,13 @@ def _draw_obstacles(ro: RandomObstacles, rng, walls, circles: list, rects: list,
             else:
                 w, h = float(rng.uniform(*ro.size)), float(rng.uniform(*ro.size))
                 half = 0.5 * math.hypot(w, h)
-                cand = (float(rng.uniform(x0 + half, x1 - half)) if x1 - x0 > 2 * half else 0.5 * (x0 + x1),
+                rect = (float(rng.uniform(x0 + half, x1 - half)) if x1 - x0 > 2 * half else 0.5 * (x0 + x1),
                         float(rng.uniform(y0 + half, y1 - half)) if y1 - y0 > 2 * half else 0.5 * (y0 + y1),
                         w, h, float(rng.uniform(0.0, math.pi)))
-                grown = (cand[0], cand[1], w + 2 * ro.clearance, h + 2 * ro.clearance, cand[4])
+                grown_rect = (rect[0], rect[1], w + 2 * ro.clearance, h + 2 * ro.clearance, rect[4])
                 others = rects + ([box] if box is not None else [])
-                if not geo.rect_overlaps(grown, walls, circles, others):
-                    rects.append(cand)
+                if not geo.rect_overlaps(grown_rect, walls, circles, others):
+                    rects.append(rect)
                     break
 
 
@@ -386,6 +387,7 @@ def start_pose(layout: Layout, radius: float, seed, *, tries: int = 10000) -> tu
     x0, y0, x1, y1 = st.region
     for _ in range(tries):
         if st.around_box is not None:
+            assert layout.box is not None  # parse_world refuses around_box without a box
             d = float(rng.uniform(*st.around_box))
             a = float(rng.uniform(-math.pi, math.pi))
             x, y = layout.box[0] + d * math.cos(a), layout.box[1] + d * math.sin(a)
