@@ -14,7 +14,7 @@ are saturated) or, with a motor table, an integer index into its rows of (left, 
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import Sequence, TypeVar
 
 import numba
 import numpy as np
@@ -49,10 +49,13 @@ _NO_BOUNDS = np.zeros(1)
 _NO_TERMS = (0, np.zeros(3, dtype=np.int64), np.zeros(3), np.zeros(3, dtype=bool))  # rollout_tables sums nothing
 
 
-def _groups(items: Sequence) -> list[tuple[object, np.ndarray]]:
+_T = TypeVar("_T")
+
+
+def _groups(items: Sequence[_T]) -> list[tuple[_T, np.ndarray]]:
     """Return ``(item, indices)`` for each distinct object in *items* (by identity), in order of
     first appearance: batches share bodies, layouts and tables, so each is packed once."""
-    at: dict[int, tuple[object, list[int]]] = {}
+    at: dict[int, tuple[_T, list[int]]] = {}
     for i, item in enumerate(items):
         entry = at.get(id(item))
         if entry is None:
@@ -176,6 +179,10 @@ class Batch:
     and motor models, drawn from each robot's seed), or None for the plain model.
     """
 
+    #: the readings of step ``_obs_step`` (set by :meth:`observe`)
+    _obs: np.ndarray
+    _virtual: np.ndarray
+
     def __init__(self, robots, worlds, seeds, *, motor_table=None, dt: float = DEFAULT_DT,
                  start_poses=None, front_sensors: Sequence[int] = DEFAULT_FRONT, ir_table=None,
                  noise: float = NOISE_LEVEL, robust: RobustModel | None = None):
@@ -207,11 +214,11 @@ class Batch:
         """The [n, 3] start poses: *start_poses* checked, else each robot's drawn from its seed."""
         n = self.n
         if start_poses is None:
-            poses = [start_pose(lay, r.radius, seed) for lay, r, seed in zip(self.layouts, self.robots, self.seeds)]
-        else:
-            poses = np.asarray(start_poses, dtype=np.float64)
-            if poses.shape != (n, 3) or not np.all(np.isfinite(poses)):
-                raise ValueError(f"start_poses must be a finite [{n}, 3] array of (x, y, heading)")
+            drawn = [start_pose(lay, r.radius, seed) for lay, r, seed in zip(self.layouts, self.robots, self.seeds)]
+            return np.asarray(drawn, dtype=np.float64).reshape(n, 3)
+        poses = np.asarray(start_poses, dtype=np.float64)
+        if poses.shape != (n, 3) or not np.all(np.isfinite(poses)):
+            raise ValueError(f"start_poses must be a finite [{n}, 3] array of (x, y, heading)")
         return np.asarray(poses, dtype=np.float64).reshape(n, 3)
 
     def _init_state(self) -> None:
@@ -537,7 +544,7 @@ class Batch:
         touched = np.zeros((steps, n), dtype=bool)
         index = np.zeros((steps, n), dtype=np.int64)
         self._rollout(policy, steps, rec, bump, touched, index, _NO_TERMS, np.zeros((0, 3)))
-        out = {name: rec[:, k] for k, name in enumerate(kernels.RECORD_ROWS)}
+        out: dict[str, np.ndarray] = {name: rec[:, k] for k, name in enumerate(kernels.RECORD_ROWS)}
         out.update(bump=bump, box_contact=touched, index=index)
         return out
 
