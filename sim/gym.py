@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import os
 import sys
-from typing import Any, Callable, Mapping
+from typing import TYPE_CHECKING, Any, Callable, Mapping
 
 import numpy as np
 
@@ -49,6 +49,9 @@ from sim.noise import NOISE_LEVEL
 from sim.rollout import RECORD_NAMES
 from sim.single import SingleRobot
 from sim.world import load_world
+
+if TYPE_CHECKING:  # matplotlib loads only when rendering
+    from sim.frames import FrameDrawer
 
 Penalty = Callable[[Mapping[str, np.ndarray], np.ndarray], np.ndarray]
 PenaltyFactory = Callable[[int], Penalty]
@@ -106,7 +109,9 @@ class _Setup:
         self.dt = float(dt)
         self.options = dict(front_sensors=front_sensors, ir_table=ir_table, noise=noise)
         self.observation_space = spaces.Box(0, 1023, (len(robot.sensors),), np.int32)
+        self.action_space: spaces.Discrete | spaces.Box
         if self.discrete:
+            assert self.motor_table is not None  # refused above
             self.action_space = spaces.Discrete(len(self.motor_table))
         else:
             self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
@@ -156,9 +161,9 @@ class SimEnv(gymnasium.Env):
         self.batch: Batch | None = None
         self._robot: SingleRobot | None = None
         self._penalty: Penalty | None = None
-        self._drawer = None
-        self._window = None
-        self._last_word = None
+        self._drawer: FrameDrawer | None = None
+        self._window: tuple[Any, Any] | None = None  # (figure, image) of the human window
+        self._last_word: int | None = None
 
     @property
     def robot(self) -> RobotSpec:
@@ -192,8 +197,8 @@ class SimEnv(gymnasium.Env):
         *info* holds the step's records (``max_ir``, ``v``, ``w``, ``bump``, ... as floats),
         ``penalty`` (= -reward) and ``pose`` after the step.
         """
-        robot = self._robot
-        if robot is None:
+        robot, penalty = self._robot, self._penalty
+        if robot is None or penalty is None:
             raise gymnasium.error.ResetNeeded("call reset() before step()")
         if robot.steps >= self._setup.max_steps:
             raise gymnasium.error.ResetNeeded(f"the episode was truncated after {self._setup.max_steps} steps: "
@@ -206,8 +211,8 @@ class SimEnv(gymnasium.Env):
             a = np.asarray(action, dtype=np.float64).reshape(2)
             robot.step_wheels(float(a[0]), float(a[1]))
         info: dict[str, Any] = robot.record_values()  # plain floats: the penalty's arithmetic is the same
-        pen = self._penalty(info, raw)
-        pen = float(pen if np.ndim(pen) == 0 else np.asarray(pen).reshape(-1)[0])
+        value = penalty(info, raw)
+        pen = float(value if np.ndim(value) == 0 else np.asarray(value).reshape(-1)[0])
         obs = robot.observation().copy()
         truncated = robot.steps >= self._setup.max_steps
         for name in ("bump", "box_contact"):
@@ -234,13 +239,14 @@ class SimEnv(gymnasium.Env):
     def _frame(self) -> np.ndarray:
         from sim.frames import FrameDrawer  # matplotlib, only when rendering
 
-        b = self.batch
+        b, robot = self.batch, self._robot
+        assert b is not None and robot is not None  # render() checks reset() came first
         if self._drawer is None:
             self._drawer = FrameDrawer(b.robots[0], b.layouts[0])
         box = (b.bcx[0], b.bcy[0], float(np.arctan2(b.bsin[0], b.bcos[0]))) if b.has_box[0] else None
         visited = b.visited[0][:int(b.grid_n[0].prod())] if b.layouts[0].grid is not None else None
-        caption = f"step {self._robot.steps}" + (f"  word {self._last_word}" if self._last_word is not None else "")
-        self._drawer.draw(b.poses()[0], self._robot.observation(), box=box, visited=visited, caption=caption)
+        caption = f"step {robot.steps}" + (f"  word {self._last_word}" if self._last_word is not None else "")
+        self._drawer.draw(b.poses()[0], robot.observation(), box=box, visited=visited, caption=caption)
         return self._drawer.rgb()
 
     def _show(self, frame: np.ndarray) -> None:
@@ -330,7 +336,7 @@ class SimVectorEnv(VectorEnv):
         return {"pose": batch.poses(), "robot_seed": np.asarray(robot_seeds, dtype=np.int64)}
 
     def _observations(self) -> np.ndarray:
-        obs = np.empty((self.num_envs, self.single_observation_space.shape[0]), dtype=np.int32)
+        obs = np.empty((self.num_envs, len(self._setup.robot.sensors)), dtype=np.int32)  # the observation space's width
         for c in self._cohorts:
             rows = np.flatnonzero(c.live)
             obs[c.slots[rows]] = c.batch.observe()[rows]
@@ -343,6 +349,7 @@ class SimVectorEnv(VectorEnv):
         for ``SyncVectorEnv``. ``options["start_pose"]`` fixes every start pose.
         """
         n = self.num_envs
+        seeds: list[int | None]
         if seed is None:
             seeds = [None] * n
         elif isinstance(seed, (int, np.integer)):
