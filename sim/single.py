@@ -15,6 +15,7 @@ the buffer's views. Stepping it directly afterwards is not supported.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numba import carray, types
@@ -74,12 +75,16 @@ WHEELS = -1
 # Row k of the slot table is (byte offset, size, shape...). A slot's array is made from the
 # buffer's address (numba.carray: no reference count, no reshape checks), a few nanoseconds
 # each; the buffer outlives every call, as the SingleRobot that owns it does.
-@intrinsic
-def _address(typingctx, addr):
-    """The integer *addr* as a void pointer."""
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], cgutils.voidptr_t)
-    return types.voidptr(types.intp), codegen
+if TYPE_CHECKING:  # how compiled code calls it (mypy cannot see through numba's intrinsic)
+    def _address(addr: int) -> Any:
+        """The integer *addr* as a void pointer."""
+else:
+    @intrinsic
+    def _address(typingctx, addr):
+        """The integer *addr* as a void pointer."""
+        def codegen(context, builder, signature, args):
+            return builder.inttoptr(args[0], cgutils.voidptr_t)
+        return types.voidptr(types.intp), codegen
 
 
 @_inline
