@@ -33,9 +33,10 @@ def test_box_pusher_keeps_the_box_moving():
     assert (res.box_distance[0] > 1.0).sum() >= 80
 
 
-def test_explorer_covers_most_squares():
+def test_explorer_covers_most_squares_safely():
     _, _, res = _run("exploration")
-    assert res.coverage[0].mean() >= 0.70
+    assert res.coverage[0].mean() >= 0.80
+    assert res.successes[0] >= 80
 
 
 @pytest.mark.slow

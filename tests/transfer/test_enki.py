@@ -132,5 +132,5 @@ def test_the_shipped_robots_in_enki():
         figures[name] = transfer(ctl.tree, ctl.body, task, trials=100, seed=1, poses=False).as_dict()
     oa = figures["obstacle-avoidance"]
     assert oa["enki"]["bump_free"] >= 95
-    assert figures["exploration"]["enki"]["mean_coverage"] >= 0.65
+    assert figures["exploration"]["enki"]["mean_coverage"] >= 0.80
     assert figures["coevolve-obstacle-avoidance"]["enki"]["bump_free"] >= 90
