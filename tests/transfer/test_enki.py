@@ -9,12 +9,14 @@ import os
 import numpy as np
 import pytest
 
+from circuitc.body import KHEPERA
 from circuitc.cli.inputs import load_controller
 from circuitc.cli.main import main
 from circuitc.codegen.netlist import compile_for_firmware
 from circuitc.tasks.config import load_task
 from circuitc.transfer import enki, scenario
 from circuitc.transfer.compare import transfer
+from circuitc.tree.parser import parse
 from sim.world import load_world
 
 AVOIDER = "examples/evolved-obstacle-avoidance.json"
@@ -87,6 +89,22 @@ def test_transfer_runs_are_deterministic_and_match_circuitcs_starts():
     np.testing.assert_allclose(a.enki.poses[:, 0], a.circuitc.poses[:, 0], atol=1e-8)
     c = transfer(ctl.tree, ctl.body, task, trials=3, seed=6, steps=60)
     assert not np.array_equal(c.enki.poses, a.enki.poses)
+
+
+def test_both_count_distance_as_the_path_driven_at_the_firmwares_speed():
+    require_enki()
+    # a brain whose outputs are always 0: word 0, full speed forward, in a 3 m arena
+    never = "(AND (> IR{k} 0.5) (> 0.5 IR{k}))"
+    tree = parse("(PROG " + " ".join(never.format(k=k) for k in (2, 3, 4)) + ")")
+    task = load_task("obstacle-avoidance")
+    rep = transfer(tree, KHEPERA, task, trials=12, seed=3, steps=40, poses=False,
+                   world={"name": "open", "arena": [3.0, 3.0]})
+    clear = (rep.circuitc.bumps == 0) & (rep.enki.bumps == 0)
+    assert clear.sum() >= 8
+    # the firmware's forward row is 9 BIOS units of 8 mm/s (75/8 rounded): 7.2 cm/s, 40 steps of 0.1 s
+    assert rep.enki.distance[clear].mean() == pytest.approx(40 * 0.1 * 0.072, rel=0.01)
+    # circuitc's 7.5 cm/s, its speed gain drawn about 1 and its motor lag on the first step
+    assert rep.circuitc.distance[clear].mean() == pytest.approx(rep.enki.distance[clear].mean(), rel=0.05)
 
 
 def test_transfer_cli_json_and_plot(tmp_path, capsys):
