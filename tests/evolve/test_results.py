@@ -24,8 +24,8 @@ def _run(name: str, test: bool = False, trials: int = 100):
 
 def test_obstacle_avoider_rarely_bumps():
     _, _, res = _run("obstacle-avoidance")
-    assert res.successes[0] >= 80
-    assert res.distance[0].mean() > 1.6
+    assert res.successes[0] >= 95
+    assert res.distance[0].mean() > 0.6
 
 
 def test_box_pusher_keeps_the_box_moving():

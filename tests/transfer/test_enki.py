@@ -17,6 +17,10 @@ from circuitc.tasks.config import load_task
 from circuitc.transfer import enki, scenario
 from circuitc.transfer.compare import transfer
 from circuitc.tree.parser import parse
+import dataclasses
+
+from sim.bodies import khepera
+from sim.core import Batch
 from sim.world import load_world
 
 AVOIDER = "examples/evolved-obstacle-avoidance.json"
@@ -67,6 +71,29 @@ def test_the_library_keeps_a_stale_reading_and_the_program_clears_it(program):
     assert stale[0] == fresh[0] == pytest.approx(scenario.ir_response(4.0))
     assert stale[1] == pytest.approx(stale[0])  # libenki 1.6.99: the wall is 26 cm away, the value stays
     assert fresh[1] == 0.0
+
+
+def _circuitc_front(model, s_cm):
+    """circuitc's front pair (IR2, IR3) facing a wall *s_cm* from the Khepera's edge, noise off."""
+    x = 0.6 - khepera().radius - s_cm / 100.0 - 1e-6
+    b = Batch(khepera(light=False), {"name": "wall", "arena": [0.6, 0.6]}, [1], start_poses=[(x, 0.3, 0.0)],
+              noise=0.0, robust=model)
+    return b.observe()[0][[2, 3]].astype(float)
+
+
+@pytest.mark.parametrize("s_cm", [1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0])
+def test_the_avoiders_robust_ranges_hold_enkis_reading(program, s_cm):
+    # Enki's front sensors sit 1 cm inside its 2.6 cm body: a wall s from the edge is s + 1 cm away
+    got = _front_reading(program, [s_cm + 1.0])[0]
+    assert got == pytest.approx(scenario.ir_response(s_cm + 1.0))
+    r = load_task("obstacle-avoidance").robust
+    low = dataclasses.replace(r, ir_offset=(r.ir_offset[0],) * 2, ir_floor=0.0, ir_gain=(r.ir_gain[0],) * 2,
+                              ir_range=(r.ir_range[0],) * 2, ir_curve=(r.ir_curve[1],) * 2)
+    high = dataclasses.replace(r, ir_offset=(r.ir_offset[1],) * 2, ir_floor=0.0, ir_gain=(r.ir_gain[1],) * 2,
+                               ir_range=(r.ir_range[1],) * 2, ir_curve=(r.ir_curve[0],) * 2)
+    # the weakest and the strongest sensor the task draws (less and more the floor's noise)
+    assert (_circuitc_front(low, s_cm) - r.ir_floor < got).all()
+    assert (got < _circuitc_front(high, s_cm) + r.ir_floor).all()
 
 
 def test_missing_enki_is_one_line_naming_the_package(monkeypatch, capsys, tmp_path):
@@ -149,6 +176,7 @@ def test_the_shipped_robots_in_enki():
         task = load_task(name).for_individual(ctl.individual.extra)
         figures[name] = transfer(ctl.tree, ctl.body, task, trials=100, seed=1, poses=False).as_dict()
     oa = figures["obstacle-avoidance"]
-    assert oa["enki"]["bump_free"] >= 95
+    assert oa["enki"]["bump_free"] >= 95 and oa["circuitc"]["bump_free"] >= 95
+    assert 0.9 <= oa["distance_ratio"] <= 1.1  # Enki's distance within 10 % of circuitc's
     assert figures["exploration"]["enki"]["mean_coverage"] >= 0.65
     assert figures["coevolve-obstacle-avoidance"]["enki"]["bump_free"] >= 90
