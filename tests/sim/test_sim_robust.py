@@ -61,17 +61,17 @@ def test_gain_and_offset_scale_readings_as_stated(pose):
 
 
 @settings(max_examples=25, deadline=None)
-@given(poses, st.sampled_from(["curve", "range", "aperture", "weights"]))
+@given(poses, st.sampled_from(["curve", "range", "side", "weights"]))
 def test_each_ir_variation_moves_readings_the_stated_way(pose, which):
     base = _ir(WALLED, None, pose, noise=0.0)
     up = {"curve": RobustModel(ir_curve=(0.5, 0.5)),       # response ** 0.5 >= response
           "range": RobustModel(ir_range=(1.5, 1.5)),        # a longer range reads more
-          "aperture": RobustModel(ray_side_weight=(1.0, 1.0)),  # heavier side rays
+          "side": RobustModel(ray_side_weight=(1.0, 1.0)),  # heavier side rays
           "weights": RobustModel(ray_centre_weight=(1.0, 1.0), ray_side_weight=(1.0, 1.0))}[which]
     got = _ir(WALLED, up, pose, noise=0.0)
     assert np.all(got >= base)
     down = {"curve": RobustModel(ir_curve=(2.0, 2.0)), "range": RobustModel(ir_range=(0.8, 0.8)),
-            "aperture": RobustModel(ray_side_weight=(0.3, 0.3)),
+            "side": RobustModel(ray_side_weight=(0.3, 0.3)),
             "weights": RobustModel(ray_centre_weight=(0.3, 0.3), ray_side_weight=(0.3, 0.3))}[which]
     assert np.all(_ir(WALLED, down, pose, noise=0.0) <= base)
 
