@@ -9,12 +9,18 @@ import os
 import numpy as np
 import pytest
 
+from circuitc.body import KHEPERA
 from circuitc.cli.inputs import load_controller
 from circuitc.cli.main import main
 from circuitc.codegen.netlist import compile_for_firmware
 from circuitc.tasks.config import load_task
 from circuitc.transfer import enki, scenario
 from circuitc.transfer.compare import transfer
+from circuitc.tree.parser import parse
+import dataclasses
+
+from sim.bodies import khepera
+from sim.core import Batch
 from sim.world import load_world
 
 AVOIDER = "examples/evolved-obstacle-avoidance.json"
@@ -67,6 +73,29 @@ def test_the_library_keeps_a_stale_reading_and_the_program_clears_it(program):
     assert fresh[1] == 0.0
 
 
+def _circuitc_front(model, s_cm):
+    """circuitc's front pair (IR2, IR3) facing a wall *s_cm* from the Khepera's edge, noise off."""
+    x = 0.6 - khepera().radius - s_cm / 100.0 - 1e-6
+    b = Batch(khepera(light=False), {"name": "wall", "arena": [0.6, 0.6]}, [1], start_poses=[(x, 0.3, 0.0)],
+              noise=0.0, robust=model)
+    return b.observe()[0][[2, 3]].astype(float)
+
+
+@pytest.mark.parametrize("s_cm", [1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0])
+def test_the_avoiders_robust_ranges_hold_enkis_reading(program, s_cm):
+    # Enki's front sensors sit 1 cm inside its 2.6 cm body: a wall s from the edge is s + 1 cm away
+    got = _front_reading(program, [s_cm + 1.0])[0]
+    assert got == pytest.approx(scenario.ir_response(s_cm + 1.0))
+    r = load_task("obstacle-avoidance").robust
+    low = dataclasses.replace(r, ir_offset=(r.ir_offset[0],) * 2, ir_floor=0.0, ir_gain=(r.ir_gain[0],) * 2,
+                              ir_range=(r.ir_range[0],) * 2, ir_curve=(r.ir_curve[1],) * 2)
+    high = dataclasses.replace(r, ir_offset=(r.ir_offset[1],) * 2, ir_floor=0.0, ir_gain=(r.ir_gain[1],) * 2,
+                               ir_range=(r.ir_range[1],) * 2, ir_curve=(r.ir_curve[0],) * 2)
+    # the weakest and the strongest sensor the task draws (less and more the floor's noise)
+    assert (_circuitc_front(low, s_cm) - r.ir_floor < got).all()
+    assert (got < _circuitc_front(high, s_cm) + r.ir_floor).all()
+
+
 def test_missing_enki_is_one_line_naming_the_package(monkeypatch, capsys, tmp_path):
     monkeypatch.setattr(enki, "ENKI_HEADER", tmp_path / "absent.h")
     assert main(["transfer", AVOIDER, "--trials", "1"]) == 2
@@ -87,6 +116,22 @@ def test_transfer_runs_are_deterministic_and_match_circuitcs_starts():
     np.testing.assert_allclose(a.enki.poses[:, 0], a.circuitc.poses[:, 0], atol=1e-8)
     c = transfer(ctl.tree, ctl.body, task, trials=3, seed=6, steps=60)
     assert not np.array_equal(c.enki.poses, a.enki.poses)
+
+
+def test_both_count_distance_as_the_path_driven_at_the_firmwares_speed():
+    require_enki()
+    # a brain whose outputs are always 0: word 0, full speed forward, in a 3 m arena
+    never = "(AND (> IR{k} 0.5) (> 0.5 IR{k}))"
+    tree = parse("(PROG " + " ".join(never.format(k=k) for k in (2, 3, 4)) + ")")
+    task = load_task("obstacle-avoidance")
+    rep = transfer(tree, KHEPERA, task, trials=12, seed=3, steps=40, poses=False,
+                   world={"name": "open", "arena": [3.0, 3.0]})
+    clear = (rep.circuitc.bumps == 0) & (rep.enki.bumps == 0)
+    assert clear.sum() >= 8
+    # the firmware's forward row is 9 BIOS units of 8 mm/s (75/8 rounded): 7.2 cm/s, 40 steps of 0.1 s
+    assert rep.enki.distance[clear].mean() == pytest.approx(40 * 0.1 * 0.072, rel=0.01)
+    # circuitc's 7.5 cm/s, its speed gain drawn about 1 and its motor lag on the first step
+    assert rep.circuitc.distance[clear].mean() == pytest.approx(rep.enki.distance[clear].mean(), rel=0.05)
 
 
 def test_transfer_cli_json_and_plot(tmp_path, capsys):
@@ -131,6 +176,7 @@ def test_the_shipped_robots_in_enki():
         task = load_task(name).for_individual(ctl.individual.extra)
         figures[name] = transfer(ctl.tree, ctl.body, task, trials=100, seed=1, poses=False).as_dict()
     oa = figures["obstacle-avoidance"]
-    assert oa["enki"]["bump_free"] >= 95
+    assert oa["enki"]["bump_free"] >= 95 and oa["circuitc"]["bump_free"] >= 95
+    assert 0.9 <= oa["distance_ratio"] <= 1.1  # Enki's distance within 10 % of circuitc's
     assert figures["exploration"]["enki"]["mean_coverage"] >= 0.80
     assert figures["coevolve-obstacle-avoidance"]["enki"]["bump_free"] >= 90
