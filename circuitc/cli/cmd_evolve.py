@@ -70,19 +70,25 @@ def register(subparsers) -> None:
     p.set_defaults(func=run_experiment)
 
     p = subparsers.add_parser(
-        "coupling", help="the paper's Table 1: the evolved brain on a grid of bodies",
-        description="Run the brain of FILE on its own body and on a grid of other bodies (body size x wheel base x "
-                    "wheel radius levels), each for --trials trials from different starts in changed environments "
-                    "(the task's test world), and count the successes: trials with no bump at all.")
+        "coupling", help="the paper's Table 1: the evolved brain on its body and on other bodies",
+        description="Run the brain of FILE on its own body and on other bodies, each for --trials trials from "
+                    "different starts in changed environments (the task's test world), and count the successes: "
+                    "trials with no bump at all. The paper layout (the default) changes one and two body "
+                    "parameters at a time and adds the paper's cases a-e, whose trajectories --out draws (Fig. 10); "
+                    "the grid layout (or any of --sizes, --bases, --radii) runs every combination of levels.")
     p.add_argument("file", help="an individual .json with an evolved body")
     p.add_argument("--task", help="the task (default: the individual's)")
     p.add_argument("--trials", type=int, metavar="N", help="trials per body (default: the task's test.trials, 100)")
     p.add_argument("--steps", type=int, metavar="N", help="time steps per trial (default: the task's)")
     p.add_argument("--seed", type=options.seed, default=0, metavar="S", help="seed of the test trials (default: 0)")
-    p.add_argument("--sizes", metavar="LIST", help="body sizes, cm (default: evolved, 17.5, 25)")
-    p.add_argument("--bases", metavar="LIST", help="wheel bases, cm (default: 8, the smallest buildable; evolved; = body size)")
-    p.add_argument("--radii", metavar="LIST", help="wheel radii, cm (default: 1, 2, 3, evolved)")
-    p.add_argument("--out", metavar="DIR", type=options.output_folder, help="write coupling.md and coupling.json there")
+    p.add_argument("--layout", choices=("paper", "grid"),
+                   help="the bodies: 'paper' (Table 1's structure, the default) or 'grid' (the default with --sizes, "
+                        "--bases or --radii)")
+    p.add_argument("--sizes", metavar="LIST", help="grid: body sizes, cm (default: evolved, 17.5, 25)")
+    p.add_argument("--bases", metavar="LIST", help="grid: wheel bases, cm (default: 8, the smallest buildable; evolved; = body size)")
+    p.add_argument("--radii", metavar="LIST", help="grid: wheel radii, cm (default: 1, 2, 3, evolved)")
+    p.add_argument("--out", metavar="DIR", type=options.output_folder,
+                   help="write coupling.md and coupling.json there (paper layout: and trajectory-*.png)")
     p.add_argument("--force", action="store_true", help="write into --out even when it holds files this command did not make")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     bounds.add_options(p)
@@ -304,7 +310,8 @@ def _levels(text: str | None, option: str):
 
 def run_coupling(args) -> int:
     """Print the coupling table (Markdown, or JSON) and write it to --out."""
-    from circuitc.evolve.coupling import coupling_table, table_markdown, write_outputs
+    from circuitc.body import BodyPlan
+    from circuitc.evolve.coupling import case_trajectories, coupling_table, paper_bodies, table_markdown, write_outputs
     from circuitc.individual import load_individual
     from circuitc.tasks.config import load_task
 
@@ -324,17 +331,30 @@ def run_coupling(args) -> int:
     if trials < 1:
         raise CircuitcError("--trials", f"must be a whole number >= 1, got {trials}")
     levels = [_levels(getattr(args, k), f"--{k}") for k in ("sizes", "bases", "radii")]
-    bodies = 1
-    for given, default in zip(levels, (3, 3, 4)):
-        bodies *= len(given) if given is not None else default
+    given = any(x is not None for x in levels)
+    layout = args.layout or ("grid" if given else "paper")
+    if layout == "paper" and given:
+        raise CircuitcError("--layout", "--sizes, --bases and --radii give the levels of the grid layout, not the "
+                                        "paper's")
+    if layout == "paper":
+        if not isinstance(ind.body, BodyPlan):
+            raise CircuitcError("coupling", "the individual has the fixed Khepera body; the coupling test needs an "
+                                            "evolved body plan")
+        bodies = len(paper_bodies(ind.body))
+    else:
+        bodies = 1
+        for level, default in zip(levels, (3, 3, 4)):
+            bodies *= len(level) if level is not None else default
     bounds.check(bounds.estimate(bodies * trials, task.steps, sizes=f"{bodies} bodies x {trials} trials x {task.steps} steps"),
                  "coupling", args.max_memory, args.max_hours)
-    table = coupling_table(task, ind, trials=trials, seed=args.seed, sizes=_levels(args.sizes, "--sizes"),
-                           bases=_levels(args.bases, "--bases"), radii=_levels(args.radii, "--radii"))
+    table = coupling_table(task, ind, trials=trials, seed=args.seed, sizes=levels[0], bases=levels[1],
+                           radii=levels[2], layout=layout)
     # printed before the folder is written: a failure to print leaves no folder
     sys.stdout.write(json.dumps(table, indent=2) + "\n" if args.json else table_markdown(table))
     sys.stdout.flush()
     if folder is not None:
         with folder:
             write_outputs(table, args.out)
+            if layout == "paper":
+                case_trajectories(task, ind, table, args.out)
     return 0

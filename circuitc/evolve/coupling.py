@@ -6,9 +6,20 @@ from different start poses in changed environments (the task's test world, whose
 are drawn anew for every trial). A trial succeeds when the robot never bumps. The paper found
 the evolved body best (100 %).
 
-Default levels: body size {evolved, 17.5, 25} cm; wheel base {the 8 cm floor, evolved, equal to the body
-size}; wheel radius {1, 2, 3 cm, evolved}. Levels that break a bound (a wheel base larger
-than the body) are left out.
+Two layouts of bodies:
+
+* ``paper`` (:func:`paper_bodies`, the default), the structure of the paper's Table 1: the evolved
+  body, bodies with one parameter changed (body size, wheel base, wheel radius), bodies with two
+  changed, and the five bodies the paper discusses by letter -- (a) a much wider wheel base with
+  small wheels, (b) an enlarged body and wheel base, (c, d, e) a large body with large wheels on a
+  medium, small and wide wheel base. Each row says what changed and its case letter.
+* ``grid`` (:func:`body_grid`): every combination of body size, wheel base and wheel radius levels.
+  Default levels: body size {evolved, 17.5, 25} cm; wheel base {the 8 cm floor, evolved, equal to
+  the body size}; wheel radius {1, 2, 3 cm, evolved}. Levels that break a bound (a wheel base
+  larger than the body) are left out.
+
+:func:`case_trajectories` draws one trial of the evolved body and of each lettered case (the
+paper's Fig. 10).
 """
 
 from __future__ import annotations
@@ -16,6 +27,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 from typing import Sequence
+
+import numpy as np
 
 from circuitc import atomic
 from circuitc.body import BOUNDS, BodyPlan, check_body_plan
@@ -61,26 +74,109 @@ def body_grid(evolved: BodyPlan, sizes: Sequence | None = None, bases: Sequence 
     return sorted(out.values(), key=lambda p: (p.body_size, p.wheel_base, p.wheel_radius))
 
 
+#: the body genes the coupling test varies (every body keeps the evolved motor time constant)
+VARIED = ("body_size", "wheel_base", "wheel_radius")
+#: what the paper says each lettered case is (section 5.2, Fig. 10)
+CASES = {
+    "a": "much wider wheel base, small wheels",
+    "b": "enlarged body and wheel base",
+    "c": "large body, medium wheel base, large wheels",
+    "d": "large body, small wheel base, large wheels",
+    "e": "large body, wide wheel base, large wheels",
+}
+#: a level closer than this to the evolved value (cm) is not a change
+_SAME = 0.25
+
+
+def paper_bodies(evolved: BodyPlan) -> list[tuple[BodyPlan, tuple[str, ...], str]]:
+    """Return the bodies of the paper layout as (body, genes changed, case letter or ""), the
+    evolved body first, then one gene changed, two changed, and the lettered cases.
+
+    Levels: body size the midpoint between the evolved size and the 25 cm bound, and 25 cm;
+    wheel base the 8 cm floor and the body size; wheel radius 1, 2 and 3 cm. A level within
+    0.25 cm of the evolved value is left out; a body that repeats an earlier one keeps its first
+    row and takes the later one's case letter.
+    """
+    lo_base = BOUNDS["wheel_base"][0]
+    hi_size = BOUNDS["body_size"][1]
+    lo_radius, hi_radius = BOUNDS["wheel_radius"]
+    ev_size, ev_base, ev_radius = evolved.body_size, evolved.wheel_base, evolved.wheel_radius
+    mid_size = round((ev_size + hi_size) / 2, 2)
+
+    def body(size=None, base=None, radius=None) -> BodyPlan:
+        return BodyPlan(evolved.motor_time_constant, ev_base if base is None else base,
+                        ev_radius if radius is None else radius, ev_size if size is None else size)
+
+    def differs(a: float, b: float) -> bool:
+        return abs(a - b) > _SAME
+
+    sizes = [x for x in (mid_size, hi_size) if differs(x, ev_size)]
+    radii = [x for x in (lo_radius, 2.0, hi_radius) if differs(x, ev_radius)]
+    wanted: list[tuple[BodyPlan, str]] = [(evolved, "")]
+    # one gene changed
+    wanted += [(body(size=x), "") for x in sizes]
+    wanted += [(body(base=x), "") for x in (lo_base, ev_size) if differs(x, ev_base)]
+    wanted += [(body(radius=x), "") for x in radii]
+    # two genes changed
+    wanted += [(body(size=x, base=x), "b" if x == mid_size else "") for x in sizes]
+    wanted += [(body(size=x, radius=r), "d" if (x, r) == (hi_size, hi_radius) else "")
+               for x in sizes for r in (lo_radius, hi_radius) if differs(r, ev_radius)]
+    wanted += [(body(base=b, radius=r), "") for b in (lo_base, ev_size) if differs(b, ev_base)
+               for r in (lo_radius, hi_radius) if differs(r, ev_radius)]
+    # the lettered cases (section 5.2)
+    wanted += [
+        (body(size=hi_size, base=hi_size, radius=lo_radius), "a"),
+        (body(size=mid_size, base=mid_size), "b"),
+        (body(size=hi_size, base=round((ev_base + hi_size) / 2, 2), radius=hi_radius), "c"),
+        (body(size=hi_size, radius=hi_radius), "d"),
+        (body(size=hi_size, base=hi_size, radius=hi_radius), "e"),
+    ]
+    rows: dict[tuple, list] = {}
+    for plan, case in wanted:
+        check_body_plan(plan, where="coupling bodies")
+        row = rows.setdefault(plan.genes(), [plan, _changed(plan, evolved), ""])
+        if case and not row[2]:
+            row[2] = case
+    # stable: within a number of genes changed, the order above
+    return sorted(((plan, changed, case) for plan, changed, case in rows.values()), key=lambda r: len(r[1]))
+
+
+def _changed(plan: BodyPlan, evolved: BodyPlan) -> tuple[str, ...]:
+    return tuple(g for g in VARIED if getattr(plan, g) != getattr(evolved, g))
+
+
 def coupling_table(task: Task, ind: Individual, trials: int = 100, seed: int = 0, sizes=None, bases=None,
-                   radii=None, steps: int | None = None) -> dict:
-    """Run the coupling test; return the table as a JSON-ready dict (see :func:`table_markdown`)."""
+                   radii=None, steps: int | None = None, layout: str = "paper") -> dict:
+    """Run the coupling test; return the table as a JSON-ready dict (see :func:`table_markdown`).
+
+    *layout* ``"paper"`` runs the bodies of :func:`paper_bodies`; ``"grid"`` the grid of
+    :func:`body_grid` with the levels *sizes*, *bases*, *radii*. Every body meets the same
+    trials (the TEST stream of *seed*).
+    """
     from circuitc.evolve.evaluate import evaluate_controllers
 
     if not isinstance(ind.body, BodyPlan):
         raise CircuitcError("coupling", "the individual has the fixed Khepera body; the coupling test needs an "
                                         "evolved body plan")
-    grid = body_grid(ind.body, sizes, bases, radii)
-    base_seed = seeds.sequence(seed, TEST)
-    res = evaluate_controllers(task, [ind.brain] * len(grid), grid, trials=trials, seed=base_seed,
+    if layout == "paper":
+        bodies = paper_bodies(ind.body)
+    elif layout == "grid":
+        bodies = [(b, _changed(b, ind.body), "") for b in body_grid(ind.body, sizes, bases, radii)]
+    else:
+        raise ValueError(f"unknown coupling layout {layout!r}")
+    grid = [b for b, _, _ in bodies]
+    res = evaluate_controllers(task, [ind.brain] * len(grid), grid, trials=trials, seed=seeds.sequence(seed, TEST),
                                world=task.test_world, steps=steps)
     rows = []
-    for i, body in enumerate(grid):
+    for i, (body, changed, case) in enumerate(bodies):
         rows.append({
             "motor_time_constant": body.motor_time_constant, "body_size": body.body_size,
             "wheel_base": body.wheel_base, "wheel_radius": body.wheel_radius,
             "successes": int(res.successes[i]), "trials": trials,
             "mean_bumps": float(res.bumps[i].mean()), "mean_distance": float(res.distance[i].mean()),
             "mean_penalty": float(res.penalty[i].mean()), "evolved": body == ind.body,
+            "changed": list(changed), "case": case,
+            "failed_trials": [int(j) for j in np.flatnonzero(res.bumps[i] > 0)],
         })
     evolved = next(r for r in rows if r["evolved"])
     others = [r for r in rows if not r["evolved"]]
@@ -88,7 +184,7 @@ def coupling_table(task: Task, ind: Individual, trials: int = 100, seed: int = 0
     world = task.test_world if isinstance(task.test_world, str) else "inline"
     return {
         "task": task.name, "brain": to_text(ind.brain), "trials": trials, "seed": seed, "world": world,
-        "steps": steps or task.steps, "dt": task.dt, "rows": rows,
+        "steps": steps or task.steps, "dt": task.dt, "layout": layout, "rows": rows,
         "evolved_successes": evolved["successes"],
         "best_other": best_other,
         "evolved_is_best": best_other is None or evolved["successes"] >= best_other["successes"],
@@ -100,45 +196,97 @@ def _num(x: float) -> str:
     return f"{x:g}"
 
 
+_GENE_WORDS = {"body_size": "body size", "wheel_base": "wheel base", "wheel_radius": "wheel radius"}
+
+
+def _verdict(table: dict) -> str:
+    rows = table["rows"]
+    ev = next(r for r in rows if r["evolved"])
+    other = table["best_other"]
+    if other is None:
+        return f"The evolved body scores {ev['successes']}/{table['trials']}."
+    if ev["successes"] == other["successes"]:
+        return (f"The evolved body ties for the highest score: {ev['successes']}/{table['trials']} "
+                f"(as does size {_num(other['body_size'])} cm, base {_num(other['wheel_base'])} cm, "
+                f"radius {_num(other['wheel_radius'])} cm).")
+    if table["evolved_is_best"]:
+        return (f"The evolved body scores highest: {ev['successes']}/{table['trials']} "
+                f"(best other body: {other['successes']}, size {_num(other['body_size'])} cm, base "
+                f"{_num(other['wheel_base'])} cm, radius {_num(other['wheel_radius'])} cm).")
+    return (f"The evolved body scores {ev['successes']}/{table['trials']}, rank {table['evolved_rank']}; "
+            f"the best body is size {_num(other['body_size'])} cm, base {_num(other['wheel_base'])} cm, "
+            f"radius {_num(other['wheel_radius'])} cm with {other['successes']}.")
+
+
 def table_markdown(table: dict) -> str:
-    """Return the coupling table as Markdown (rows: body size and wheel base; columns: radius)."""
+    """Return the coupling table as Markdown: for the paper layout one row per body (what
+    changed, its case letter); for the grid, rows of body size and wheel base, columns of radius."""
     from jinja2 import Environment, FileSystemLoader, StrictUndefined
 
     from circuitc.resources import templates_dir
 
     rows = table["rows"]
+    ev = next(r for r in rows if r["evolved"])
+    env = Environment(loader=FileSystemLoader(str(templates_dir())), undefined=StrictUndefined,
+                      keep_trailing_newline=True, trim_blocks=False)
+    common = dict(task=table["task"], trials=table["trials"], world=table["world"], seed=table["seed"],
+                  steps=table["steps"], dt=_num(table["dt"]), brain=table["brain"],
+                  time_constant=_num(ev["motor_time_constant"]), verdict=_verdict(table))
+    if table.get("layout", "grid") == "paper":
+        table_rows = []
+        for r in rows:
+            name = "evolved *" if r["evolved"] else (f"({r['case']}) {CASES[r['case']]}" if r["case"] else "")
+            changed = " + ".join(_GENE_WORDS[g] for g in r["changed"]) or "-"
+            table_rows.append({"name": name, "changed": changed, "size": _num(r["body_size"]),
+                               "base": _num(r["wheel_base"]), "radius": _num(r["wheel_radius"]),
+                               "successes": f"**{r['successes']}**" if r["evolved"] else str(r["successes"]),
+                               "bumps": f"{r['mean_bumps']:.2f}", "distance": f"{r['mean_distance']:.2f}"})
+        return env.get_template("reports/coupling-paper.md.j2").render(table_rows=table_rows, **common)
     radii = sorted({r["wheel_radius"] for r in rows})
     keys = sorted({(r["body_size"], r["wheel_base"]) for r in rows})
     cell = {(r["body_size"], r["wheel_base"], r["wheel_radius"]): r for r in rows}
-    table_rows = []
+    grid_rows = []
     for size, base in keys:
         cells = []
         for rad in radii:
             r = cell.get((size, base, rad))
             cells.append("" if r is None else f"{r['successes']}{'*' if r['evolved'] else ''}")
-        table_rows.append({"size": _num(size), "base": _num(base), "cells": cells})
-    ev = next(r for r in rows if r["evolved"])
-    other = table["best_other"]
-    if other is None:
-        verdict = f"The evolved body scores {ev['successes']}/{table['trials']}."
-    elif ev["successes"] == other["successes"]:
-        verdict = (f"The evolved body ties for the highest score: {ev['successes']}/{table['trials']} "
-                   f"(as does size {_num(other['body_size'])} cm, base {_num(other['wheel_base'])} cm, "
-                   f"radius {_num(other['wheel_radius'])} cm).")
-    elif table["evolved_is_best"]:
-        verdict = (f"The evolved body scores highest: {ev['successes']}/{table['trials']} "
-                   f"(best other body: {other['successes']}, size {_num(other['body_size'])} cm, base "
-                   f"{_num(other['wheel_base'])} cm, radius {_num(other['wheel_radius'])} cm).")
-    else:
-        verdict = (f"The evolved body scores {ev['successes']}/{table['trials']}, rank {table['evolved_rank']}; "
-                   f"the best body is size {_num(other['body_size'])} cm, base {_num(other['wheel_base'])} cm, "
-                   f"radius {_num(other['wheel_radius'])} cm with {other['successes']}.")
-    env = Environment(loader=FileSystemLoader(str(templates_dir())), undefined=StrictUndefined,
-                      keep_trailing_newline=True, trim_blocks=False)
-    return env.get_template("reports/coupling.md.j2").render(
-        task=table["task"], trials=table["trials"], world=table["world"], seed=table["seed"], steps=table["steps"],
-        dt=_num(table["dt"]), brain=table["brain"], time_constant=_num(ev["motor_time_constant"]),
-        radii=[_num(r) for r in radii], table_rows=table_rows, verdict=verdict)
+        grid_rows.append({"size": _num(size), "base": _num(base), "cells": cells})
+    return env.get_template("reports/coupling.md.j2").render(radii=[_num(r) for r in radii], table_rows=grid_rows,
+                                                             **common)
+
+
+def case_trajectories(task: Task, ind: Individual, table: dict, folder: str | Path) -> list[Path]:
+    """Draw one trial of the evolved body and of each lettered case of *table* (the paper's
+    Fig. 10) into *folder* as ``trajectory-evolved.png``, ``trajectory-a.png``, ...; return the paths.
+
+    The trial drawn is the body's typical outcome: its first bumped trial when it bumps in at
+    least half of them, else its first bump-free trial (trial 0 of the table's trials when all agree).
+    """
+    from sim.plot import plot_trajectory
+
+    from circuitc.evolve.evaluate import evaluate_controllers
+
+    folder = Path(folder)
+    paths = []
+    for r in table["rows"]:
+        if not (r["evolved"] or r["case"]):
+            continue
+        failed = r["failed_trials"]
+        if len(failed) * 2 >= r["trials"]:
+            trial = failed[0]
+        else:
+            trial = next(j for j in range(r["trials"]) if j not in set(failed))
+        body = BodyPlan(r["motor_time_constant"], r["wheel_base"], r["wheel_radius"], r["body_size"])
+        res = evaluate_controllers(task, [ind.brain], [body], trials=trial + 1, seed=seeds.sequence(table["seed"], TEST),
+                                   world=task.test_world, steps=table["steps"], rollout=True)
+        label = "evolved" if r["evolved"] else r["case"]
+        name = "evolved body" if r["evolved"] else f"case ({r['case']}): {CASES[r['case']]}"
+        title = (f"{name}\nsize {_num(r['body_size'])}, base {_num(r['wheel_base'])}, radius "
+                 f"{_num(r['wheel_radius'])} cm\ntrial {trial}: {int(res.bumps[0, trial])} bumps; "
+                 f"{r['successes']} of {r['trials']} trials bump-free")
+        paths.append(plot_trajectory(res.rollout, folder / f"trajectory-{label}.png", robot=trial, title=title))
+    return paths
 
 
 def write_outputs(table: dict, folder: str | Path) -> tuple[Path, Path]:

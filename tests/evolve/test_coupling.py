@@ -1,0 +1,67 @@
+"""The coupling test's bodies: the paper's Table 1 layout and the grid."""
+
+from __future__ import annotations
+
+import pytest
+
+from circuitc.body import BOUNDS, PAPER_BODY, BodyPlan
+from circuitc.evolve.coupling import CASES, body_grid, case_trajectories, coupling_table, paper_bodies, table_markdown
+from circuitc.individual import Individual
+from circuitc.tasks import load_task
+from circuitc.tree.parser import parse
+
+GENES = ("body_size", "wheel_base", "wheel_radius")
+
+
+@pytest.mark.parametrize("evolved", [PAPER_BODY, BodyPlan(1.0, 8.0, 1.0, 10.0), BodyPlan(0.7, 12.0, 2.9, 24.9)])
+def test_paper_layout_changes_one_and_two_genes_and_names_the_cases(evolved):
+    bodies = paper_bodies(evolved)
+    plans = [b for b, _, _ in bodies]
+    assert plans[0] == evolved and bodies[0][1] == () and bodies[0][2] == ""
+    assert len({p.genes() for p in plans}) == len(plans)          # no body twice
+    for plan, changed, case in bodies:
+        assert plan.motor_time_constant == evolved.motor_time_constant
+        assert plan.wheel_base <= plan.body_size
+        for g in GENES:
+            lo, hi = BOUNDS[g]
+            assert lo <= getattr(plan, g) <= hi
+        assert set(changed) == {g for g in GENES if getattr(plan, g) != getattr(evolved, g)}
+        assert case == "" or len(changed) >= 1
+    ones = [b for b in bodies if len(b[1]) == 1]
+    twos = [b for b in bodies if len(b[1]) == 2]
+    assert ones and twos
+    # one row first, then two, then three genes changed
+    counts = [len(c) for _, c, _ in bodies]
+    assert counts == sorted(counts)
+    cases = {case: plan for plan, _, case in bodies if case}
+    assert sorted(cases) == sorted(CASES)
+    a, b, c, d, e = (cases[k] for k in "abcde")
+    # (a) a much wider wheel base than (b) on small wheels; (b) body and base enlarged
+    assert a.wheel_base > b.wheel_base > evolved.wheel_base - 1e-9 and a.wheel_radius == BOUNDS["wheel_radius"][0]
+    assert b.body_size > evolved.body_size
+    # (c, d, e): the largest body on the largest wheels, with a medium, small and wide base
+    for x in (c, d, e):
+        assert x.body_size == BOUNDS["body_size"][1] and x.wheel_radius == BOUNDS["wheel_radius"][1]
+    assert d.wheel_base < c.wheel_base < e.wheel_base
+
+
+def test_paper_layout_table_runs_every_body_on_the_same_trials(tmp_path):
+    task = load_task("coevolve-obstacle-avoidance-paper")
+    ind = Individual(brain=parse("(PROG (> IR 0.0 0.3) (> IR 0.5 0.3) (> IR 0.9 0.3))"), body=PAPER_BODY,
+                     task=task.name)
+    table = coupling_table(task, ind, trials=3, seed=0, steps=30)
+    assert table["layout"] == "paper"
+    assert [r["evolved"] for r in table["rows"]].count(True) == 1
+    assert len(table["rows"]) == len(paper_bodies(PAPER_BODY))
+    for r in table["rows"]:
+        assert 0 <= r["successes"] <= 3 and len(r["failed_trials"]) == 3 - r["successes"]
+    md = table_markdown(table)
+    assert "| evolved * |" in md and "(a) much wider wheel base, small wheels" in md
+    paths = case_trajectories(task, ind, table, tmp_path)
+    assert sorted(p.name for p in paths) == ["trajectory-" + k + ".png" for k in ("a", "b", "c", "d", "e", "evolved")]
+    assert all(p.read_bytes().startswith(b"\x89PNG") for p in paths)
+
+
+def test_grid_layout_is_every_combination():
+    grid = body_grid(PAPER_BODY, sizes=["evolved", 20.0], bases=["evolved"], radii=[1.0, "evolved"])
+    assert len(grid) == 4 and PAPER_BODY in grid
