@@ -257,11 +257,12 @@ def table_markdown(table: dict) -> str:
 
 
 def case_trajectories(task: Task, ind: Individual, table: dict, folder: str | Path) -> list[Path]:
-    """Draw one trial of the evolved body and of each lettered case of *table* (the paper's
-    Fig. 10) into *folder* as ``trajectory-evolved.png``, ``trajectory-a.png``, ...; return the paths.
+    """Draw trials of the evolved body and of each lettered case of *table* (the paper's Fig. 10)
+    into *folder*; return the paths written.
 
-    The trial drawn is the body's typical outcome: its first bumped trial when it bumps in at
-    least half of them, else its first bump-free trial (trial 0 of the table's trials when all agree).
+    For each such body: ``trajectory-LABEL-safe.png``, its first bump-free trial, and
+    ``trajectory-LABEL-bump.png``, its first trial with a bump (each where one exists); LABEL is
+    ``evolved`` or the case letter.
     """
     from sim.plot import plot_trajectory
 
@@ -272,20 +273,23 @@ def case_trajectories(task: Task, ind: Individual, table: dict, folder: str | Pa
     for r in table["rows"]:
         if not (r["evolved"] or r["case"]):
             continue
-        failed = r["failed_trials"]
-        if len(failed) * 2 >= r["trials"]:
-            trial = failed[0]
-        else:
-            trial = next(j for j in range(r["trials"]) if j not in set(failed))
+        failed = set(r["failed_trials"])
+        safe = next((j for j in range(r["trials"]) if j not in failed), None)
+        bumped = min(failed) if failed else None
         body = BodyPlan(r["motor_time_constant"], r["wheel_base"], r["wheel_radius"], r["body_size"])
-        res = evaluate_controllers(task, [ind.brain], [body], trials=trial + 1, seed=seeds.sequence(table["seed"], TEST),
+        last = max(j for j in (safe, bumped) if j is not None)
+        res = evaluate_controllers(task, [ind.brain], [body], trials=last + 1, seed=seeds.sequence(table["seed"], TEST),
                                    world=task.test_world, steps=table["steps"], rollout=True)
         label = "evolved" if r["evolved"] else r["case"]
         name = "evolved body" if r["evolved"] else f"case ({r['case']}): {CASES[r['case']]}"
-        title = (f"{name}\nsize {_num(r['body_size'])}, base {_num(r['wheel_base'])}, radius "
-                 f"{_num(r['wheel_radius'])} cm\ntrial {trial}: {int(res.bumps[0, trial])} bumps; "
-                 f"{r['successes']} of {r['trials']} trials bump-free")
-        paths.append(plot_trajectory(res.rollout, folder / f"trajectory-{label}.png", robot=trial, title=title))
+        for kind, trial in (("safe", safe), ("bump", bumped)):
+            if trial is None:
+                continue
+            title = (f"{name}\nsize {_num(r['body_size'])}, base {_num(r['wheel_base'])}, radius "
+                     f"{_num(r['wheel_radius'])} cm\n{r['successes']} of {r['trials']} trials bump-free; "
+                     f"trial {trial}: {int(res.bumps[0, trial])} bumps, {res.distance[0, trial]:.2f} m")
+            paths.append(plot_trajectory(res.rollout, folder / f"trajectory-{label}-{kind}.png", robot=trial,
+                                         title=title))
     return paths
 
 

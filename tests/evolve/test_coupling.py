@@ -58,7 +58,12 @@ def test_paper_layout_table_runs_every_body_on_the_same_trials(tmp_path):
     md = table_markdown(table)
     assert "| evolved * |" in md and "(a) much wider wheel base, small wheels" in md
     paths = case_trajectories(task, ind, table, tmp_path)
-    assert sorted(p.name for p in paths) == ["trajectory-" + k + ".png" for k in ("a", "b", "c", "d", "e", "evolved")]
+    drawn = {p.name for p in paths}
+    for r in table["rows"]:
+        label = "evolved" if r["evolved"] else r["case"]
+        if label:
+            assert (f"trajectory-{label}-safe.png" in drawn) == (r["successes"] > 0)
+            assert (f"trajectory-{label}-bump.png" in drawn) == (r["successes"] < 3)
     assert all(p.read_bytes().startswith(b"\x89PNG") for p in paths)
 
 
