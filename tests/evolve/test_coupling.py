@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from circuitc.body import BOUNDS, PAPER_BODY, BodyPlan
@@ -70,3 +72,12 @@ def test_paper_layout_table_runs_every_body_on_the_same_trials(tmp_path):
 def test_grid_layout_is_every_combination():
     grid = body_grid(PAPER_BODY, sizes=["evolved", 20.0], bases=["evolved"], radii=[1.0, "evolved"])
     assert len(grid) == 4 and PAPER_BODY in grid
+
+
+def test_the_cli_keeps_grid_levels_to_the_grid(capsys):
+    from circuitc.cli.main import main
+
+    robot = Path(__file__).resolve().parents[2] / "examples" / "evolved-coevolve-obstacle-avoidance-paper.json"
+    assert main(["coupling", str(robot), "--layout", "paper", "--sizes", "20"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("circuitc: error: --layout: ") and "\n" not in err

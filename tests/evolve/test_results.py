@@ -42,7 +42,7 @@ def test_explorer_covers_most_squares():
 def test_coevolved_robot_and_its_coupling():
     ind, task, res = _run("coevolve-obstacle-avoidance", test=True)
     assert res.successes[0] >= 90
-    table = coupling_table(task, ind, trials=100, seed=0)
+    table = coupling_table(task, ind, trials=100, seed=0, layout="grid")
     assert table["evolved_is_best"] and table["evolved_successes"] >= 90
     # the paper's failure modes: larger bodies and larger wheels do worse than the evolved body
     body = ind.body
@@ -52,6 +52,22 @@ def test_coevolved_robot_and_its_coupling():
     large = [r["successes"] for r in table["rows"] if r["body_size"] == 25 and r["wheel_radius"] == 3]
     assert max(large) <= 30  # a 25 cm body on 3 cm wheels: 26, 23, 6 of 100
     assert np.isfinite([r["mean_penalty"] for r in table["rows"]]).all()
+
+
+def test_the_paper_tasks_coevolved_robot_drives_and_rarely_bumps():
+    ind, task, res = _run("coevolve-obstacle-avoidance-paper", test=True)
+    assert task.name == "coevolve-obstacle-avoidance-paper" and task.rules.max_sensors is None
+    assert res.successes[0] == 99          # docs/evolution.md, README Results
+    assert res.distance[0].mean() > 2.0    # 2.27 m a trial: it drives, not stands
+
+
+@pytest.mark.slow
+def test_the_paper_robots_coupling_table():
+    ind, task, _ = _run("coevolve-obstacle-avoidance-paper", test=True, trials=1)
+    table = coupling_table(task, ind, trials=100, seed=0)
+    rows = {r["case"]: r["successes"] for r in table["rows"] if r["case"]}
+    assert table["evolved_successes"] == 96 and table["evolved_rank"] == 3   # as documented
+    assert rows == {"a": 60, "b": 84, "c": 43, "d": 36, "e": 34}
 
 
 @pytest.mark.slow
