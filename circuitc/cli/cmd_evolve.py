@@ -85,7 +85,8 @@ def register(subparsers) -> None:
                    help="the bodies: 'paper' (Table 1's structure, the default) or 'grid' (the default with --sizes, "
                         "--bases or --radii)")
     p.add_argument("--sizes", metavar="LIST", help="grid: body sizes, cm (default: evolved, 17.5, 25)")
-    p.add_argument("--bases", metavar="LIST", help="grid: wheel bases, cm (default: 8, the smallest buildable; evolved; = body size)")
+    p.add_argument("--bases", metavar="LIST",
+                   help="grid: wheel bases, cm (default: 8, the smallest buildable; evolved; = body size)")
     p.add_argument("--radii", metavar="LIST", help="grid: wheel radii, cm (default: 1, 2, 3, evolved)")
     p.add_argument("--out", metavar="DIR", type=options.output_folder,
                    help="write coupling.md and coupling.json there (paper layout: and trajectory-*.png)")

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -167,7 +167,7 @@ def coupling_table(task: Task, ind: Individual, trials: int = 100, seed: int = 0
     grid = [b for b, _, _ in bodies]
     res = evaluate_controllers(task, [ind.brain] * len(grid), grid, trials=trials, seed=seeds.sequence(seed, TEST),
                                world=task.test_world, steps=steps)
-    rows = []
+    rows: list[dict[str, Any]] = []
     for i, (body, changed, case) in enumerate(bodies):
         rows.append({
             "motor_time_constant": body.motor_time_constant, "body_size": body.body_size,
