@@ -1,4 +1,5 @@
-"""The checked LDraw model of an NXT or EV3 build: the chassis of :mod:`circuitc.lego.chassis` for a plan.
+"""The checked LDraw model of a build: the chassis of :mod:`circuitc.lego.chassis` (NXT, EV3) or
+:mod:`circuitc.lego.rcx_chassis` (RCX) for a plan.
 
 :func:`build_checked_model` picks the wheel and the half-bush spacers for the plan's wheel and
 wheel base, the direct drive of the kit's motor, mounts the sensors, writes the model in LDraw
@@ -28,10 +29,13 @@ from circuitc.lego.chassis import (
 from circuitc.lego.check import BEARING_TOL_DEG, CheckReport, check_model
 from circuitc.lego.library import part_geometry
 from circuitc.lego.model import parse_model
+from circuitc.lego.rcx_chassis import MOTOR_X_CHOICES, mount_rcx_sensors, rcx_chassis, wheel_base_ldu
 from circuitc.lego.snap import EVOLVED_TOP_WHEEL_SPEED, BuildPlan, Deviation, Drive
 
 #: the kits with a designed chassis: their layout and the motor it is measured on
 LAYOUTS: dict[str, tuple[Layout, str]] = {"nxt": (NXT_LAYOUT, "53787.dat"), "ev3": (EV3_LAYOUT, "95658.dat")}
+#: the RCX chassis is designed round the 9V mini-motor
+RCX_MOTOR = "71427.dat"
 
 #: the motor's hub reaches 11.6 mm below the axle: smaller wheels drag it (and miss the castor)
 MIN_NXT_WHEEL_RADIUS_MM = 15.0
@@ -39,6 +43,9 @@ MIN_NXT_WHEEL_RADIUS_MM = 15.0
 MAX_NXT_WHEEL_RADIUS_MM = 25.0
 #: at most this many half bushes between hub and wheel
 MAX_SPACERS = 4
+#: the RCX's wheels, on the mini-motor's output axle (20 LDU long) with its bottom 33 LDU below the axle:
+#: a smaller tyre leaves the motor on the floor, a larger wheel's hub is recessed beyond the axle's reach
+RCX_WHEEL_RADIUS_MM = (15.0, 22.0)
 #: the order the steps are built in, and what each adds ({brick}: the brick's short name)
 STEPS = (("motors", "Join the two motors with the rear cross beam and four friction pins."),
          ("castor", "Pin the ball castor behind the cross beam with two long pins."),
@@ -64,13 +71,26 @@ def wheel_parts(lib: str, wheel: Wheel) -> WheelParts:
     return WheelParts(rim, tyre, zlo, zhi, r)
 
 
+RCX_STEPS = (("brick", "Start with the RCX, its bottom up."),
+             ("motors", "Press the two mini-motors into the RCX's bottom, crosswise, each output axle out to its "
+                        "side."),
+             ("wheels", "Push a wheel onto each motor's output axle."),
+             ("castor", "Press the Technic brick (or two) under the RCX's last stud row and pin the ball castor "
+                        "behind it with two long pins."),
+             ("frame", "Turn the RCX over and build the sensor frame on its top: a 1 x 16 Technic brick across "
+                       "each of the two rear stud rows, a 1 x 14 along each side on their ends, a 1 x 16 across "
+                       "the front."),
+             ("sensors", "Press a Technic brick 1 x 1 onto the frame stud the sheet gives, each sensor onto it by "
+                         "the stud the sheet gives, and turn the pair to face the sensor's bearing."))
+
+
 def model_text(pieces: list[Piece], title: str, note: str, loose: list[tuple[str, int, str]],
-               brick: str = "NXT") -> str:
+               brick: str = "NXT", steps=STEPS) -> str:
     """Return the LDraw model of *pieces* in STEP order, with a header and the loose parts noted."""
     lines = [f"0 {title}", "0 Name: model.ldr", "0 Author: circuitc build-sheet", f"0 // {note}",
              "0 // Parts from the LDraw parts library, licensed CC BY 4.0 by LDraw.org",
              "0 // Units: LDU (1 LDU = 0.4 mm); the robot faces -Z, -Y is up, its left is +X"]
-    for step, words in STEPS:
+    for step, words in steps:
         group = [p for p in pieces if p.step == step]
         if not group:
             continue
@@ -104,35 +124,29 @@ def direct_drive(plan: BuildPlan, motor, wheel: Wheel) -> tuple[Drive, str | Non
 
 def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
                         loose: list[tuple[str, int, str]]) -> tuple[BuildPlan, str, CheckReport]:
-    """Design, write and check the NXT model for *plan*; return (measured plan, model text, report).
+    """Design, write and check the model for *plan* (RCX, NXT, EV3); return (measured plan, model text, report).
 
     Raises :class:`CircuitcError` when the checker finds a problem in the model.
     """
     warnings = list(plan.warnings)
+    rcx = plan.kit.key == "rcx"
+    low_r, high_r = RCX_WHEEL_RADIUS_MM if rcx else (MIN_NXT_WHEEL_RADIUS_MM, MAX_NXT_WHEEL_RADIUS_MM)
     wheel = plan.wheel
-    if wheel.diameter_mm / 2 > MAX_NXT_WHEEL_RADIUS_MM:
-        smaller = max((w for w in catalog.wheels if w.diameter_mm / 2 <= MAX_NXT_WHEEL_RADIUS_MM),
-                      key=lambda w: w.diameter_mm)
-        warnings.append(f"wheel radius: the {wheel.lego_size or wheel.id} wheel reaches the sensor frame; built with "
+    if wheel.diameter_mm / 2 > high_r:
+        smaller = max((w for w in catalog.wheels if w.diameter_mm / 2 <= high_r), key=lambda w: w.diameter_mm)
+        why = "has its hub beyond the reach of the mini-motor's output axle" if rcx else "reaches the sensor frame"
+        warnings.append(f"wheel radius: the {wheel.lego_size or wheel.id} wheel {why}; built with "
                         f"{smaller.lego_size} ({smaller.radius_cm:.2f} cm)")
         wheel = smaller
-    if wheel.diameter_mm / 2 < MIN_NXT_WHEEL_RADIUS_MM:
-        bigger = min((w for w in catalog.wheels if w.diameter_mm / 2 >= MIN_NXT_WHEEL_RADIUS_MM),
-                     key=lambda w: w.diameter_mm)
-        warnings.append(f"wheel radius: the {wheel.lego_size or wheel.id} wheel leaves the NXT motor's hub on the "
+    if wheel.diameter_mm / 2 < low_r:
+        bigger = min((w for w in catalog.wheels if w.diameter_mm / 2 >= low_r), key=lambda w: w.diameter_mm)
+        why = "the mini-motor" if rcx else "the NXT motor's hub"
+        warnings.append(f"wheel radius: the {wheel.lego_size or wheel.id} wheel leaves {why} on the "
                         f"floor; built with {bigger.lego_size} ({bigger.radius_cm:.2f} cm)")
         wheel = bigger
     shape = wheel_parts(lib, wheel)
     want = plan.evolved.wheel_base * 25.0 / 2    # half the evolved wheel base in LDU
-    spacers = round((want - HUB_FACE_X - shape.width / 2) / 10)
-    if spacers < 0 or spacers > MAX_SPACERS:
-        clipped = min(max(spacers, 0), MAX_SPACERS)
-        base = 2 * (HUB_FACE_X + 10 * clipped) + shape.width
-        warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
-                        f"{'least' if spacers < 0 else 'most'} ({clipped} half bushes a side), "
-                        f"not the evolved {plan.evolved.wheel_base:g} cm")
-        spacers = clipped
-    layout, motor_file = LAYOUTS[plan.kit.key]
+    motor_file = RCX_MOTOR if rcx else LAYOUTS[plan.kit.key][1]
     motor = next(m for m in plan.kit.motors if m.part.file == motor_file)
     if plan.drive.motor is not motor:
         warnings.append(f"motor: the chassis is designed for the {motor.part.name}; built with it rather than the "
@@ -140,18 +154,42 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
     drive, slow = direct_drive(plan, motor, wheel)
     if slow:
         warnings.append(slow)
-    axles = {n: p.file for n, p in catalog.axles.items()}
-    pieces = nxt_chassis(shape, spacers, axles, motor=motor_file, brick=plan.kit.brick.part.file, layout=layout)
     wanted = [(m.terminal.name, m.evolved_position * 2 * math.pi, m.part.part.file, m.part.facing_ldraw)
               for m in plan.sensors]
-    mounted, built_bearings = mount_sensors(lib, pieces, wanted, dy=layout.frame_dy)
+    if rcx:
+        motor_x = min(MOTOR_X_CHOICES, key=lambda x: (abs(wheel_base_ldu(shape, x) / 2 - want), x))
+        base = wheel_base_ldu(shape, motor_x)
+        if abs(base / 2 - want) > 10:
+            warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
+                            f"{'least' if base / 2 > want else 'most'} (motors {motor_x:g} LDU either side of the "
+                            f"middle), not the evolved {plan.evolved.wheel_base:g} cm")
+        spacing = f"motors {motor_x * 0.4:g} mm either side of the middle, wheels straight on their output axles"
+        pieces = rcx_chassis(shape, motor_x, brick=plan.kit.brick.part.file, motor=motor_file)
+        mounted, built_bearings = mount_rcx_sensors(lib, pieces, wanted)
+        mount_note = "on a Technic brick 1 x 1 on the sensor frame"
+        steps = RCX_STEPS
+    else:
+        spacers = round((want - HUB_FACE_X - shape.width / 2) / 10)
+        if spacers < 0 or spacers > MAX_SPACERS:
+            clipped = min(max(spacers, 0), MAX_SPACERS)
+            base = 2 * (HUB_FACE_X + 10 * clipped) + shape.width
+            warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
+                            f"{'least' if spacers < 0 else 'most'} ({clipped} half bushes a side), "
+                            f"not the evolved {plan.evolved.wheel_base:g} cm")
+            spacers = clipped
+        spacing = f"{spacers} half bushes between hub and wheel"
+        layout = LAYOUTS[plan.kit.key][0]
+        axles = {n: p.file for n, p in catalog.axles.items()}
+        pieces = nxt_chassis(shape, spacers, axles, motor=motor_file, brick=plan.kit.brick.part.file, layout=layout)
+        mounted, built_bearings = mount_sensors(lib, pieces, wanted, dy=layout.frame_dy)
+        mount_note = "on a long pin in the sensor frame"
+        steps = STEPS
     pieces += mounted
     for (name, _, _, _), b in zip(wanted, built_bearings):
         if math.isnan(b):
             raise CircuitcError("brain", f"sensor {name}: no free place on the sensor frame for it")
-    note = f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {spacers} half bushes a side, direct drive by " \
-           f"{motor.part.name}"
-    text = model_text(pieces, title, note, loose, plan.kit.brick.key.upper())
+    note = f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {spacing}, direct drive by {motor.part.name}"
+    text = model_text(pieces, title, note, loose, plan.kit.brick.key.upper(), steps)
     report = check_model(lib, parse_model(text, "model.ldr"), catalog.sensor_facings())
     off_bearing = [p for p in report.problems if p.startswith("sensor ") and "stated bearing" in p]
     for p in off_bearing:
@@ -173,7 +211,7 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
     for d in plan.deviations:
         if d.name == "wheel base":
             d = Deviation(d.name, d.unit, d.evolved, built.wheel_base, f"measured between the tyres' centres in the "
-                          f"model ({spacers} half bushes between hub and wheel)",
+                          f"model ({spacing})",
                           abs(built.wheel_base - d.evolved) / d.evolved > 0.10)
         elif d.name == "wheel radius":
             d = Deviation(d.name, d.unit, d.evolved, built.wheel_radius, f"measured tyre, wheel {wheel.lego_size}",
@@ -204,7 +242,7 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
                 built_rev = d.evolved + got.bearing_error / 360.0
                 d = Deviation(d.name, d.unit, d.evolved, built_rev,
                               f"measured: face at ({got.x_mm:.0f}, {got.y_mm:.0f}) mm, facing {got.facing_deg:.1f} deg, "
-                              f"on a long pin in the sensor frame", abs(got.bearing_error) > BEARING_TOL_DEG)
+                              f"{mount_note}", abs(got.bearing_error) > BEARING_TOL_DEG)
         devs.append(d)
     for d in devs:
         if d.name in ("wheel base", "body size", "wheel radius"):

@@ -36,7 +36,7 @@ from circuitc.resources import templates_dir
 from circuitc.tree.printer import to_text
 
 #: kits whose model is a designed chassis that the build checker passes
-CHECKED_KITS = ("nxt", "ev3")
+CHECKED_KITS = ("rcx", "nxt", "ev3")
 
 #: the folder of the step pictures and views, when they are drawn
 PICTURES = "pictures"

@@ -1,0 +1,128 @@
+"""The RCX chassis: every wheel and wheel-base variant passes the checker, planted stud defects are found,
+and the co-evolved robot and random valid bodies build from the RCX kit."""
+
+from __future__ import annotations
+
+import random
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from circuitc.body import BOUNDS, BodyPlan
+from circuitc.individual import Individual, load_individual
+from circuitc.lego.catalog import load_catalog
+from circuitc.lego.check import check_model
+from circuitc.lego.checked_model import RCX_WHEEL_RADIUS_MM, wheel_parts
+from circuitc.lego.library import part_geometry
+from circuitc.lego.model import parse_model
+from circuitc.lego.rcx_chassis import MOTOR_X_CHOICES, rcx_chassis, wheel_base_ldu
+from circuitc.lego.sheet import make_sheet
+from circuitc.tree import parse
+from tests.lego.ldraw_lib import ldraw_library
+from tests.lego.test_check import index_of, moved, text_of
+from tests.lego.test_designs import assert_buildable
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+RCX_WHEELS = [w for w in load_catalog().wheels
+              if RCX_WHEEL_RADIUS_MM[0] <= w.diameter_mm / 2 <= RCX_WHEEL_RADIUS_MM[1]]
+
+
+@pytest.fixture(scope="module")
+def lib():
+    return ldraw_library()
+
+
+def chassis(lib, wheel=None, motor_x=MOTOR_X_CHOICES[1]):
+    return rcx_chassis(wheel_parts(lib, wheel or RCX_WHEELS[0]), motor_x)
+
+
+def test_the_rcx_takes_three_wheels():
+    assert [w.id for w in RCX_WHEELS] == ["30.4x14", "37x14", "43.2x22"]
+
+
+@pytest.mark.parametrize("wheel", RCX_WHEELS, ids=[w.id for w in RCX_WHEELS])
+@pytest.mark.parametrize("motor_x", MOTOR_X_CHOICES)
+def test_every_rcx_variant_passes(lib, wheel, motor_x):
+    shape = wheel_parts(lib, wheel)
+    report = check_model(lib, parse_model(text_of(rcx_chassis(shape, motor_x))), {})
+    assert report.ok, report.summary()
+    assert len(report.components) == 1 and len(report.ground_parts) == 3 and report.overlaps == []
+    assert abs(report.tilt_deg) <= 1.5
+    assert report.wheel_base_mm == pytest.approx(wheel_base_ldu(shape, motor_x) * 0.4, abs=0.05)
+    kinds = {kind for _, _, kind in report.connections}
+    assert {"stud", "axle in axlehole", "pin in pinhole"} <= kinds
+
+
+def test_each_wheel_sits_on_its_motors_output_axle(lib):
+    pieces = chassis(lib)
+    report = check_model(lib, parse_model(text_of(pieces)), {})
+    files = [p.file for p in pieces]
+    drives = [(files[i], files[j]) for i, j, kind in report.connections if kind == "axle in axlehole"]
+    assert sorted(drives) == [("71427.dat", "2994.dat")] * 2
+
+
+def test_a_motor_one_mm_off_its_studs_is_not_connected(lib):
+    pieces = chassis(lib)
+    k = index_of(pieces, "71427.dat")
+    report = check_model(lib, parse_model(text_of(moved(pieces, k, dz=2.5))), {})   # 1 mm along the stud rows
+    assert any(p.startswith("not connected") and "71427.dat" in p for p in report.problems), report.summary()
+
+
+def test_a_frame_brick_lifted_one_mm_is_not_connected(lib):
+    pieces = chassis(lib)
+    k = max(i for i, p in enumerate(pieces) if p.file == "3703.dat")            # the front bar, on the side bricks
+    report = check_model(lib, parse_model(text_of(moved(pieces, k, dy=-2.5))), {})
+    assert any(p.startswith("not connected") and "3703.dat" in p for p in report.problems), report.summary()
+
+
+def test_a_castor_brick_left_out_leaves_the_castor_off_the_floor(lib):
+    shape = wheel_parts(lib, RCX_WHEELS[1])       # the 37 x 14 wheel needs two bricks under the castor
+    pieces = rcx_chassis(shape, MOTOR_X_CHOICES[1])
+    bricks = [k for k, p in enumerate(pieces) if p.file == "3702.dat"]
+    assert len(bricks) == 2
+    lifted = [p for k, p in enumerate(pieces) if k != bricks[1]]
+    for k, p in enumerate(lifted):
+        if p.step == "castor" and p.file != "3702.dat":
+            lifted = moved(lifted, k, dy=-24.0)
+    report = check_model(lib, parse_model(text_of(lifted)), {})
+    assert any(p.startswith("ground: castor") and "pitch" in p for p in report.problems), report.summary()
+
+
+def test_the_light_sensor_faces_its_led_end(lib):
+    # the LED and the phototransistor sit at x = 35.5 of the sensor's circuit board (70839.dat)
+    facing = np.array(load_catalog().kits["rcx"].ir_sensor.facing_ldraw, dtype=float)
+    lo, hi = part_geometry(lib, "72634.dat").bbox
+    assert facing @ np.array([35.5, 0.0, 0.0]) > 0 and hi[0] == pytest.approx(40.0)
+
+
+@pytest.fixture(scope="module")
+def coevolved_rcx():
+    ldraw_library()
+    ind = load_individual(EXAMPLES / "evolved-coevolve-obstacle-avoidance.json")
+    return make_sheet(ind, "rcx", source="evolved-coevolve-obstacle-avoidance.json")
+
+
+def test_the_coevolved_robot_builds_from_the_rcx_kit(coevolved_rcx):
+    assert_buildable(coevolved_rcx)
+    assert not any("not a checked build" in w for w in coevolved_rcx.plan.warnings)
+    assert "6541.dat" in coevolved_rcx.files["model.ldr"]
+
+
+@pytest.mark.slow
+def test_twenty_random_bodies_build_from_the_rcx_kit():
+    ldraw_library()
+    rng = random.Random(14)
+    bodies = []
+    while len(bodies) < 20:
+        body = BodyPlan(**{k: rng.uniform(*BOUNDS[k]) for k in ("motor_time_constant", "wheel_base",
+                                                                  "wheel_radius", "body_size")})
+        if body.wheel_base <= body.body_size:            # a valid body
+            bodies.append(body)
+    for body in bodies:
+        while True:                                      # three sensors (the RCX's ports) 36 deg apart or more
+            a, b, c = (round(rng.random() * 0.99, 2) for _ in range(3))
+            if all(min(abs(p - q), 1 - abs(p - q)) >= 0.1 for p, q in ((a, b), (b, c), (a, c))):
+                break
+        ind = Individual(parse(f"(PROG (> IR {a} IR {b}) (> IR {c} 0.4))"), body)
+        assert_buildable(make_sheet(ind, "rcx"))
