@@ -86,25 +86,35 @@ RCX_STEPS = (("brick", "Start with the RCX, its bottom up."),
 
 def model_text(pieces: list[Piece], title: str, note: str, loose: list[tuple[str, int, str]],
                brick: str = "NXT", steps=STEPS) -> str:
-    """Return the LDraw model of *pieces* in STEP order, with a header and the loose parts noted."""
-    lines = [f"0 {title}", "0 Name: model.ldr", "0 Author: circuitc build-sheet", f"0 // {note}",
+    """Return the LDraw model of *pieces* as a multi-part document, with a header and the loose parts noted.
+
+    The main model (``0 FILE model.ldr``) places one submodel per build step, in STEP order; each
+    submodel (``0 FILE NN-step.ldr``) holds that sub-assembly's parts in the robot's own frame, so
+    it is placed at the origin.
+    """
+    lines = ["0 FILE model.ldr", f"0 {title}", "0 Name: model.ldr", "0 Author: circuitc build-sheet", f"0 // {note}",
              "0 // Parts from the LDraw parts library, licensed CC BY 4.0 by LDraw.org",
              "0 // Units: LDU (1 LDU = 0.4 mm); the robot faces -Z, -Y is up, its left is +X"]
+    subs: list[str] = []
+    number = 0
     for step, words in steps:
         group = [p for p in pieces if p.step == step]
         if not group:
             continue
-        lines.append(f"0 // step: {words.format(brick=brick)}")
+        number += 1
+        name = f"{number:02d}-{step}.ldr"
+        lines += [f"0 // step: {words.format(brick=brick)}", f"1 16 0 0 0 1 0 0 0 1 0 0 0 1 {name}", "0 STEP"]
+        subs += ["0 NOFILE", f"0 FILE {name}", f"0 {title}: {step}", f"0 Name: {name}",
+                 "0 Author: circuitc build-sheet"]
         for p in group:
             if p.comment:
-                lines.append(f"0 // {p.comment}")
+                subs.append(f"0 // {p.comment}")
             if p.role_line():
-                lines.append(p.role_line())
-            lines.append(p.line())
-        lines.append("0 STEP")
+                subs.append(p.role_line())
+            subs.append(p.line())
     for name, n, reason in loose:
         lines.append(f"0 // loose: {n} x {name}: {reason}")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + subs + ["0 NOFILE"]) + "\n"
 
 
 def direct_drive(plan: BuildPlan, motor, wheel: Wheel) -> tuple[Drive, str | None]:

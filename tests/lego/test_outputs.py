@@ -37,8 +37,9 @@ def nxt_sheet():
 
 def test_ldraw_model_has_valid_type1_lines_with_real_parts(nxt_sheet):
     lines = nxt_sheet.files["model.ldr"].splitlines()
-    assert lines[0].startswith("0 ") and any("CC BY 4.0" in line for line in lines)
-    type1 = [line for line in lines if line.startswith("1 ")]
+    assert lines[0] == "0 FILE model.ldr" and any("CC BY 4.0" in line for line in lines)
+    submodels = {line.split(None, 2)[2].lower() for line in lines if line.startswith("0 FILE ")}
+    type1 = [line for line in lines if line.startswith("1 ") and line.split()[-1].lower() not in submodels]
     assert len(type1) > 30
     files = set()
     for line in type1:
@@ -162,9 +163,9 @@ def test_error_keeps_an_existing_sheet_untouched(tmp_path):
     src.write_text(json.dumps(individual(brain=SMALL_BRAIN)))
     out = tmp_path / "sheet"
     assert main(["build-sheet", str(src), "--kit", "rcx", "-o", str(out)]) == 0
-    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
     assert main(["build-sheet", str(src), "--kit", "lego", "-o", str(out)]) == 2
-    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
 
 
 def test_khepera_and_bare_trees_are_refused(tmp_path, capsys):

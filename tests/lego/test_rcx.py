@@ -4,10 +4,12 @@ and the co-evolved robot and random valid bodies build from the RCX kit."""
 from __future__ import annotations
 
 import random
+import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from circuitc.body import BOUNDS, BodyPlan
 from circuitc.individual import Individual, load_individual
@@ -22,6 +24,7 @@ from circuitc.tree import parse
 from tests.lego.ldraw_lib import ldraw_library
 from tests.lego.test_check import index_of, moved, text_of
 from tests.lego.test_designs import assert_buildable
+from tests.toolchain import require_tool
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 RCX_WHEELS = [w for w in load_catalog().wheels
@@ -107,6 +110,54 @@ def test_the_coevolved_robot_builds_from_the_rcx_kit(coevolved_rcx):
     assert_buildable(coevolved_rcx)
     assert not any("not a checked build" in w for w in coevolved_rcx.plan.warnings)
     assert "6541.dat" in coevolved_rcx.files["model.ldr"]
+
+
+def flattened(model: str) -> str:
+    """Return the MPD *model* as one plain file: the submodels' lines where the main model places them."""
+    sections, name = {}, None
+    for line in model.splitlines():
+        if line.startswith("0 FILE "):
+            name = line.split(None, 2)[2]
+            sections[name] = []
+        elif line != "0 NOFILE":
+            sections[name].append(line)
+    out = []
+    for line in sections["model.ldr"]:
+        ref = line.split()[-1] if line.startswith("1 ") else None
+        out += sections[ref] if ref in sections else [line]
+    return "\n".join(out) + "\n"
+
+
+def test_model_ldr_is_a_multi_part_document_in_step_order(coevolved_rcx):
+    model = coevolved_rcx.files["model.ldr"]
+    files = [line.split(None, 2)[2] for line in model.splitlines() if line.startswith("0 FILE ")]
+    assert files[0] == "model.ldr" and files[1:] == ["01-brick.ldr", "02-motors.ldr", "03-wheels.ldr",
+                                                     "04-castor.ldr", "05-frame.ldr", "06-sensors.ldr"]
+    main = model.split("0 NOFILE")[0].splitlines()
+    placed = [line.split()[-1] for line in main if line.startswith("1 ")]
+    assert placed == files[1:] and main.count("0 STEP") == len(placed)
+    # the checker flattens the submodels: the same parts, in the same places, as the plain file
+    mpd, flat = parse_model(model), parse_model(flattened(model))
+    assert [p.file for p in mpd] == [p.file for p in flat] and len(mpd) == coevolved_rcx.plan.check.parts
+    assert all(np.allclose(a.transform, b.transform) for a, b in zip(mpd, flat))
+    assert sorted({p.step for p in mpd}) == list(range(len(placed)))
+
+
+def test_leocad_draws_the_multi_part_document_as_the_plain_model(coevolved_rcx, lib, tmp_path):
+    require_tool("leocad")
+    require_tool("xvfb-run")
+
+    (tmp_path / "model.ldr").write_text(coevolved_rcx.files["model.ldr"])
+    (tmp_path / "flat.ldr").write_text(flattened(coevolved_rcx.files["model.ldr"]))
+    for name in ("model", "flat"):
+        subprocess.run(["xvfb-run", "-a", "leocad", "-l", lib, "-i", f"{name}.png", "-w", "320", "-h", "240",
+                        "--viewpoint", "top", f"{name}.ldr"], cwd=tmp_path, check=True, capture_output=True,
+                       timeout=180)
+    a, b = (np.asarray(Image.open(tmp_path / f"{n}.png").convert("RGB"), dtype=int) for n in ("model", "flat"))
+    drawn = np.any(a != a[0, 0], axis=2).sum()
+    assert drawn > 0.05 * a.shape[0] * a.shape[1]                # the robot is drawn, not an empty scene
+    differ = np.any(np.abs(a - b) > 16, axis=2).sum()
+    assert differ < 0.01 * drawn                                 # and as the plain file draws it (edge pixels aside)
 
 
 @pytest.mark.slow
