@@ -12,6 +12,9 @@ from its triangles (see :mod:`circuitc.lego.solid`), and reports:
 * **overlaps** -- the volume where the two parts' solids, each shrunk by one voxel (0.8 mm), still
   meet (so surfaces that touch, or a pin pressed in its hole, count nothing; a tyre is stretched over
   its rim, so that pair is left out); a pair over ``OVERLAP_TOL_MM3`` is reported;
+* **gears** -- two Technic gears (title ``Technic Gear NN Tooth ...``) whose outlines meet, on parallel
+  axles in one plane, must mesh: their axles ``(teeth1 + teeth2) * PITCH_LDU_PER_TOOTH`` apart (the
+  pitch radii's sum: 8 and 24 teeth two studs apart) within ``MESH_TOL_LDU``;
 * **ground** -- the floor is the lowest point of the model; the parts within ``GROUND_TOL_MM`` of it
   must be exactly the two drive tyres and the castors/skids (3- or 4-point contact), and the brick's
   centre must lie over the support polygon;
@@ -28,6 +31,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from dataclasses import dataclass, field
 from itertools import combinations
 
@@ -47,6 +51,10 @@ MIN_ENGAGE_LDU = 1.0
 STUD_TOL_LDU = 1.0
 #: overlap volume (one voxel deep or more) reported above this (mm^3)
 OVERLAP_TOL_MM3 = 20.0
+#: a Technic gear's pitch radius per tooth (LDU): 8 + 24 teeth mesh 2 studs (40 LDU) apart
+PITCH_LDU_PER_TOOTH = 1.25
+#: meshing gears' axles within this of the pitch radii's sum (LDU)
+MESH_TOL_LDU = 1.0
 #: parts whose lowest point is within this of the floor touch it (mm)
 GROUND_TOL_MM = 0.8
 #: the most the robot may pitch to rest on its castor (degrees)
@@ -97,6 +105,7 @@ class CheckReport:
     sensors: list[SensorMeasure]
     names: list[str]
     problems: list[str] = field(default_factory=list)
+    meshes: list[tuple[int, int, float]] = field(default_factory=list)   # (driver, driven, teeth ratio)
 
     @property
     def ok(self) -> bool:
@@ -109,6 +118,8 @@ class CheckReport:
         lines.append(f"{self.parts} parts, {len(self.connections)} connections, {len(self.components)} connected "
                      f"assembl{'y' if len(self.components) == 1 else 'ies'}, {len(self.overlaps)} overlaps over "
                      f"{OVERLAP_TOL_MM3:g} mm3")
+        for i, j, ratio in self.meshes:
+            lines.append(f"gears mesh: {self.names[i]} and {self.names[j]} ({ratio:g}:1)")
         lines.append(f"ground contact: {len(self.ground_parts)} points ("
                      + ", ".join(self.names[i] for i in self.ground_parts) + f"), pitched {self.tilt_deg:+.2f} deg")
         lines.append(f"footprint {self.footprint_mm[0]:.1f} x {self.footprint_mm[1]:.1f} mm, body size "
@@ -294,6 +305,47 @@ def find_overlaps(lib: str, parts: list[PlacedPart]) -> list[tuple[int, int, flo
         if vol > OVERLAP_TOL_MM3:
             out.append((i, j, vol))
     return out
+
+
+def gear_teeth(lib: str, file: str) -> int | None:
+    """Return the teeth of a Technic spur or double-bevel gear (from its LDraw title), else None.
+
+    Crown, single bevel and timing gears mesh otherwise and are left out.
+    """
+    m = re.match(r"Technic Gear\s+(\d+) Tooth(?! Crown| Bevel| Timing)", part_geometry(lib, file).title)
+    return int(m.group(1)) if m else None
+
+
+def find_gear_meshes(lib: str, parts: list[PlacedPart]) -> tuple[list[tuple[int, int, float]],
+                                                                 list[tuple[int, int, str]]]:
+    """Return (meshing pairs as (i, j, teeth_j / teeth_i), pairs that clash as (i, j, why)) among *parts*' gears.
+
+    A gear turns about its own Z axis through its origin. Two gears whose outlines meet, on
+    parallel axes and in one plane, mesh when their axles are the pitch radii's sum apart within
+    ``MESH_TOL_LDU``; otherwise their teeth clash or miss, a problem.
+    """
+    gears = [(k, t) for k, p in enumerate(parts) if (t := gear_teeth(lib, p.file))]
+    meshes: list[tuple[int, int, float]] = []
+    problems: list[tuple[int, int, str]] = []
+    for (i, ti), (j, tj) in combinations(gears, 2):
+        a, b = parts[i].transform, parts[j].transform
+        axis = a[:3, 2] / np.linalg.norm(a[:3, 2])
+        if abs(float(axis @ b[:3, 2]) / np.linalg.norm(b[:3, 2])) < math.cos(math.radians(ANGLE_TOL_DEG)):
+            continue                                   # crossed axles: not a spur pair
+        d = b[:3, 3] - a[:3, 3]
+        if abs(float(d @ axis)) > 10.0:
+            continue                                   # not in one plane
+        apart = float(np.linalg.norm(d - (d @ axis) * axis))
+        reach = float(part_geometry(lib, parts[i].file).bbox[1][0] + part_geometry(lib, parts[j].file).bbox[1][0])
+        if apart > reach:
+            continue                                   # their outlines do not meet
+        need = (ti + tj) * PITCH_LDU_PER_TOOTH
+        if abs(apart - need) <= MESH_TOL_LDU:
+            meshes.append((i, j, tj / ti))
+        else:
+            problems.append((i, j, f"{ti} and {tj} teeth with axles {apart * LDU_MM:.1f} mm apart, their pitch radii "
+                                   f"need {need * LDU_MM:.1f} mm (tolerance {MESH_TOL_LDU * LDU_MM:g} mm)"))
+    return meshes, problems
 
 
 @functools.cache
@@ -497,6 +549,9 @@ def check_model(lib: str, parts: list[PlacedPart], facings: dict[str, tuple[floa
             problems.append("not connected to the rest: " + ", ".join(names[k] for k in g))
     for i, j, v in overlaps:
         problems.append(f"overlap {v:.0f} mm3: {names[i]} and {names[j]}")
+    meshes, mesh_problems = find_gear_meshes(lib, [parts[k] for k in solid])
+    meshes = [(solid[i], solid[j], r) for i, j, r in meshes]
+    problems += [f"gears do not mesh: {names[solid[i]]} and {names[solid[j]]}: {why}" for i, j, why in mesh_problems]
 
     # ground: the tyres roll about their axle, so the robot pitches about it until a castor touches
     ground_problems: list[str] = []
@@ -560,4 +615,4 @@ def check_model(lib: str, parts: list[PlacedPart], facings: dict[str, tuple[floa
             problems.append(f"sensor {s.name}: stated bearing {stated:.1f} deg, its face is at {s.bearing_deg:.1f} deg "
                             f"and faces {s.facing_deg:.1f} deg (tolerance {BEARING_TOL_DEG:g} deg)")
     return CheckReport(len(parts), groups, edges, overlaps, contacts, tilt, ground_problems, (length, width), body,
-                       wheel_base, wheel_radius, sensors, names, problems)
+                       wheel_base, wheel_radius, sensors, names, problems, meshes)

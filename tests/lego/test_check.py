@@ -161,3 +161,30 @@ def test_studs_join_a_brick_to_the_one_below_and_one_mm_off_they_do_not(lib):
     sunk = below + "1 1 0 -14 0 1 0 0 0 1 0 0 0 1 3701.dat\n"       # 4 mm into the brick below
     report = check_model(lib, parse_model(sunk), {})
     assert report.overlaps and max(v for *_, v in report.overlaps) > 100
+
+
+def gear_train(driver="3647.dat", driven="3649.dat", holes_apart=3, off=0.0):
+    """A beam with two axles standing in its holes, a gear on each above it (LDraw text)."""
+    beam = "1 71 0 0 0 1 0 0 0 1 0 0 0 1 32278.dat"
+    z = 20.0 * holes_apart + off
+    lines = [beam]
+    for zz, gear in ((0.0, driver), (z, driven)):
+        lines.append(f"1 72 0 -20 {zz:g} 0 -1 0 1 0 0 0 0 1 3705.dat")        # an axle, 4 studs, standing
+        lines.append(f"1 71 0 -30 {zz:g} 1 0 0 0 0 1 0 -1 0 {gear}")       # its gear, axis vertical
+    return "\n".join(lines) + "\n"
+
+
+def test_gears_at_the_pitch_radii_sum_mesh(lib):
+    report = check_model(lib, parse_model(gear_train()), {})
+    assert [(report.names[i].split()[0], report.names[j].split()[0], r) for i, j, r in report.meshes] == \
+        [("3647.dat", "3649.dat", 5.0)]
+    assert not any(p.startswith("gears") for p in report.problems)
+    assert len(report.components) == 1
+
+
+def test_gears_off_their_mesh_are_found(lib):
+    moved = check_model(lib, parse_model(gear_train(off=2.5)), {})      # the driven axle and gear 1 mm off
+    assert any(p.startswith("gears do not mesh:") and "24.0 mm" in p for p in moved.problems), moved.summary()
+    wrong = check_model(lib, parse_model(gear_train(driver="4019.dat")), {})   # 16 + 40 teeth need 28 mm, not 24
+    assert any(p.startswith("gears do not mesh:") and "28.0 mm" in p for p in wrong.problems), wrong.summary()
+    assert wrong.meshes == [] and moved.meshes == []
