@@ -118,7 +118,16 @@ def _context(sheet_ind: Individual, plan: BuildPlan, bom: list[BomRow], svg: str
                 "port": m.port, "evolved": f"{m.evolved_position:.3f}", "built": f"{m.built_position:.3f}",
                 "direction": f"{math.degrees(m.direction):.1f}", "mount": f"({m.mount_x:.0f}, {m.mount_y:.0f})",
                 "level": m.level} for m in plan.sensors]
+    if plan.check:      # a checked model: each sensor where the checker measured its face
+        measured = {m.name: m for m in plan.check.sensors}
+        for row in sensors:
+            got = measured.get(row["name"].replace(" ", ""))
+            if got is not None:
+                row.update(built=f"{got.bearing_deg / 360:.3f}", direction=f"{got.facing_deg:.1f}",
+                           mount=f"({got.x_mm:.0f}, {got.y_mm:.0f})", level="in model.ldr")
     d = plan.drive
+    direct = ("direct drive (each wheel on its motor's own output axle)" if plan.check and plan.kit.key == "rcx"
+              else "direct drive (wheel axle in the motor hub)")
     return {
         "source": source,
         "kit": plan.kit,
@@ -132,7 +141,7 @@ def _context(sheet_ind: Individual, plan: BuildPlan, bom: list[BomRow], svg: str
         "drive": {
             "motor": d.motor.part.name, "motor_number": d.motor.part.number,
             "gears": (f"{d.gears.driver.teeth}-tooth on the motor, {d.gears.driven.teeth}-tooth on the wheel axle, "
-                      f"{d.gears.distance_studs} studs apart" if d.gears else "direct drive (wheel axle in the motor hub)"),
+                      f"{d.gears.distance_studs} studs apart" if d.gears else direct),
             "ratio": str(d.ratio), "top": f"{d.top_wheel_speed:.2f}", "scale": f"{d.command_scale:.3f}",
             "tau_hw": f"{d.hardware_time_constant * 1000:.1f}", "tau_fw": f"{d.firmware_time_constant:.3f}",
             "speed_source": catalog.sources[d.motor.speed_source], "inertia_note": d.motor.inertia_note,

@@ -112,6 +112,18 @@ def test_the_coevolved_robot_builds_from_the_rcx_kit(coevolved_rcx):
     assert "6541.dat" in coevolved_rcx.files["model.ldr"]
 
 
+def test_the_sheet_gives_the_sensors_as_measured_in_the_model(coevolved_rcx):
+    md = coevolved_rcx.files["sheet.md"]
+    rows = [line.split("|")[1:-1] for line in md.splitlines() if line.startswith("| IR ")]
+    measured = {s.name: s for s in coevolved_rcx.plan.check.sensors}
+    assert len(rows) == len(measured) == 3
+    for row in rows:
+        got = measured[row[0].strip().replace(" ", "")]
+        assert row[4].strip() == f"{got.bearing_deg / 360:.3f}" and row[5].strip() == f"{got.facing_deg:.1f}"
+        assert row[6].strip() == f"({got.x_mm:.0f}, {got.y_mm:.0f})"
+    assert "each wheel on its motor's own output axle" in md
+
+
 def flattened(model: str) -> str:
     """Return the MPD *model* as one plain file: the submodels' lines where the main model places them."""
     sections, name = {}, None
