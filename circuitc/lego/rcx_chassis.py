@@ -79,15 +79,12 @@ def castor_choice(radius: float) -> tuple[int, float, float]:
     The floor is ``RCX_BOTTOM_Y + MOTOR_AXLE_Y + radius``; the castor hangs on the lowest brick's holes.
     """
     floor = RCX_BOTTOM_Y + MOTOR_AXLE_Y + radius
-    best = None
+    choices = []
     for bricks in (1, 2):
         hole_y = RCX_BOTTOM_Y + BRICK_HEIGHT * (bricks - 1) + HOLE_BELOW_TOP
         for row in CASTOR_ROWS:
-            gap = floor - (hole_y - row + CASTOR_BALL_Y)
-            key = (abs(gap), bricks, row)
-            if best is None or key < best[0]:
-                best = (key, bricks, row, gap)
-    return best[1], best[2], best[3]
+            choices.append((bricks, row, floor - (hole_y - row + CASTOR_BALL_Y)))
+    return min(choices, key=lambda c: (abs(c[2]), c[0], c[1]))
 
 
 def rcx_chassis(wheel: WheelParts, motor_x: float, brick: str = RCX, motor: str = MINI_MOTOR) -> list[Piece]:
@@ -146,7 +143,7 @@ def free_studs(lib: str, pieces: list[Piece]) -> list[tuple[float, float, float]
             covered = any(np.all(lo[[0, 2]] < base[[0, 2]]) and np.all(base[[0, 2]] < hi[[0, 2]])
                           and lo[1] - 1 <= base[1] - 4 <= hi[1] for q, (lo, hi) in zip(frame, boxes) if q is not p)
             if not covered:
-                out.append(tuple(float(v) for v in base))
+                out.append((float(base[0]), float(base[1]), float(base[2])))
     return out
 
 
@@ -200,9 +197,9 @@ def mount_rcx_sensors(lib: str, chassis: list[Piece], sensors: list[tuple[str, f
             placed += [base, cand]
             boxes += [world_bbox(lib, base), world_bbox(lib, cand)]
             built.append(got)
-            out.append(Piece(SENSOR_BASE, DARK_BLUISH_GREY, tuple(base_t[:3, 3]), r, "sensors",
+            out.append(Piece(SENSOR_BASE, DARK_BLUISH_GREY, (s[0], s[1] - SENSOR_BASE_H, s[2]), r, "sensors",
                              comment=f"{name}: Technic brick 1 x 1 on the frame stud at x={s[0]:g} z={s[2]:g}"))
-            out.append(Piece(file, colour, tuple(float(v) for v in origin), r, "sensors", "sensor",
+            out.append(Piece(file, colour, (float(origin[0]), float(origin[1]), float(origin[2])), r, "sensors", "sensor",
                              {"name": name.replace(" ", ""), "bearing": f"{math.degrees(theta):.2f}"},
                              f"{name}: on the brick's stud, turned to face {math.degrees(theta):.1f} deg"))
             break
