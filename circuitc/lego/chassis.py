@@ -306,21 +306,28 @@ def mount_sensors(lib: str, chassis: list[Piece], sensors: list[tuple[str, float
     """Mount every sensor (see :func:`mount_in_order`), trying a second order when one lands off its bearing.
 
     The sensors that landed furthest off are mounted first in the second try; the order whose
-    worst bearing error is smaller is kept. Returns (pieces, built bearings in the given order).
+    worst bearing error is smaller is kept. Only when no order puts every sensor within 4 deg are
+    raised mounts tried as well (see :func:`mount_in_order`). Returns (pieces, built bearings in the
+    given order).
     """
-    order = list(range(len(sensors)))
     best = None
-    for _ in range(3):
-        pieces, built = mount_in_order(lib, chassis, [sensors[k] for k in order], colour=colour, dy=dy)
-        errors = [_bearing_error(b, sensors[k][1]) for k, b in zip(order, built)]
-        by_input = [0.0] * len(sensors)
-        for k, b in zip(order, built):
-            by_input[k] = b
-        if best is None or max(errors, default=0) < best[0]:
-            best = (max(errors, default=0), pieces, by_input)
+    for raised in (False, True):
+        order = list(range(len(sensors)))
+        for _ in range(3):
+            pieces, built = mount_in_order(lib, chassis, [sensors[k] for k in order], colour=colour, dy=dy,
+                                           raised=raised)
+            errors = [_bearing_error(b, sensors[k][1]) for k, b in zip(order, built)]
+            by_input = [0.0] * len(sensors)
+            for k, b in zip(order, built):
+                by_input[k] = b
+            if best is None or max(errors, default=0) < best[0]:
+                best = (max(errors, default=0), pieces, by_input)
+            if best[0] <= math.radians(4.0):
+                break
+            order = sorted(order, key=lambda k: -errors[order.index(k)])
         if best[0] <= math.radians(4.0):
             break
-        order = sorted(order, key=lambda k: -errors[order.index(k)])
+    assert best is not None
     return best[1], best[2]
 
 
@@ -330,13 +337,36 @@ def _bearing_error(built: float, theta: float) -> float:
     return abs((built - theta + math.pi) % (2 * math.pi) - math.pi)
 
 
+#: a raised mount: on the frame's long pin a pin joiner and a second long pin (one stage), the sensor's tab
+#: 60 LDU above an ordinary mount's, so its body clears a sensor mounted above the frame beside it; two
+#: stages lift it 120 LDU. (file, y of its centre above the beam's top) of each stage's parts
+RAISE_STAGE = (("62462.dat", -40.0), ("6558.dat", -70.0))
+RAISE_STAGES = (1, 2, 3)
+
+
+#: a place this near its bearing (rad) is good: one with fewer raising stages is preferred to a nearer one
+GOOD_RAD = math.radians(4.0)
+
+
+def _stages(level: str) -> int:
+    return int(level.split()[1][:-1]) if level.startswith("raised") else 0
+
+
+def raised_parts(stages: int) -> list[tuple[str, float]]:
+    """Return (file, y above the beam's top) of the parts of a mount raised by *stages* stages."""
+    return [(f, y - 60.0 * k) for k in range(stages) for f, y in RAISE_STAGE]
+
+
 def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, float, str, tuple]],
-                   colour: int = WHITE, tries: int = 150, dy: float = 0.0) -> tuple[list[Piece], list[float]]:
+                   colour: int = WHITE, tries: int = 150, dy: float = 0.0,
+                   raised: bool = False) -> tuple[list[Piece], list[float]]:
     """Hang each sensor on a long pin in the frame, turned to its bearing; return (pieces, built bearings).
 
     *sensors* holds (name, bearing in rad, part file, facing in the part's frame). For each sensor
     every free frame hole, level (above or below the beam), pin hole of the sensor and roll is
-    tried, nearest bearing first, until one whose solid meets no part already placed.
+    tried, nearest bearing first, until one whose solid meets no part already placed. With
+    *raised*, raised levels are tried too: a pin joiner and a second long pin on the frame's pin
+    (:data:`RAISE_STAGE`, once or twice) lift the sensor 60 or 120 LDU above the level "above".
     """
     frame, holes = sensor_frame(dy)
     placed = [PlacedPart(p.file, p.colour, piece_transform(p), 0) for p in chassis + frame]
@@ -351,7 +381,10 @@ def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, floa
         for hx, hz, top, bottom in holes:
             # a long pin: one end in the beam, the sensor's tab on the other, 20 LDU off the beam, so the
             # sensor's body (20 LDU wider than its tab each way) just clears the beam
-            for level, pin_y, tab_y in (("above", top - 10, top - 30), ("below", bottom + 10, bottom + 30)):
+            levels = [("above", top - 10, top - 30), ("below", bottom + 10, bottom + 30)]
+            if raised:
+                levels += [(f"raised {k}x above", top - 10, top - 30 - 60.0 * k) for k in RAISE_STAGES]
+            for level, pin_y, tab_y in levels:
                 if (hx, hz, top) in used:
                     continue
                 for hzl in hole_z:
@@ -361,7 +394,8 @@ def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, floa
                         face = origin + r @ face_local
                         err = abs((face_bearing(face) - theta + math.pi) % (2 * math.pi) - math.pi)
                         cands.append((err, -float(np.hypot(face[0], face[2])), hx, hz, pin_y, origin, r, level, top))
-        cands.sort(key=lambda c: (round(c[0], 4), c[1]))
+        # nearest bearing first; among the places within 4 deg, the fewest raising stages first
+        cands.sort(key=lambda c: (c[0] > GOOD_RAD, _stages(c[7]) if c[0] <= GOOD_RAD else 0, round(c[0], 4), c[1]))
         chosen = None
         for err, _, hx, hz, pin_y, origin, r, level, top in cands[:tries]:
             t = np.eye(4)
@@ -370,22 +404,30 @@ def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, floa
             pin_t = np.eye(4)
             pin_t[:3, :3], pin_t[:3, 3] = PIN_ALONG_Y, (hx, pin_y, hz)
             pin = PlacedPart("6558.dat", BLUE, pin_t, 0)
-            if overlap_against(lib, cand, placed, boxes, OVERLAP_TOL_MM3) or \
-                    overlap_against(lib, pin, placed, boxes, OVERLAP_TOL_MM3):
+            riser = []
+            if level.startswith("raised"):
+                for rfile, ry in raised_parts(_stages(level)):
+                    rt = np.eye(4)
+                    rt[:3, :3], rt[:3, 3] = PIN_ALONG_Y, (hx, top + ry, hz)
+                    riser.append(PlacedPart(rfile, BLUE if rfile == "6558.dat" else LIGHT_BLUISH_GREY, rt, 0))
+            if any(overlap_against(lib, q, placed, boxes, OVERLAP_TOL_MM3) for q in [cand, pin] + riser):
                 continue
-            chosen = (err, hx, hz, pin_y, origin, r, level, cand, pin, top)
+            chosen = (err, hx, hz, pin_y, origin, r, level, cand, [pin] + riser, top)
             break
         if chosen is None:
             built.append(float("nan"))
             continue
-        err, hx, hz, pin_y, origin, r, level, cand, pin, top = chosen
+        err, hx, hz, pin_y, origin, r, level, cand, pins, top = chosen
         used.add((hx, hz, top))
-        placed += [cand, pin]
-        boxes += [world_bbox(lib, cand), world_bbox(lib, pin)]
+        placed += [cand] + pins
+        boxes += [world_bbox(lib, q) for q in [cand] + pins]
         face = origin + r @ face_local
         built.append(face_bearing(face))
-        out.append(Piece("6558.dat", BLUE, (hx, pin_y, hz), PIN_ALONG_Y, "sensors"))
+        stack = " (on pin joiners and long pins)" if level.startswith("raised") else ""
+        for q in pins:
+            out.append(Piece(q.file, q.colour, tuple(float(v) for v in q.transform[:3, 3]), PIN_ALONG_Y, "sensors"))
         out.append(Piece(file, colour, tuple(float(v) for v in origin), r, "sensors", "sensor",
                          {"name": name.replace(" ", ""), "bearing": f"{math.degrees(theta):.2f}"},
-                         f"{name}: on a long pin {level} the frame, turned to face {math.degrees(theta):.1f} deg"))
+                         f"{name}: on a long pin {level} the frame{stack}, turned to face "
+                         f"{math.degrees(theta):.1f} deg"))
     return out, built

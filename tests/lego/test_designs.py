@@ -13,9 +13,10 @@ import pytest
 
 from circuitc.body import BOUNDS, BodyPlan
 from circuitc.individual import Individual, load_individual
-from circuitc.lego.check import BEARING_TOL_DEG
+from circuitc.lego.catalog import load_catalog
+from circuitc.lego.check import BEARING_TOL_DEG, check_model
 from circuitc.lego.model import parse_model
-from circuitc.lego.sheet import make_sheet
+from circuitc.lego.sheet import make_sheet, plan_build
 from circuitc.tree import parse
 from tests.lego.ldraw_lib import ldraw_library
 
@@ -46,15 +47,28 @@ def assert_buildable(sheet, off_bearing=0):
 
 
 @pytest.mark.parametrize("kit,name,multiplexer,off", [
-    ("nxt", "paper-robot.json", True, 1), ("nxt", "evolved-coevolve-obstacle-avoidance.json", False, 0),
-    pytest.param("ev3", "paper-robot.json", True, 2, marks=pytest.mark.slow),    # about a minute
+    ("nxt", "paper-robot.json", True, 0), ("nxt", "evolved-coevolve-obstacle-avoidance.json", False, 0),
+    pytest.param("ev3", "paper-robot.json", True, 0, marks=pytest.mark.slow),    # about a minute
     ("ev3", "evolved-coevolve-obstacle-avoidance.json", False, 0)])
 def test_example_robots(kit, name, multiplexer, off):
     ldraw_library()
     ind = load_individual(EXAMPLES / name)
-    # the paper's robot has three sensors within 14 degrees (0.19, 0.21, 0.23): on the NXT frame one lands
-    # off its bearing, on the EV3's (wider infrared sensors) two
-    assert_buildable(make_sheet(ind, kit, source=name, multiplexer=multiplexer), off_bearing=off)
+    # the paper's robot has three sensors within 14 degrees (0.19, 0.21, 0.23): two levels of the frame hold
+    # two of them, raised mounts (pin joiners and long pins) the third
+    sheet = make_sheet(ind, kit, source=name, multiplexer=multiplexer)
+    assert_buildable(sheet, off_bearing=off)
+    if name == "paper-robot.json":
+        assert "62462.dat" in sheet.files["model.ldr"]
+
+
+def test_a_raised_sensor_without_its_pin_joiner_is_not_connected():
+    lib = ldraw_library()
+    plan = plan_build(load_individual(EXAMPLES / "paper-robot.json"), "nxt", multiplexer=True)
+    lines = plan.model.splitlines()
+    joiner = next(k for k, line in enumerate(lines) if line.endswith(" 62462.dat"))
+    report = check_model(lib, parse_model("\n".join(lines[:joiner] + lines[joiner + 1:]) + "\n"),
+                         load_catalog().sensor_facings())
+    assert any(p.startswith("not connected") and "55969.dat" in p for p in report.problems), report.summary()
 
 
 @pytest.mark.slow
