@@ -50,13 +50,13 @@ def test_chromium_shows_every_build_step_with_its_picture(sheet_dir, tmp_path):
 
 
 def test_step_pictures_show_the_model_growing(sheet_dir):
+    import numpy as np
     from PIL import Image
 
     drawn = []
     for k in range(1, 8):
-        img = Image.open(sheet_dir / "pictures" / f"step{k:02d}.png").convert("L")
-        background = img.getpixel((0, 0))
-        drawn.append(sum(1 for v in img.getdata() if abs(v - background) > 8))   # pixels of the model
+        grey = np.asarray(Image.open(sheet_dir / "pictures" / f"step{k:02d}.png").convert("L"), dtype=int)
+        drawn.append(int((abs(grey - grey[0, 0]) > 8).sum()))      # pixels of the model
     assert drawn[0] > 1000 and drawn[-1] > drawn[0]              # something drawn, more at the end
 
 
