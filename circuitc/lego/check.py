@@ -237,7 +237,7 @@ def _tyre_on_rim(tyre: PlacedPart, rim: PlacedPart) -> bool:
     if abs(float(a @ b)) < math.cos(math.radians(ANGLE_TOL_DEG)):
         return False
     d = rim.transform[:3, 3] - tyre.transform[:3, 3]
-    return np.linalg.norm(d - (d @ a) * a) <= AXIS_TOL_LDU and abs(float(d @ a)) <= 20.0
+    return bool(np.linalg.norm(d - (d @ a) * a) <= AXIS_TOL_LDU) and abs(float(d @ a)) <= 20.0
 
 
 def find_connections(lib: str, parts: list[PlacedPart]) -> list[tuple[int, int, str]]:
@@ -249,22 +249,7 @@ def find_connections(lib: str, parts: list[PlacedPart]) -> list[tuple[int, int, 
         (lo1, hi1), (lo2, hi2) = boxes[i], boxes[j]
         if np.any(lo1 > hi2 + 2) or np.any(lo2 > hi1 + 2):
             continue
-        kind = None
-        for _, b, ca, cb in ((i, j, conns[i], conns[j]), (j, i, conns[j], conns[i])):
-            for m in ca:
-                if m.kind == "stud":
-                    if _stud_fits(lib, m, parts[b]):
-                        kind = "stud"
-                        break
-                    continue
-                for f in cb:
-                    if (m.kind, f.kind) in MALE_FEMALE and _axial_match(m, f):
-                        kind = f"{m.kind} in {f.kind}"
-                        break
-                if kind:
-                    break
-            if kind:
-                break
+        kind = _plugged_kind(lib, conns[i], parts[j], conns[j]) or _plugged_kind(lib, conns[j], parts[i], conns[i])
         if kind is None:
             for t, r in ((i, j), (j, i)):
                 if _is_tyre(lib, parts[t]) and _is_rim(lib, parts[r]) and _tyre_on_rim(parts[t], parts[r]):
@@ -272,6 +257,22 @@ def find_connections(lib: str, parts: list[PlacedPart]) -> list[tuple[int, int, 
         if kind:
             out.append((i, j, kind))
     return out
+
+
+def _plugged_kind(lib: str, males: list[Connector], other: PlacedPart, females: list[Connector]) -> str | None:
+    """Return how a connector of *males* plugs into part *other* (its connectors *females*), else None.
+
+    A stud is tried against the other part's solid; a pin or axle against its holes.
+    """
+    for m in males:
+        if m.kind == "stud":
+            if _stud_fits(lib, m, other):
+                return "stud"
+            continue
+        for f in females:
+            if (m.kind, f.kind) in MALE_FEMALE and _axial_match(m, f):
+                return f"{m.kind} in {f.kind}"
+    return None
 
 
 def components(n: int, edges: list[tuple[int, int, str]]) -> list[list[int]]:
@@ -536,6 +537,23 @@ def check_model(lib: str, parts: list[PlacedPart], facings: dict[str, tuple[floa
     """
     names = [f"{p.file} (line {p.line}{', ' + p.role if p.role else ''})" for p in parts]
     solid = [k for k, p in enumerate(parts) if p.role != "loose"]
+    edges, groups, overlaps, meshes, problems = _check_joints(lib, parts, solid, names)
+    tyres, tilt, contacts, ground_problems = _check_ground(lib, parts, solid, names)
+    problems += [f"ground: {g}" for g in ground_problems]
+    footprint, body, turn, wheel_base, wheel_radius, side_problems = _measure_body(lib, parts, solid, tyres, names)
+    problems += side_problems
+    sensors, sensor_problems = _measure_sensors(lib, parts, solid, facings, turn, names)
+    problems += sensor_problems
+    return CheckReport(len(parts), groups, edges, overlaps, contacts, tilt, ground_problems, footprint, body,
+                       wheel_base, wheel_radius, sensors, names, problems, meshes)
+
+
+def _check_joints(lib: str, parts: list[PlacedPart], solid: list[int], names: list[str]) -> tuple[
+        list[tuple[int, int, str]], list[list[int]], list[tuple[int, int, float]], list[tuple[int, int, float]], list[str]]:
+    """Return the connections, connected groups, overlaps and gear meshes of the *solid* parts, and their problems.
+
+    Indices are into *parts*; a tyre pressed on its rim does not count as an overlap.
+    """
     edges = find_connections(lib, [parts[k] for k in solid])
     edges = [(solid[i], solid[j], kind) for i, j, kind in edges]
     groups = components(len(parts), edges)
@@ -552,8 +570,15 @@ def check_model(lib: str, parts: list[PlacedPart], facings: dict[str, tuple[floa
     meshes, mesh_problems = find_gear_meshes(lib, [parts[k] for k in solid])
     meshes = [(solid[i], solid[j], r) for i, j, r in meshes]
     problems += [f"gears do not mesh: {names[solid[i]]} and {names[solid[j]]}: {why}" for i, j, why in mesh_problems]
+    return edges, groups, overlaps, meshes, problems
 
-    # ground: the tyres roll about their axle, so the robot pitches about it until a castor touches
+
+def _check_ground(lib: str, parts: list[PlacedPart], solid: list[int],
+                  names: list[str]) -> tuple[list[int], float, list[int], list[str]]:
+    """Return (the drive tyres, pitch in degrees, the parts on the floor, ground problems).
+
+    The tyres roll about their axle, so the robot pitches about it until a castor touches.
+    """
     ground_problems: list[str] = []
     tyres = [k for k in solid if parts[k].role == "tyre"]
     castors = [k for k in solid if parts[k].role == "castor"]
@@ -567,9 +592,17 @@ def check_model(lib: str, parts: list[PlacedPart], facings: dict[str, tuple[floa
     else:
         tilt, contacts, msgs = _rest(lib, parts, solid, tyres, castors, bricks, names)
         ground_problems += msgs
-    problems += [f"ground: {g}" for g in ground_problems]
+    return tyres, tilt, contacts, ground_problems
 
-    # measures (body frame: x ahead = -Z, y left = +X)
+
+def _measure_body(lib: str, parts: list[PlacedPart], solid: list[int], tyres: list[int],
+                  names: list[str]) -> tuple[tuple[float, float], float, np.ndarray, float, float, list[str]]:
+    """Return ((length, width), body size, turning centre, wheel base, wheel radius, mirrored-tyre problems).
+
+    Lengths in mm, in the body frame (x ahead = -Z, y left = +X); the turning centre in LDU,
+    world coordinates, midway between the two tyres (the origin without two).
+    """
+    problems: list[str] = []
     allxz = np.concatenate([_points_xz(lib, parts[k]) for k in solid]) if solid else np.zeros((1, 2))
     length = float(allxz[:, 1].max() - allxz[:, 1].min()) * LDU_MM
     width = float(allxz[:, 0].max() - allxz[:, 0].min()) * LDU_MM
@@ -590,8 +623,14 @@ def check_model(lib: str, parts: list[PlacedPart], facings: dict[str, tuple[floa
         wheel_base = wheel_radius = 0.0
     rel = allxz - np.array([turn[0], turn[2]])
     body = 2 * float(np.sqrt((rel ** 2).sum(axis=1)).max()) * LDU_MM
+    return (length, width), body, turn, wheel_base, wheel_radius, problems
 
+
+def _measure_sensors(lib: str, parts: list[PlacedPart], solid: list[int], facings: dict[str, tuple[float, float, float]],
+                     turn: np.ndarray, names: list[str]) -> tuple[list[SensorMeasure], list[str]]:
+    """Return each sensor's measured bearing and facing about the turning centre *turn*, and their problems."""
     sensors = []
+    problems: list[str] = []
     for k in solid:
         p = parts[k]
         if p.role != "sensor":
@@ -614,5 +653,4 @@ def check_model(lib: str, parts: list[PlacedPart], facings: dict[str, tuple[floa
         elif abs(s.bearing_error) > BEARING_TOL_DEG or abs(s.facing_error) > BEARING_TOL_DEG:
             problems.append(f"sensor {s.name}: stated bearing {stated:.1f} deg, its face is at {s.bearing_deg:.1f} deg "
                             f"and faces {s.facing_deg:.1f} deg (tolerance {BEARING_TOL_DEG:g} deg)")
-    return CheckReport(len(parts), groups, edges, overlaps, contacts, tilt, ground_problems, (length, width), body,
-                       wheel_base, wheel_radius, sensors, names, problems, meshes)
+    return sensors, problems
