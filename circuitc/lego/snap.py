@@ -42,6 +42,7 @@ from fractions import Fraction
 
 from circuitc.body import BOUNDS, BodyPlan, check_body_plan
 from circuitc.lego.catalog import STUD_MM, Catalog, Gear, Kit, Motor, SensorPart, Wheel, load_catalog
+from circuitc.lego.check import CheckReport
 from circuitc.errors import CircuitcError
 from circuitc.tree.ast import Sensor, SensorKind
 from sim.bodies import LEGO_MAX_WHEEL_SPEED
@@ -200,7 +201,7 @@ class BuildPlan:
     deviations: tuple[Deviation, ...]
     warnings: tuple[str, ...] = field(default=())
     model: str = ""             # the checked LDraw model, where the kit has a checked design
-    check: object = None        # its CheckReport
+    check: CheckReport | None = None   # its check
     library: str = ""           # the LDraw library it was checked against
 
     # ---- geometry shared by the drawing and the LDraw model ----
@@ -314,6 +315,7 @@ def choose_drive(catalog: Catalog, kit: Kit, wheel: Wheel, target_speed_m_s: flo
             key = (not reaches, spare, pair is not None, teeth, -motor.stall_torque_ncm)
             if best is None or key < best[0]:
                 best = (key, motor, pair)
+    assert best is not None, "a kit has at least one motor, and direct drive is always tried"
     _, motor, pair = best
     ratio = float(pair.ratio) if pair else 1.0
     wheel_speed = motor.no_load_rad_s / ratio
@@ -408,6 +410,96 @@ def _layout(plan: BodyPlan, kit: Kit, catalog: Catalog, wheel: Wheel, drive: Dri
     return draft, fits, d_mm
 
 
+def _wheel_base_studs(plan: BodyPlan, wheel: Wheel, drive: Drive, warnings: list[str]) -> tuple[int, int]:
+    """Return (the wheel base in studs nearest the evolved one, the least that holds both motors).
+
+    Appends a warning to *warnings* when the motors force a wider base than evolved.
+    """
+    motor_w = drive.motor.outline_mm[1]
+    # inner clearance between beams must hold both motors: B/2 - w/2 - gap - beam >= motor_w
+    min_base_mm = 2 * (motor_w + BEAM_MM + WHEEL_GAP_MM) + wheel.width_mm
+    n_min = max(math.ceil(min_base_mm / STUD_MM - 1e-9), math.ceil(BOUNDS["wheel_base"][0] * 10 / STUD_MM - 1e-9))
+    n = max(n_min, round(plan.wheel_base * 10 / STUD_MM))
+    if n > n_min and n * STUD_MM > plan.body_size * 10 + 1e-9:
+        n = max(n_min, math.floor(plan.body_size * 10 / STUD_MM))
+    if n * STUD_MM > plan.wheel_base * 10 + STUD_MM / 2 + 1e-9 and n == n_min:
+        warnings.append(f"wheel base widened to {n} studs ({n * 0.8:.1f} cm): two {drive.motor.part.name}s side by side "
+                        f"need that much room between the wheels")
+    return n, n_min
+
+
+def _fit_body_size(plan: BodyPlan, kit: Kit, catalog: Catalog, wheel: Wheel, drive: Drive, sensors, ports,
+                   n_mux: int, mass: float, n: int, n_min: int, warnings: list[str]):
+    """Lay the robot out on wheel bases from *n* studs down to *n_min* until it fits the body-size bound.
+
+    Returns (the draft plan, its disc in cm). Appends a warning when no beam is long enough;
+    raises :class:`CircuitcError` when even the narrowest base does not fit the bound.
+    """
+    lengths = sorted(h for h in catalog.beams if h % 2 == 1)
+    high_d = BOUNDS["body_size"][1]
+    layout = None
+    for studs in range(n, n_min - 1, -1):
+        layout = _layout(plan, kit, catalog, wheel, drive, sensors, ports, n_mux, mass, studs, lengths)
+        if layout[2] / 10 <= high_d:
+            break
+    assert layout is not None, "n >= n_min, so at least one layout is tried"
+    draft, fits, d_mm = layout
+    if fits[0] * STUD_MM < draft_need_mm(kit, drive, wheel) - 1e-9:
+        warnings.append(f"the chassis needs {draft_need_mm(kit, drive, wheel) / STUD_MM:.0f} holes; the longest beam "
+                        f"has {fits[0]}")
+    built_d_cm = d_mm / 10
+    if built_d_cm > high_d:
+        raise CircuitcError("body", f"the built robot needs a {built_d_cm:.1f} cm disc, more than the {high_d:g} cm "
+                                    f"bound on the body size")
+    return draft, built_d_cm
+
+
+def _deviations(plan: BodyPlan, wheel: Wheel, drive: Drive, mounted, n: int, built_d_cm: float,
+                target_speed: float) -> list[Deviation]:
+    """Return the evolved-against-built rows: motor, wheel, wheel base (*n* studs), body size, speed, sensors."""
+    base_mm = n * STUD_MM
+    built_tau = drive.hardware_time_constant + drive.firmware_time_constant
+    devs = [
+        _dev("motor time constant (hardware)", "s", plan.motor_time_constant, drive.hardware_time_constant,
+             f"{drive.motor.part.name}, J w0 / T_stall with the robot's inertia; LEGO motors are far faster than "
+             f"the 0.5 s lower bound"),
+        _dev("motor time constant (with firmware filter)", "s", plan.motor_time_constant, built_tau,
+             f"the firmware low-passes each motor command with a {drive.firmware_time_constant:.3f} s filter"),
+        _dev("wheel radius", "cm", plan.wheel_radius, wheel.radius_cm,
+             f"wheel {wheel.lego_size or wheel.id} mm ({wheel.rim.number} + {wheel.tyre.number})"),
+        _dev("wheel base", "cm", plan.wheel_base, base_mm / 10, f"{n} studs between wheel centres"),
+        _dev("body size", "cm", plan.body_size, built_d_cm,
+             "diameter of the circle about the turning centre that holds the whole robot"),
+        _dev("top speed (hardware)", "cm/s", target_speed * 100, drive.top_wheel_speed * wheel.radius_cm,
+             f"no-load {drive.motor.no_load_rpm:g} rpm / gear ratio {drive.ratio}"),
+        _dev("top speed (with firmware scale)", "cm/s", target_speed * 100,
+             drive.top_wheel_speed * wheel.radius_cm * drive.command_scale,
+             f"the firmware scales motor commands by {drive.command_scale:.3f}"),
+    ]
+    for m in mounted:
+        devs.append(Deviation(f"sensor {m.terminal.name} bearing", "rev", m.evolved_position,
+                              m.evolved_position + m.position_error,
+                              f"mount at ({m.mount_x:.0f}, {m.mount_y:.0f}) mm, faces {math.degrees(m.direction):.1f} deg"
+                              + (f", stacked level {m.level}" if m.level else ""),
+                              abs(m.position_error) > FLAG_POSITION))
+    return devs
+
+
+def _flagged_warnings(devs: list[Deviation]) -> list[str]:
+    """Return a warning for each flagged row the robot shows (the firmware rows, not the bare hardware)."""
+    warnings = []
+    for d in devs:
+        if d.flagged and "(hardware)" not in d.name:   # the firmware rows say what the robot does
+            if d.unit == "rev":
+                amount = f"{d.difference * 360:+.1f} deg"
+            else:
+                rel = d.relative
+                assert rel is not None, "a row is flagged only against a non-zero evolved value"
+                amount = f"{rel * 100:+.0f} %"
+            warnings.append(f"{d.name}: built {d.built:.3g} {d.unit} vs evolved {d.evolved:.3g} {d.unit} ({amount})")
+    return warnings
+
+
 def snap_body(plan: BodyPlan, sensors: list[Sensor], kit: Kit | str, *, multiplexer: bool = False,
               catalog: Catalog | None = None) -> BuildPlan:
     """Snap the evolved body *plan* carrying *sensors* (positioned terminals) to parts of *kit*.
@@ -439,70 +531,21 @@ def snap_body(plan: BodyPlan, sensors: list[Sensor], kit: Kit | str, *, multiple
     mass = robot_mass_g(kit, drive.motor, len(sensors), n_mux)
     drive = choose_drive(catalog, kit, wheel, target_speed, plan.motor_time_constant, mass)
 
-    motor_w = drive.motor.outline_mm[1]
-    # inner clearance between beams must hold both motors: B/2 - w/2 - gap - beam >= motor_w
-    min_base_mm = 2 * (motor_w + BEAM_MM + WHEEL_GAP_MM) + wheel.width_mm
-    n_min = max(math.ceil(min_base_mm / STUD_MM - 1e-9), math.ceil(BOUNDS["wheel_base"][0] * 10 / STUD_MM - 1e-9))
-    n = max(n_min, round(plan.wheel_base * 10 / STUD_MM))
-    if n > n_min and n * STUD_MM > plan.body_size * 10 + 1e-9:
-        n = max(n_min, math.floor(plan.body_size * 10 / STUD_MM))
-    if n * STUD_MM > plan.wheel_base * 10 + STUD_MM / 2 + 1e-9 and n == n_min:
-        warnings.append(f"wheel base widened to {n} studs ({n * 0.8:.1f} cm): two {drive.motor.part.name}s side by side "
-                        f"need that much room between the wheels")
-    lengths = sorted(h for h in catalog.beams if h % 2 == 1)
-    low_d, high_d = BOUNDS["body_size"]
-    layout = None
-    for studs in range(n, n_min - 1, -1):
-        layout = _layout(plan, kit, catalog, wheel, drive, sensors, ports, n_mux, mass, studs, lengths)
-        if layout[2] / 10 <= high_d:
-            break
-    draft, fits, d_mm = layout
-    if fits[0] * STUD_MM < draft_need_mm(kit, drive, wheel) - 1e-9:
-        warnings.append(f"the chassis needs {draft_need_mm(kit, drive, wheel) / STUD_MM:.0f} holes; the longest beam "
-                        f"has {fits[0]}")
-    built_d_cm = d_mm / 10
-    if built_d_cm > high_d:
-        raise CircuitcError("body", f"the built robot needs a {built_d_cm:.1f} cm disc, more than the {high_d:g} cm "
-                                    f"bound on the body size")
+    n, n_min = _wheel_base_studs(plan, wheel, drive, warnings)
+    draft, built_d_cm = _fit_body_size(plan, kit, catalog, wheel, drive, sensors, ports, n_mux, mass, n, n_min, warnings)
     if draft.wheel_base_studs < n:
         warnings.append(f"wheel base narrowed to {draft.wheel_base_studs} studs so that the built robot fits the "
-                        f"{high_d:g} cm bound on the body size")
+                        f"{BOUNDS['body_size'][1]:g} cm bound on the body size")
     n = draft.wheel_base_studs
     base_mm = n * STUD_MM
     chassis_width, cross_axle, wheel_axle = draft.chassis_width_mm, draft.cross_axle_studs, draft.wheel_axle_studs
-    built_d_cm = max(built_d_cm, low_d)
+    built_d_cm = max(built_d_cm, BOUNDS["body_size"][0])
     built_tau = drive.hardware_time_constant + drive.firmware_time_constant
     built = BodyPlan(motor_time_constant=round(built_tau, 4), wheel_base=round(base_mm / 10, 4),
                      wheel_radius=round(wheel.radius_cm, 4), body_size=math.ceil(built_d_cm * 1000 - 1e-9) / 1000)
     check_body_plan(built, "built body")
 
-    devs = [
-        _dev("motor time constant (hardware)", "s", plan.motor_time_constant, drive.hardware_time_constant,
-             f"{drive.motor.part.name}, J w0 / T_stall with the robot's inertia; LEGO motors are far faster than "
-             f"the 0.5 s lower bound"),
-        _dev("motor time constant (with firmware filter)", "s", plan.motor_time_constant, built_tau,
-             f"the firmware low-passes each motor command with a {drive.firmware_time_constant:.3f} s filter"),
-        _dev("wheel radius", "cm", plan.wheel_radius, wheel.radius_cm,
-             f"wheel {wheel.lego_size or wheel.id} mm ({wheel.rim.number} + {wheel.tyre.number})"),
-        _dev("wheel base", "cm", plan.wheel_base, base_mm / 10, f"{n} studs between wheel centres"),
-        _dev("body size", "cm", plan.body_size, built_d_cm,
-             "diameter of the circle about the turning centre that holds the whole robot"),
-        _dev("top speed (hardware)", "cm/s", target_speed * 100, drive.top_wheel_speed * wheel.radius_cm,
-             f"no-load {drive.motor.no_load_rpm:g} rpm / gear ratio {drive.ratio}"),
-        _dev("top speed (with firmware scale)", "cm/s", target_speed * 100,
-             drive.top_wheel_speed * wheel.radius_cm * drive.command_scale,
-             f"the firmware scales motor commands by {drive.command_scale:.3f}"),
-    ]
-    for m in draft.sensors:
-        devs.append(Deviation(f"sensor {m.terminal.name} bearing", "rev", m.evolved_position,
-                              m.evolved_position + m.position_error,
-                              f"mount at ({m.mount_x:.0f}, {m.mount_y:.0f}) mm, faces {math.degrees(m.direction):.1f} deg"
-                              + (f", stacked level {m.level}" if m.level else ""),
-                              abs(m.position_error) > FLAG_POSITION))
-    for d in devs:
-        if d.flagged and "(hardware)" not in d.name:   # the firmware rows say what the robot does
-            rel = d.relative
-            amount = f"{rel * 100:+.0f} %" if d.unit != "rev" else f"{d.difference * 360:+.1f} deg"
-            warnings.append(f"{d.name}: built {d.built:.3g} {d.unit} vs evolved {d.evolved:.3g} {d.unit} ({amount})")
+    devs = _deviations(plan, wheel, drive, draft.sensors, n, built_d_cm, target_speed)
+    warnings += _flagged_warnings(devs)
     return BuildPlan(kit, plan, built, wheel, n, draft.chassis_holes, chassis_width, cross_axle, wheel_axle, drive,
                      draft.sensors, n_mux, mass, tuple(devs), tuple(warnings))
