@@ -66,6 +66,7 @@ def bill_of_materials(plan: BuildPlan, catalog: Catalog | None = None) -> list[B
     out = [BomRow(p.number, p.file, p.name, n, p.lego) for p, n in rows.values()]
     if plan.multiplexers:
         mux = plan.kit.multiplexer
+        assert mux is not None, "a plan with multiplexers comes from a kit that has one"
         out.append(BomRow(mux.key, "", f"{mux.name} ({mux.maker}; {mux.note})", plan.multiplexers))
     return out
 

@@ -32,6 +32,7 @@ from circuitc.lego.check import (
     sensor_face_local,
     world_bbox,
 )
+from circuitc.lego.library import as_xyz
 from circuitc.lego.model import PlacedPart
 
 #: LDraw colours of the kit parts (LDConfig.ldr)
@@ -325,6 +326,7 @@ def mount_sensors(lib: str, chassis: list[Piece], sensors: list[tuple[str, float
             if best[0] <= math.radians(4.0):
                 break
             order = sorted(order, key=lambda k: -errors[order.index(k)])
+        assert best is not None
         if best[0] <= math.radians(4.0):
             break
     assert best is not None
@@ -425,8 +427,8 @@ def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, floa
         built.append(face_bearing(face))
         stack = " (on pin joiners and long pins)" if level.startswith("raised") else ""
         for q in pins:
-            out.append(Piece(q.file, q.colour, tuple(float(v) for v in q.transform[:3, 3]), PIN_ALONG_Y, "sensors"))
-        out.append(Piece(file, colour, tuple(float(v) for v in origin), r, "sensors", "sensor",
+            out.append(Piece(q.file, q.colour, as_xyz(q.transform[:3, 3]), PIN_ALONG_Y, "sensors"))
+        out.append(Piece(file, colour, as_xyz(origin), r, "sensors", "sensor",
                          {"name": name.replace(" ", ""), "bearing": f"{math.degrees(theta):.2f}"},
                          f"{name}: on a long pin {level} the frame{stack}, turned to face "
                          f"{math.degrees(theta):.1f} deg"))

@@ -114,8 +114,8 @@ def top_view_svg(plan: BuildPlan, *, element_id: str = "robot-top-view") -> str:
         (a, b), (c, d) = _page(fx, fy), _page(tx, ty)
         add(f'<line class="sensor-direction" x1="{a:.2f}" y1="{b:.2f}" x2="{c:.2f}" y2="{d:.2f}" '
             f'stroke="{COLOURS["sensor"]}" stroke-width="0.7" marker-end="url(#sarrow)"/>')
-        reach = 16 + 9 * m.level
-        lx, ly = _page(m.mount_x + reach * math.cos(m.direction), m.mount_y + reach * math.sin(m.direction))
+        lift = 16 + 9 * m.level
+        lx, ly = _page(m.mount_x + lift * math.cos(m.direction), m.mount_y + lift * math.sin(m.direction))
         label = f"{m.terminal.name} ({math.degrees(m.direction):.0f}\u00b0) p{m.port}"
         add(f'<text class="sensor-label" x="{lx:.2f}" y="{ly:.2f}" font-size="3.2" text-anchor="middle" '
             f'dominant-baseline="middle" fill="{COLOURS["text"]}">{escape(label)}</text>')
@@ -139,6 +139,7 @@ def model_top_view_svg(plan: BuildPlan, *, element_id: str = "robot-top-view") -
     turning centre (between the tyres), the dashed one the evolved body.
     """
     report = plan.check
+    assert report is not None, "only a checked model is drawn from its parts"
     parts = parse_model(plan.model)
     lib = plan.library
     hulls = []

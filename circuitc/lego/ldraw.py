@@ -132,6 +132,7 @@ def ldraw_model(plan: BuildPlan, title: str = "circuitc build", catalog: Catalog
         lines.append(type1_line(p))
     if plan.multiplexers:
         mux = plan.kit.multiplexer
+        assert mux is not None, "a plan with multiplexers comes from a kit that has one"
         lines.append(f"0 // plus {plan.multiplexers} x {mux.name}: not in the LDraw library, not drawn")
     lines.append("0")
     return "\n".join(lines) + "\n"

@@ -237,6 +237,11 @@ def _flat(lib: str, name: str) -> tuple[np.ndarray, tuple[tuple[str, np.ndarray,
     return tris, tuple(conns)
 
 
+def as_xyz(v: np.ndarray) -> tuple[float, float, float]:
+    """Return the first three entries of the vector *v* as a tuple of Python floats."""
+    return float(v[0]), float(v[1]), float(v[2])
+
+
 def _connector(kind: str, t: np.ndarray, tris: np.ndarray, primitive: str) -> Connector | None:
     """Return the connector of one placed primitive: its local Y axis carried into the part."""
     m = t[:3, :3]
@@ -254,7 +259,7 @@ def _connector(kind: str, t: np.ndarray, tris: np.ndarray, primitive: str) -> Co
         lo = hi = 0.0
         radius = 0.0
     unit = axis / length
-    return Connector(kind, tuple(float(v) for v in t[:3, 3]), tuple(float(v) for v in unit), lo, hi, radius,
+    return Connector(kind, as_xyz(t[:3, 3]), as_xyz(unit), lo, hi, radius,
                      primitive)
 
 

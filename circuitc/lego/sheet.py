@@ -15,6 +15,7 @@ import os
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import jinja2
 
@@ -114,7 +115,7 @@ def _context(sheet_ind: Individual, plan: BuildPlan, bom: list[BomRow], svg: str
         return {"name": d.name, "unit": d.unit, "evolved": _fmt(d.evolved, 4), "built": _fmt(d.built, 4),
                 "deviation": deviation, "note": d.note, "flagged": d.flagged}
 
-    sensors = [{"name": m.terminal.name, "part": m.part.part.number, "part_name": m.part.part.name,
+    sensors: list[dict[str, Any]] = [{"name": m.terminal.name, "part": m.part.part.number, "part_name": m.part.part.name,
                 "port": m.port, "evolved": f"{m.evolved_position:.3f}", "built": f"{m.built_position:.3f}",
                 "direction": f"{math.degrees(m.direction):.1f}", "mount": f"({m.mount_x:.0f}, {m.mount_y:.0f})",
                 "level": m.level} for m in plan.sensors]
@@ -209,6 +210,7 @@ def loose_parts(plan: BuildPlan) -> list[tuple[str, int, str]]:
     out.append(("connector cables", 2 + len(plan.sensors), "one per motor and per sensor; cables are not modelled"))
     if plan.multiplexers:
         mux = plan.kit.multiplexer
+        assert mux is not None, "a plan with multiplexers comes from a kit that has one"
         out.append((mux.name, plan.multiplexers, f"{mux.maker}; {mux.note}"))
     return out
 
