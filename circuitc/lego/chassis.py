@@ -359,6 +359,60 @@ def raised_parts(stages: int) -> list[tuple[str, float]]:
     return [(f, y - 60.0 * k) for k in range(stages) for f, y in RAISE_STAGE]
 
 
+def _mount_places(holes, used: set[tuple[float, float, float]], hole_z, face_local: np.ndarray, theta: float,
+                  raised: bool) -> list[tuple]:
+    """Return every way to hang a sensor facing *theta* from a free frame hole, best first.
+
+    Each is (bearing error, -reach, hole x, hole z, pin y, origin, rotation, level, hole top):
+    nearest bearing first; among the places within 4 deg, the fewest raising stages first.
+    """
+    cands = []
+    for hx, hz, top, bottom in holes:
+        # a long pin: one end in the beam, the sensor's tab on the other, 20 LDU off the beam, so the
+        # sensor's body (20 LDU wider than its tab each way) just clears the beam
+        levels = [("above", top - 10, top - 30), ("below", bottom + 10, bottom + 30)]
+        if raised:
+            levels += [(f"raised {k}x above", top - 10, top - 30 - 60.0 * k) for k in RAISE_STAGES]
+        for level, pin_y, tab_y in levels:
+            if (hx, hz, top) in used:
+                continue
+            for hzl in hole_z:
+                for roll in (1, -1):
+                    r = sensor_turn(theta, roll)
+                    origin = np.array([hx, tab_y, hz]) - r @ np.array([0.0, 0.0, hzl])
+                    face = origin + r @ face_local
+                    err = abs((face_bearing(face) - theta + math.pi) % (2 * math.pi) - math.pi)
+                    cands.append((err, -float(np.hypot(face[0], face[2])), hx, hz, pin_y, origin, r, level, top))
+    cands.sort(key=lambda c: (c[0] > GOOD_RAD, _stages(c[7]) if c[0] <= GOOD_RAD else 0, round(c[0], 4), c[1]))
+    return cands
+
+
+def _first_clear_place(lib: str, cands: list[tuple], file: str, colour: int, placed: list[PlacedPart],
+                       boxes: list) -> tuple | None:
+    """Return the first of *cands* whose sensor, long pin and risers meet none of *placed*, else None.
+
+    The result is (bearing error, hole x, hole z, pin y, origin, rotation, level, the sensor part,
+    its pins, hole top).
+    """
+    for err, _, hx, hz, pin_y, origin, r, level, top in cands:
+        t = np.eye(4)
+        t[:3, :3], t[:3, 3] = r, origin
+        cand = PlacedPart(file, colour, t, 0)
+        pin_t = np.eye(4)
+        pin_t[:3, :3], pin_t[:3, 3] = PIN_ALONG_Y, (hx, pin_y, hz)
+        pin = PlacedPart("6558.dat", BLUE, pin_t, 0)
+        riser = []
+        if level.startswith("raised"):
+            for rfile, ry in raised_parts(_stages(level)):
+                rt = np.eye(4)
+                rt[:3, :3], rt[:3, 3] = PIN_ALONG_Y, (hx, top + ry, hz)
+                riser.append(PlacedPart(rfile, BLUE if rfile == "6558.dat" else LIGHT_BLUISH_GREY, rt, 0))
+        if any(overlap_against(lib, q, placed, boxes, OVERLAP_TOL_MM3) for q in [cand, pin] + riser):
+            continue
+        return (err, hx, hz, pin_y, origin, r, level, cand, [pin] + riser, top)
+    return None
+
+
 def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, float, str, tuple]],
                    colour: int = WHITE, tries: int = 150, dy: float = 0.0,
                    raised: bool = False) -> tuple[list[Piece], list[float]]:
@@ -379,43 +433,8 @@ def mount_in_order(lib: str, chassis: list[Piece], sensors: list[tuple[str, floa
     for name, theta, file, facing in sensors:
         face_local = sensor_face_local(lib, file, facing)
         hole_z = SENSOR_PIN_HOLES_Z.get(file, (20.0, 0.0, -20.0))
-        cands = []
-        for hx, hz, top, bottom in holes:
-            # a long pin: one end in the beam, the sensor's tab on the other, 20 LDU off the beam, so the
-            # sensor's body (20 LDU wider than its tab each way) just clears the beam
-            levels = [("above", top - 10, top - 30), ("below", bottom + 10, bottom + 30)]
-            if raised:
-                levels += [(f"raised {k}x above", top - 10, top - 30 - 60.0 * k) for k in RAISE_STAGES]
-            for level, pin_y, tab_y in levels:
-                if (hx, hz, top) in used:
-                    continue
-                for hzl in hole_z:
-                    for roll in (1, -1):
-                        r = sensor_turn(theta, roll)
-                        origin = np.array([hx, tab_y, hz]) - r @ np.array([0.0, 0.0, hzl])
-                        face = origin + r @ face_local
-                        err = abs((face_bearing(face) - theta + math.pi) % (2 * math.pi) - math.pi)
-                        cands.append((err, -float(np.hypot(face[0], face[2])), hx, hz, pin_y, origin, r, level, top))
-        # nearest bearing first; among the places within 4 deg, the fewest raising stages first
-        cands.sort(key=lambda c: (c[0] > GOOD_RAD, _stages(c[7]) if c[0] <= GOOD_RAD else 0, round(c[0], 4), c[1]))
-        chosen = None
-        for err, _, hx, hz, pin_y, origin, r, level, top in cands[:tries]:
-            t = np.eye(4)
-            t[:3, :3], t[:3, 3] = r, origin
-            cand = PlacedPart(file, colour, t, 0)
-            pin_t = np.eye(4)
-            pin_t[:3, :3], pin_t[:3, 3] = PIN_ALONG_Y, (hx, pin_y, hz)
-            pin = PlacedPart("6558.dat", BLUE, pin_t, 0)
-            riser = []
-            if level.startswith("raised"):
-                for rfile, ry in raised_parts(_stages(level)):
-                    rt = np.eye(4)
-                    rt[:3, :3], rt[:3, 3] = PIN_ALONG_Y, (hx, top + ry, hz)
-                    riser.append(PlacedPart(rfile, BLUE if rfile == "6558.dat" else LIGHT_BLUISH_GREY, rt, 0))
-            if any(overlap_against(lib, q, placed, boxes, OVERLAP_TOL_MM3) for q in [cand, pin] + riser):
-                continue
-            chosen = (err, hx, hz, pin_y, origin, r, level, cand, [pin] + riser, top)
-            break
+        cands = _mount_places(holes, used, hole_z, face_local, theta, raised)
+        chosen = _first_clear_place(lib, cands[:tries], file, colour, placed, boxes)
         if chosen is None:
             built.append(float("nan"))
             continue
