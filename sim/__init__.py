@@ -2,7 +2,7 @@
 
 It depends on numpy and numba (matplotlib for pictures) and knows nothing of circuitc. The parts:
 
-* bodies: :func:`khepera`, :func:`parametric_robot`, :func:`robot_from_body`, :class:`RobotSpec`, :class:`Sensor`;
+* bodies: :func:`khepera`, :func:`parametric_robot`, :func:`robot_from_body`, :class:`RobotSpec`, :class:`SensorMount`;
 * worlds: :func:`load_world` (built-in name, TOML path or dict), :func:`builtin_config`, :data:`BUILTIN_WORLDS`;
 * the batched core: :class:`Batch` (n robots, each in its own world) and :func:`run` (a T-step rollout);
 * one robot, Gymnasium style: :class:`RobotEnv`; one robot, one compiled call a step:
@@ -15,13 +15,13 @@ It depends on numpy and numba (matplotlib for pictures) and knows nothing of cir
 See ``docs/simulator.md`` for the model, units, sources and formats.
 """
 
-from sim.bodies import BODY_BOUNDS, RobotSpec, Sensor, khepera, parametric_robot, robot_from_body
+from sim.bodies import BODY_BOUNDS, RobotSpec, SensorMount, khepera, parametric_robot, robot_from_body
 from sim.core import DEFAULT_DT, Batch
 from sim.env import RobotEnv
 from sim.errors import SimConfigError
 from sim.rollout import RECORD_NAMES, Rollout, run
 from sim.world import Layout, WorldSpec, load_world, parse_world, start_pose
-from sim.worlds import BUILTIN_WORLDS, builtin_config
+from sim.builtin_worlds import BUILTIN_WORLDS, builtin_config
 
 
 def plot_trajectory(rollout, path, robot: int = 0, **options):
@@ -33,6 +33,6 @@ def plot_trajectory(rollout, path, robot: int = 0, **options):
 
 __all__ = [
     "BODY_BOUNDS", "BUILTIN_WORLDS", "Batch", "DEFAULT_DT", "Layout", "RECORD_NAMES", "RobotEnv", "RobotSpec",
-    "Rollout", "Sensor", "SimConfigError", "WorldSpec", "builtin_config", "khepera", "load_world",
+    "Rollout", "SensorMount", "SimConfigError", "WorldSpec", "builtin_config", "khepera", "load_world",
     "parametric_robot", "parse_world", "plot_trajectory", "robot_from_body", "run", "start_pose",
 ]

@@ -80,7 +80,7 @@ KHEPERA_SENSOR_POSES: tuple[tuple[float, float, float], ...] = tuple(
 
 
 @dataclass(frozen=True)
-class Sensor:
+class SensorMount:
     """One sensor on a robot body.
 
     ``kind`` is ``"ir"`` or ``"light"``; ``x``, ``y`` its mount point in the body frame (m);
@@ -115,7 +115,7 @@ class Sensor:
 
     @classmethod
     def at_position(cls, kind: str, p: float, body_radius: float, *, range: float = LEGO_IR_RANGE,
-                    aperture: float = DEFAULT_APERTURE, model: str = "analytic") -> "Sensor":
+                    aperture: float = DEFAULT_APERTURE, model: str = "analytic") -> "SensorMount":
         """Return a sensor on the perimeter of a round body at position *p* in [0, 1), facing outwards."""
         if not (isinstance(p, (int, float)) and math.isfinite(p) and 0.0 <= p < 1.0):
             raise SimConfigError("sensor.position", f"a perimeter position must be in [0, 1), got {p!r}")
@@ -139,8 +139,8 @@ class RobotSpec:
     wheel_base: float
     motor_time_constant: float
     max_wheel_speed: float
-    sensors: tuple[Sensor, ...] = ()
-    virtual_sensors: tuple[Sensor, ...] = field(default=())
+    sensors: tuple[SensorMount, ...] = ()
+    virtual_sensors: tuple[SensorMount, ...] = field(default=())
 
     def __post_init__(self):
         object.__setattr__(self, "sensors", tuple(self.sensors))
@@ -154,8 +154,8 @@ class RobotSpec:
                                  f"the wheel base ({self.wheel_base} m) cannot exceed the body diameter ({self.body_diameter} m)")
         for group in ("sensors", "virtual_sensors"):
             for i, s in enumerate(getattr(self, group)):
-                if not isinstance(s, Sensor):
-                    raise SimConfigError(f"robot.{group}[{i}]", f"must be a Sensor, got {type(s).__name__}")
+                if not isinstance(s, SensorMount):
+                    raise SimConfigError(f"robot.{group}[{i}]", f"must be a SensorMount, got {type(s).__name__}")
                 if math.hypot(s.x, s.y) > self.radius * (1 + 1e-9):
                     raise SimConfigError(f"robot.{group}[{i}]", "the sensor's mount point lies outside the body")
         if len(self.sensors) > 999 or len(self.virtual_sensors) > 999:
@@ -186,7 +186,7 @@ class RobotSpec:
         if ir_range is None:
             irs = [s for s in self.sensors if s.kind == "ir"]
             ir_range = irs[0].range if irs else LEGO_IR_RANGE
-        virtual = tuple(Sensor.at_position("ir", k / count, self.radius, range=ir_range) for k in range(count))
+        virtual = tuple(SensorMount.at_position("ir", k / count, self.radius, range=ir_range) for k in range(count))
         return replace(self, virtual_sensors=virtual)
 
     def sensor_indices(self, kind: str) -> list[int]:
@@ -199,8 +199,8 @@ def khepera(*, ir_model: str = "lut", light: bool = True) -> RobotSpec:
 
     *ir_model* picks the IR response model (``"lut"`` or ``"analytic"``) for all eight IR sensors.
     """
-    ir = tuple(Sensor("ir", x, y, d, KHEPERA_IR_RANGE, DEFAULT_APERTURE, ir_model) for x, y, d in KHEPERA_SENSOR_POSES)
-    lights = tuple(Sensor("light", x, y, d) for x, y, d in KHEPERA_SENSOR_POSES) if light else ()
+    ir = tuple(SensorMount("ir", x, y, d, KHEPERA_IR_RANGE, DEFAULT_APERTURE, ir_model) for x, y, d in KHEPERA_SENSOR_POSES)
+    lights = tuple(SensorMount("light", x, y, d) for x, y, d in KHEPERA_SENSOR_POSES) if light else ()
     return RobotSpec("khepera", KHEPERA_DIAMETER, KHEPERA_WHEEL_RADIUS, KHEPERA_WHEEL_BASE,
                      KHEPERA_TIME_CONSTANT, KHEPERA_MAX_WHEEL_SPEED, ir + lights)
 
@@ -242,8 +242,8 @@ def parametric_robot(motor_time_constant: float, wheel_radius: float, body_size:
     body = check_body({"motor_time_constant": motor_time_constant, "wheel_radius": wheel_radius,
                        "body_size": body_size, "wheel_base": wheel_base})
     radius = body["body_size"] / 200.0
-    sensors = [Sensor.at_position("ir", p, radius, range=ir_range, model=ir_model) for p in ir_positions]
-    sensors += [Sensor.at_position("light", p, radius, range=ir_range) for p in light_positions]
+    sensors = [SensorMount.at_position("ir", p, radius, range=ir_range, model=ir_model) for p in ir_positions]
+    sensors += [SensorMount.at_position("light", p, radius, range=ir_range) for p in light_positions]
     spec = RobotSpec(name, body["body_size"] / 100.0, body["wheel_radius"] / 100.0, body["wheel_base"] / 100.0,
                      body["motor_time_constant"], max_wheel_speed, tuple(sensors))
     return spec.with_virtual_ir(virtual_ir, ir_range=ir_range)

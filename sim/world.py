@@ -420,7 +420,7 @@ def load_world(source) -> WorldSpec:
 
     Raises SimConfigError for an unknown name, a missing or unreadable file, or a bad config.
     """
-    from sim.worlds import BUILTIN_WORLDS
+    from sim.builtin_worlds import BUILTIN_WORLDS
 
     if isinstance(source, WorldSpec):
         return source

@@ -19,8 +19,8 @@ The modules, each with one job:
 
 from circuitc.codegen.cemit import CoreSources, emit_core
 from circuitc.codegen.firmware import Firmware, build_firmware, write_firmware
-from circuitc.codegen.ir import CircuitIR, Gate
+from circuitc.codegen.ir import CircuitIR, IRGate
 from circuitc.codegen.targets import TARGETS, Target, get_target
 
-__all__ = ["CircuitIR", "CoreSources", "Firmware", "Gate", "TARGETS", "Target", "build_firmware", "emit_core",
+__all__ = ["CircuitIR", "CoreSources", "Firmware", "IRGate", "TARGETS", "Target", "build_firmware", "emit_core",
            "get_target", "write_firmware"]

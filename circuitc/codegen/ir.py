@@ -1,7 +1,7 @@
 """The code generator's input: a flat list of gates, the boundary between logic and C.
 
 Every target is emitted from one small IR, whatever produced it. One table says it all (a
-:class:`Gate` is ``(op, args, value)``; gate *i* may only use gates ``< i``, so the list is in
+:class:`IRGate` is ``(op, args, value)``; gate *i* may only use gates ``< i``, so the list is in
 topological order)::
 
     op      args              value       meaning of the gate's bit
@@ -35,7 +35,7 @@ OPS = (CONST, GT, GT2, AND, OR, NOT, STATE)
 
 
 @dataclass(frozen=True)
-class Gate:
+class IRGate:
     """One gate of the IR (see the module docstring for the meaning of each op)."""
 
     op: str
@@ -43,39 +43,39 @@ class Gate:
     value: int | None = None
 
     @staticmethod
-    def const(bit: int | bool) -> "Gate":
+    def const(bit: int | bool) -> "IRGate":
         """Return a constant gate (0 or 1)."""
-        return Gate(CONST, (), int(bool(bit)))
+        return IRGate(CONST, (), int(bool(bit)))
 
     @staticmethod
-    def gt(sensor: int, threshold: int) -> "Gate":
+    def gt(sensor: int, threshold: int) -> "IRGate":
         """Return the comparator ``raw[sensor] > threshold``."""
-        return Gate(GT, (int(sensor),), int(threshold))
+        return IRGate(GT, (int(sensor),), int(threshold))
 
     @staticmethod
-    def gt2(left: int, right: int) -> "Gate":
+    def gt2(left: int, right: int) -> "IRGate":
         """Return the comparator ``raw[left] > raw[right]``."""
-        return Gate(GT2, (int(left), int(right)))
+        return IRGate(GT2, (int(left), int(right)))
 
     @staticmethod
-    def and_(*gates: int) -> "Gate":
+    def and_(*gates: int) -> "IRGate":
         """Return the AND of earlier gates."""
-        return Gate(AND, tuple(int(g) for g in gates))
+        return IRGate(AND, tuple(int(g) for g in gates))
 
     @staticmethod
-    def or_(*gates: int) -> "Gate":
+    def or_(*gates: int) -> "IRGate":
         """Return the OR of earlier gates."""
-        return Gate(OR, tuple(int(g) for g in gates))
+        return IRGate(OR, tuple(int(g) for g in gates))
 
     @staticmethod
-    def not_(gate: int) -> "Gate":
+    def not_(gate: int) -> "IRGate":
         """Return the negation of an earlier gate."""
-        return Gate(NOT, (int(gate),))
+        return IRGate(NOT, (int(gate),))
 
     @staticmethod
-    def state(bit: int) -> "Gate":
+    def state(bit: int) -> "IRGate":
         """Return the stored value of state bit *bit*."""
-        return Gate(STATE, (), int(bit))
+        return IRGate(STATE, (), int(bit))
 
 
 @dataclass(frozen=True)
@@ -87,7 +87,7 @@ class CircuitIR:
     """
 
     sensors: tuple[str, ...]
-    gates: tuple[Gate, ...]
+    gates: tuple[IRGate, ...]
     outputs: tuple[int, ...]
     next_state: tuple[int, ...] = ()
     source: str = ""
@@ -125,7 +125,7 @@ class CircuitIR:
             read.update(g.args)
         return tuple(sorted(read))
 
-    def comparators(self) -> list[tuple[int, Gate]]:
+    def comparators(self) -> list[tuple[int, IRGate]]:
         """Return ``(index, gate)`` for every comparator gate (GT and GT2)."""
         return [(i, g) for i, g in enumerate(self.gates) if g.op in (GT, GT2)]
 
@@ -186,7 +186,7 @@ class CircuitIR:
         return words, new
 
 
-def is_reading(g: Gate) -> bool:
+def is_reading(g: IRGate) -> bool:
     """True when comparator *g* depends on its reading (not ``raw > -1`` or ``raw[i] > raw[i]``)."""
     if g.op == GT:
         return cast(int, g.value) >= 0
@@ -227,13 +227,13 @@ def relabel(ir: CircuitIR, sensors: Sequence[str]) -> CircuitIR:
 # ----------------------------------------------------------------------------- gate rules
 # each takes (index, gate, sensor columns, state bits) and returns what is wrong, or None
 
-def _const_problem(i: int, g: Gate, m: int, d: int) -> str | None:
+def _const_problem(i: int, g: IRGate, m: int, d: int) -> str | None:
     if g.args or g.value not in (0, 1):
         return "CONST takes no arguments and a value 0 or 1"
     return None
 
 
-def _gt_problem(i: int, g: Gate, m: int, d: int) -> str | None:
+def _gt_problem(i: int, g: IRGate, m: int, d: int) -> str | None:
     if len(g.args) != 1 or not 0 <= g.args[0] < m:
         return f"GT reads one sensor column in 0..{m - 1}"
     if not isinstance(g.value, int) or not -1 <= g.value <= RAW_MAX:
@@ -241,19 +241,19 @@ def _gt_problem(i: int, g: Gate, m: int, d: int) -> str | None:
     return None
 
 
-def _gt2_problem(i: int, g: Gate, m: int, d: int) -> str | None:
+def _gt2_problem(i: int, g: IRGate, m: int, d: int) -> str | None:
     if len(g.args) != 2 or not all(0 <= a < m for a in g.args):
         return f"GT2 reads two sensor columns in 0..{m - 1}"
     return None
 
 
-def _state_problem(i: int, g: Gate, m: int, d: int) -> str | None:
+def _state_problem(i: int, g: IRGate, m: int, d: int) -> str | None:
     if g.args or not isinstance(g.value, int) or not 0 <= g.value < d:
         return f"STATE reads one state bit in 0..{d - 1}"
     return None
 
 
-def _logic_gate_problem(i: int, g: Gate, m: int, d: int) -> str | None:
+def _logic_gate_problem(i: int, g: IRGate, m: int, d: int) -> str | None:
     """AND, OR (one or more earlier gates) and NOT (exactly one)."""
     arity_ok = len(g.args) == 1 if g.op == NOT else len(g.args) >= 1
     if not arity_ok:
@@ -263,6 +263,6 @@ def _logic_gate_problem(i: int, g: Gate, m: int, d: int) -> str | None:
     return None
 
 
-_GATE_RULES: dict[str, Callable[[int, Gate, int, int], str | None]] = {
+_GATE_RULES: dict[str, Callable[[int, IRGate, int, int], str | None]] = {
     CONST: _const_problem, GT: _gt_problem, GT2: _gt2_problem, STATE: _state_problem,
 }

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from circuitc.codegen.ir import CircuitIR, Gate
+from circuitc.codegen.ir import CircuitIR, IRGate
 from circuitc.logic.compile import CompiledCircuit
 from circuitc.tree.interpret import SensorLayout
 
@@ -48,17 +48,17 @@ def ir_from_netlist(net, source: str = "") -> CircuitIR:
     netlist layout's.
     """
     index: dict[int, int] = {}
-    gates: list[Gate] = []
+    gates: list[IRGate] = []
     for g in net.topological():
         if g.kind == "const":
-            gate = Gate.const(bool(g.value))
+            gate = IRGate.const(bool(g.value))
         elif g.kind == "cmp":
-            gate = Gate.gt2(g.col, g.col2) if g.col2 is not None else Gate.gt(g.col, g.threshold)
+            gate = IRGate.gt2(g.col, g.col2) if g.col2 is not None else IRGate.gt(g.col, g.threshold)
         elif g.kind == "delay":
-            gate = Gate.state(g.slot)
+            gate = IRGate.state(g.slot)
         elif g.kind in ("and", "or", "not"):
             args = tuple(index[f] for f in g.fanins)
-            gate = {"and": Gate.and_, "or": Gate.or_}[g.kind](*args) if g.kind != "not" else Gate.not_(args[0])
+            gate = {"and": IRGate.and_, "or": IRGate.or_}[g.kind](*args) if g.kind != "not" else IRGate.not_(args[0])
         else:
             raise ValueError(f"netlist gate {g.id}: unknown kind {g.kind!r}")
         index[g.id] = len(gates)

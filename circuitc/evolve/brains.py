@@ -50,7 +50,7 @@ _ATOM, _CONST, _DELAY, _GATE = 0, 1, 2, 3
 
 
 @dataclass(frozen=True)
-class Netlist:
+class GateArrays:
     """One output as binary gates in topological order.
 
     ``kind[i]``: atom / constant / delay / gate; ``arg[i]``: the atom index, the constant, the
@@ -82,7 +82,7 @@ class CompiledOutput:
     atoms: tuple[tuple[int, int, int, int, int, int], ...]
     n_delays: int
     table: np.ndarray | None
-    netlist: Netlist | None
+    netlist: GateArrays | None
 
 
 @dataclass(frozen=True)
@@ -218,7 +218,7 @@ def _input_columns(width: int) -> tuple[int, ...]:
     return tuple(out)
 
 
-def _netlist(order, children, layout, atom_index) -> Netlist:
+def _netlist(order, children, layout, atom_index) -> GateArrays:
     kind: list[int] = []
     arg: list[int] = []
     arg2: list[int] = []
@@ -263,7 +263,7 @@ def _netlist(order, children, layout, atom_index) -> Netlist:
                 level = nxt
             node_id[i] = level[0]
     arr = lambda xs: np.asarray(xs, dtype=np.int64)  # noqa: E731
-    return Netlist(arr(kind), arr(arg), arr(arg2), arr(orf), arr(inv), node_id[0],
+    return GateArrays(arr(kind), arr(arg), arr(arg2), arr(orf), arr(inv), node_id[0],
                    tuple(delay_inputs[s] for s in range(len(delay_inputs))))
 
 

@@ -3,7 +3,7 @@
 from fractions import Fraction
 
 from circuitc.codegen.buildrecord import BuildSettings
-from circuitc.codegen.ir import GT, CircuitIR, Gate
+from circuitc.codegen.ir import GT, CircuitIR, IRGate
 from circuitc.codegen.ports import PortRequest
 from circuitc.codegen.request import FirmwareRequest, control_period_ms
 
@@ -26,7 +26,7 @@ def test_an_option_wins_over_the_record():
 
 
 def test_the_record_ports_of_unread_sensors_are_dropped():
-    ir = CircuitIR(sensors=("IR0", "IR1", "IR2"), gates=(Gate(GT, (1,), 500),), outputs=(0,))
+    ir = CircuitIR(sensors=("IR0", "IR1", "IR2"), gates=(IRGate(GT, (1,), 500),), outputs=(0,))
     assert ir.sensors_read == (1,)
     req = FirmwareRequest.merged(RECORD, [PortRequest("IR2", "S3", None)]).for_circuit(ir)
     # IR0's record port goes (the circuit does not read it); the user's IR2 pin stays, so that

@@ -34,9 +34,9 @@ def test_verify_reports_a_broken_build_and_exits_1(host_cc, tmp_path, capsys, mo
     real = verify_mod.emit_core
 
     def broken(ir, **kw):
-        from circuitc.codegen.ir import Gate
+        from circuitc.codegen.ir import IRGate
 
-        gates = list(ir.gates) + [Gate.not_(ir.outputs[0])]
+        gates = list(ir.gates) + [IRGate.not_(ir.outputs[0])]
         outputs = (len(gates) - 1,) + tuple(ir.outputs[1:])
         return real(CircuitIR(ir.sensors, tuple(gates), outputs, ir.next_state, ir.source), **kw)
 

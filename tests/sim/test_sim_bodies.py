@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from sim.bodies import BODY_BOUNDS, Sensor, khepera, parametric_robot, robot_from_body
+from sim.bodies import BODY_BOUNDS, SensorMount, khepera, parametric_robot, robot_from_body
 from sim.errors import SimConfigError
 
 
@@ -60,7 +60,7 @@ def test_wheel_base_cannot_exceed_body_and_missing_keys():
 @pytest.mark.parametrize("p", [-0.1, 1.0, float("nan")])
 def test_sensor_positions_must_lie_in_unit_interval(p):
     with pytest.raises(SimConfigError):
-        Sensor.at_position("ir", p, 0.05)
+        SensorMount.at_position("ir", p, 0.05)
 
 
 def test_robot_from_body_khepera():

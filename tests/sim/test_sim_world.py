@@ -10,7 +10,7 @@ from sim.core import Batch
 from sim.errors import SimConfigError
 from sim.rollout import run
 from sim.world import load_world, pose_is_free, start_pose
-from sim.worlds import BUILTIN_WORLDS, builtin_config
+from sim.builtin_worlds import BUILTIN_WORLDS, builtin_config
 from sim_testkit import braitenberg
 
 BASE = {"arena": [1.0, 1.0]}
