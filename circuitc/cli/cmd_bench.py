@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import platform
 import sys
 
@@ -21,8 +22,6 @@ def register(subparsers) -> None:
 
 def machine_description() -> str:
     """Return a one-line description of this machine for benchmark reports."""
-    import os
-
     cpu = platform.processor() or platform.machine()
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as info:

@@ -8,16 +8,22 @@ import shlex
 import sys
 
 from circuitc import bounds, notices, outputs
-from circuitc.body import BodyPlan
+from circuitc.body import BOUNDS, BodyPlan
 from circuitc.cli import options
 from circuitc.cli.evolving import (add_task_options, check_run_size, executor_from_args, load_task_from_args, print_json,
                                    progress_lines, show_progress)
 from circuitc.errors import CircuitcError
+from circuitc.evolve.coupling import coupling_table, table_markdown, write_outputs
+from circuitc.evolve.executors import ClusterLost
+from circuitc.evolve.experiment import run_experiment as experiment
+from circuitc.evolve.run import evolve
+from circuitc.individual import load_individual
+from circuitc.tasks.config import builtin_tasks, load_task
+from circuitc.tasks.worlds import check_worlds
+from circuitc.tree.printer import to_text
 
 def register(subparsers) -> None:
     """Add ``evolve``, ``experiment`` and ``coupling`` to *subparsers*."""
-    from circuitc.tasks.config import builtin_tasks
-
     tasks = ", ".join(builtin_tasks())
     p = subparsers.add_parser(
         "evolve", help="evolve a robot (brain, and body where the task says) for a task",
@@ -75,13 +81,7 @@ def _cluster_lost(err, command: str, args) -> CircuitcError:
 
 def run_evolve(args) -> int:
     """Evolve, then print where the results are and the best individual's penalty."""
-    from circuitc.evolve.executors import ClusterLost
-    from circuitc.evolve.run import evolve
-    from circuitc.tree.printer import to_text
-
     task = load_task_from_args(args)
-    from circuitc.tasks.worlds import check_worlds
-
     folder = outputs.OutputFolder(args.out, "evolve", force=args.force, known=("checkpoint.json",))
     folder.check()
     check_worlds(task)
@@ -119,11 +119,7 @@ def run_evolve(args) -> int:
 
 def run_experiment(args) -> int:
     """Run the repeated experiment and print the averaged final figures."""
-    from circuitc.evolve.experiment import run_experiment as experiment
-
     options.positive_int(args.runs, "--runs")
-    from circuitc.evolve.executors import ClusterLost
-
     task = load_task_from_args(args)
     folder = outputs.OutputFolder(args.out, "experiment", force=args.force, known=("curves.csv", "run-00"))
     folder.check()
@@ -157,8 +153,6 @@ _LEVEL_GENE = {"--sizes": "body_size", "--bases": "wheel_base", "--radii": "whee
 
 
 def _levels(text: str | None, option: str):
-    from circuitc.body import BOUNDS
-
     if text is None:
         return None
     lo, hi = BOUNDS[_LEVEL_GENE[option]]
@@ -182,10 +176,6 @@ def _levels(text: str | None, option: str):
 
 def run_coupling(args) -> int:
     """Print the coupling table (Markdown, or JSON) and write it to --out."""
-    from circuitc.evolve.coupling import coupling_table, table_markdown, write_outputs
-    from circuitc.individual import load_individual
-    from circuitc.tasks.config import load_task
-
     folder = None
     if args.out:
         folder = outputs.OutputFolder(args.out, "coupling", force=args.force, known=("coupling.json",))

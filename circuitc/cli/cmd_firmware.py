@@ -20,6 +20,7 @@ from circuitc.codegen.toolchains import check_target
 from circuitc.errors import CircuitcError
 from circuitc.tree.printer import to_text
 from circuitc.cli import options
+from circuitc.codegen.verify import verify
 
 
 def register(subparsers) -> None:
@@ -179,8 +180,6 @@ def _task_and_body(args, controller):
 
 def run_verify(args) -> int:
     """Run ``circuitc verify``; return 0 when all three controllers agree, else 1."""
-    from circuitc.codegen.verify import verify
-
     options.positive_int(args.trials, "--trials")
     options.positive_int(args.steps, "--steps")
     controller = load_controller(args.file)

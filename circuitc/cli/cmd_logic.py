@@ -11,6 +11,8 @@ from circuitc.cli.inputs import load_controller
 from circuitc.errors import CircuitcError
 from circuitc.tree.printer import to_text
 from circuitc.cli import options
+from circuitc.logic import compile_tree
+from circuitc.logic.export import aiger, blif, dot, verilog
 
 FORMATS = ("blif", "aiger", "verilog", "dot", "svg", "png", "json")
 
@@ -59,8 +61,6 @@ def register(subparsers) -> None:
 
 
 def _compile(ctl, simplify: bool = True):
-    from circuitc.logic import compile_tree
-
     return compile_tree(ctl.tree, simplify=simplify)
 
 
@@ -109,8 +109,6 @@ def run_simplify(args) -> int:
 
 def run_export(args) -> int:
     """Write the compiled circuit in the chosen format."""
-    from circuitc.logic.export import aiger, blif, dot, verilog
-
     ctl = load_controller(args.file)
     c = _compile(ctl, simplify=not args.no_simplify)
     _require_proof(c, ctl.source)
@@ -145,8 +143,6 @@ def run_export(args) -> int:
 
 def run_show(args) -> int:
     """Draw the tree and the netlist side by side."""
-    from circuitc.logic.export import dot
-
     fmt = args.format or Path(args.output).suffix.lstrip(".").lower()
     if fmt not in ("svg", "png", "dot"):
         raise CircuitcError("show", f"cannot tell the picture format from {args.output!r}; use .svg or .png, "

@@ -10,6 +10,8 @@ from circuitc import notices, outputs
 from circuitc.cli.evolving import (add_task_options, check_run_size, executor_from_args, load_task_from_args, print_json,
                                    progress_lines, show_progress)
 from circuitc.cli import options
+from circuitc.pipeline.run import run_pipeline
+from circuitc.pipeline.stages import RunContext
 
 
 def register(subparsers) -> None:
@@ -30,9 +32,6 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     """Run the whole pipeline; return 0 (a failed stage raises the one-line error)."""
-    from circuitc.pipeline.run import run_pipeline
-    from circuitc.pipeline.stages import RunContext
-
     options.positive_int(args.verify_trials, "--verify-trials")
     task = load_task_from_args(args)
     executor_from_args(args).close()  # check --workers / --scheduler before hours of work

@@ -8,14 +8,22 @@ from pathlib import Path
 import numpy as np
 
 from circuitc import bounds, notices
+from circuitc.body import KHEPERA, PAPER_BODY, body_from_json
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
+from circuitc.cli.inputs import load_controller
+from circuitc.evolve.evaluate import evaluate_controllers
+from circuitc.individual import parse_json_text
+from circuitc.tasks.config import builtin_tasks
+from circuitc.tree.interpret import BatchInterpreter
+from circuitc.tree.validate import validate
+from sim.plot import plot_trajectory
+from sim.replay import replay_from_rollout, write_replay
+from sim.world import load_world
 
 
 def register(subparsers) -> None:
     """Add the ``sim`` command to *subparsers*."""
-    from circuitc.tasks.config import builtin_tasks
-
     p = subparsers.add_parser(
         "sim", help="simulate a tree or an individual on a task and report each trial",
         description="Run FILE (a tree, or an individual .json) with the reference interpreter as its controller "
@@ -44,9 +52,6 @@ def register(subparsers) -> None:
 
 def parse_body(text: str, option: str = "--body"):
     """Return the body named by a --body value (see the option's help)."""
-    from circuitc.body import KHEPERA, PAPER_BODY, body_from_json
-    from circuitc.individual import parse_json_text
-
     if text == "khepera":
         return KHEPERA
     if text == "paper":
@@ -65,18 +70,11 @@ def parse_body(text: str, option: str = "--body"):
 
 def _has_grid(task, world) -> bool:
     """Return True when the world the trials ran in has an exploration grid."""
-    from sim.world import load_world
-
     return load_world(task.world if world is None else world).base.grid is not None
 
 
 def run(args) -> int:
     """Simulate and print one line per trial (or JSON)."""
-    from circuitc.cli.inputs import load_controller
-    from circuitc.evolve.evaluate import evaluate_controllers
-    from circuitc.tree.interpret import BatchInterpreter
-    from circuitc.tree.validate import validate
-
     ctl = load_controller(args.file)
     task = ctl.task(args.task)
     options.positive_int(args.trials, "--trials")
@@ -112,13 +110,9 @@ def run(args) -> int:
 def _write_pictures(args, task, res) -> None:
     """Write the --plot trajectory picture and the --animate replay of the chosen trial, if asked."""
     if args.plot:
-        from sim.plot import plot_trajectory
-
         title = f"{task.name}, trial {args.plot_trial} (seed {args.seed})"
         plot_trajectory(res.rollout, args.plot, robot=args.plot_trial, title=title)
     if args.animate:
-        from sim.replay import replay_from_rollout, write_replay
-
         title = f"{task.name}, trial {args.plot_trial} (seed {args.seed})"
         try:
             write_replay(replay_from_rollout(res.rollout, args.plot_trial, title=title), args.animate)

@@ -5,6 +5,9 @@ from __future__ import annotations
 import json
 
 from circuitc.cli import options
+from circuitc.cli.inputs import load_controller
+from circuitc.transfer.compare import plot_transfer, transfer
+from circuitc.transfer.enki import require_enki
 
 
 def register(subparsers) -> None:
@@ -31,10 +34,6 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     """Run the transfer check and print both simulators' figures (or JSON); return 0."""
-    from circuitc.cli.inputs import load_controller
-    from circuitc.transfer.compare import plot_transfer, transfer
-    from circuitc.transfer.enki import require_enki
-
     require_enki()
     options.positive_int(args.trials, "--trials")
     options.positive_int(args.steps, "--steps")

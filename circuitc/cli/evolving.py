@@ -8,10 +8,13 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 
 from circuitc import bounds
 from circuitc.cli import options
 from circuitc.errors import CircuitcError
+from circuitc.evolve.executors import make_executor
+from circuitc.tasks.config import builtin_tasks, load_task
 
 #: config key -> the option that sets it (to name the option in errors)
 OPTION_OF = {
@@ -25,8 +28,6 @@ OPTION_OF = {
 
 def add_task_options(p, generations_help: str = "generations (default: the task's)") -> None:
     """Add TASK, --config, the evolution overrides, --seed, --workers / --scheduler and the shared flags to *p*."""
-    from circuitc.tasks.config import builtin_tasks
-
     p.add_argument("task", help=f"a built-in task ({', '.join(builtin_tasks())}) or a task TOML file")
     p.add_argument("--config", metavar="F", help="a task TOML whose keys are laid over TASK's")
     p.add_argument("--islands", type=int, metavar="N", help="islands, a power of two (default: the task's, 2)")
@@ -49,8 +50,6 @@ def add_task_options(p, generations_help: str = "generations (default: the task'
 
 def load_task_from_args(args):
     """Return the task named by ``args.task`` / ``args.config`` with the command-line overrides."""
-    from circuitc.tasks.config import load_task
-
     return _with_overrides(load_task(args.task, args.config), args)
 
 
@@ -93,8 +92,6 @@ class ProgressLines:
     """
 
     def __init__(self, command: str, generations: int):
-        import time
-
         self.command, self.generations, self.clock = command, generations, time.monotonic
         self.started, self.first = self.clock(), None
         self.every = max(1, generations // 10)
@@ -122,8 +119,6 @@ def progress_lines(args, est: bounds.Estimate, command: str, generations: int):
 
 def executor_from_args(args):
     """The executor of ``--workers`` / ``--scheduler`` (local by default), options checked first."""
-    from circuitc.evolve.executors import make_executor
-
     options.positive_int(args.workers, "--workers")
     if not args.worker_timeout > 0:  # also refuses nan
         raise CircuitcError("--worker-timeout", f"must be a number of seconds > 0, got {args.worker_timeout}")

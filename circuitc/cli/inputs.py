@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from circuitc.body import KHEPERA, Body, FixedBody
+from circuitc.codegen.motors import check_table
 from circuitc.errors import CircuitcError
 from circuitc.individual import Individual, individual_from_dict, parse_json_text
 from circuitc.tasks.config import Task, load_task
@@ -55,8 +56,6 @@ def load_controller(path: str | Path) -> ControllerInput:
         ind = individual_from_dict(parse_json_text(text, name), where=name)
         summary = validate(ind.brain, ind.body.sensor_rules, where=f"{name}: brain")
         if ind.extra.get("motor_table") is not None:  # the commands the brain evolved with
-            from circuitc.codegen.motors import check_table
-
             check_table(ind.extra["motor_table"], len(ind.brain.outputs), where=f"{name}: motor_table")
         return ControllerInput(name, ind.brain, ind.body, ind, summary)
     tree = parse(text, source=name)
