@@ -34,6 +34,17 @@ import numba
 import numpy as np
 
 from circuitc.bench import BenchRow
+from circuitc.body import KHEPERA
+from circuitc.evolve import seeds
+from circuitc.evolve.evaluate import _layouts_and_starts, robot_for
+from circuitc.evolve.executors import make_executor
+from circuitc.evolve.run import evolve
+from circuitc.tasks import load_task
+from circuitc.tasks.fitness import Penalty
+from circuitc.tree.interpret import sensor_layout
+from circuitc.tree.parser import parse
+from sim.core import Batch
+from sim.world import load_world
 
 PAPER = dict(islands=2, population=50, generations=50, trials=4, steps=400)
 QUICK = dict(islands=2, population=6, generations=2, trials=2, steps=40)
@@ -42,8 +53,6 @@ REPEAT = 5
 
 
 def _task(sizes: dict):
-    from circuitc.tasks import load_task
-
     return load_task("obstacle-avoidance").with_overrides(
         evolution__islands=sizes["islands"], evolution__population=sizes["population"],
         evolution__generations=sizes["generations"], evaluation__trials=sizes["trials"],
@@ -52,9 +61,6 @@ def _task(sizes: dict):
 
 def run_circuitc(sizes: dict, workers: int | None = None) -> tuple[float, float]:
     """Return (wall seconds, best penalty) of the circuitc run at *sizes*."""
-    from circuitc.evolve.executors import make_executor
-    from circuitc.evolve.run import evolve
-
     task = _task(sizes)
     executor = make_executor(workers)
     # cold, as a fresh `circuitc evolve`: the run fills caches of its own (circuitc.evolve.caches)
@@ -85,6 +91,7 @@ def _threshold() -> float:
 
 
 def _pset():
+    # late: DEAP (the bench extra) loads only for the DEAP baseline
     from deap import gp
 
     pset = gp.PrimitiveSetTyped("MAIN", [float] * 8, Word, prefix="IR")
@@ -105,16 +112,9 @@ def _pset():
 def run_deap(sizes: dict, generations: int) -> tuple[float, list[int], float]:
     """Run the DEAP baseline for *generations*; return (seconds, evaluations per generation,
     best penalty)."""
+    # late: DEAP (the bench extra) loads only for the DEAP baseline
     from deap import algorithms, base, creator, gp, tools
 
-    from circuitc.body import KHEPERA
-    from circuitc.evolve import seeds
-    from circuitc.evolve.evaluate import _layouts_and_starts, robot_for
-    from circuitc.tasks.fitness import Penalty
-    from circuitc.tree.interpret import sensor_layout
-    from circuitc.tree.parser import parse
-    from sim.core import Batch
-    from sim.world import load_world
 
     task = _task(sizes)
     pset = _pset()

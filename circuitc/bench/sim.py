@@ -10,7 +10,9 @@ Without ``g++`` or ``libenki-dev`` that row is left out and :func:`missing_rows`
 from __future__ import annotations
 
 from circuitc.bench import BenchRow
+from circuitc.bench.enki import ENKI_NAME, enki_rate
 from circuitc.transfer import enki
+from sim import bench
 
 #: the case of the row against Enki
 ENKI_CASE = "obstacle arena, one robot, one call a step, against Enki"
@@ -20,8 +22,6 @@ def run(quick: bool = False) -> list[BenchRow]:
     """Run the simulator benchmark; return one row per case (robot-steps per second, or ns per
     robot-step for the rows against the ray-test bound and the scaling rows), the row against
     Enki after the single-robot row when Enki can be built here."""
-    from sim import bench
-
     rows = [
         BenchRow(benchmark="sim", case=row["case"], value=row["value"], unit=row["unit"],
                  baseline=row["baseline"], baseline_name=row["baseline_name"],
@@ -37,9 +37,6 @@ def run(quick: bool = False) -> list[BenchRow]:
 def enki_row(quick: bool = False) -> BenchRow:
     """Return the single-robot path's robot-steps/s against Enki's, one Khepera each in the
     obstacle arena, measured one after the other (*quick*: a few hundred steps). Needs Enki."""
-    from circuitc.bench.enki import ENKI_NAME, enki_rate
-    from sim import bench
-
     ours_steps, rounds = (200, 1) if quick else (5000, 5)
     trials, steps = (2, 50) if quick else (10, 400)
     ours = bench.single_rate("obstacle-avoidance", ours_steps, rounds)

@@ -20,8 +20,32 @@ from pathlib import Path
 from typing import Any, Callable
 
 from circuitc import atomic
+from circuitc.body import BodyPlan
+from circuitc.codegen.firmware import build_firmware, write_firmware
+from circuitc.codegen.host import host_compiler
+from circuitc.codegen.motors import check_table
+from circuitc.codegen.netlist import compile_for_firmware
+from circuitc.codegen.request import control_period_ms
+from circuitc.codegen.targets import TARGETS
+from circuitc.codegen.toolchains import check_target
+from circuitc.codegen.verify import verify
 from circuitc.errors import CircuitcError
+from circuitc.evolve.evaluate import evaluate_controllers
+from circuitc.evolve.executors import make_executor
+from circuitc.evolve.run import evolve
 from circuitc.individual import Individual, load_individual
+from circuitc.lego.catalog import load_catalog
+from circuitc.lego.resim import run_resim
+from circuitc.lego.sensors import sensors_to_mount
+from circuitc.lego.sheet import make_sheet, plan_build, write_sheet
+from circuitc.logic import compile_tree
+from circuitc.logic.export import aiger, blif, dot, verilog
+from circuitc.pipeline.report import render_report
+from circuitc.transfer.compare import plot_transfer, transfer
+from circuitc.transfer.enki import ENKI_PACKAGE, enki_available
+from circuitc.tree.printer import to_text
+from sim.plot import plot_trajectory
+from sim.replay import replay_fragment, replay_from_rollout, write_replay
 
 
 @dataclass
@@ -67,8 +91,6 @@ class RunContext:
         Every stage that needs the simplified circuit (circuit, verify, transfer, firmware,
         build) takes this one, so a run compiles its brain once.
         """
-        from circuitc.logic import compile_tree
-
         if self._compiled is None:
             self._compiled = compile_tree(self.best().brain)
         return self._compiled
@@ -91,9 +113,6 @@ def _relative(ctx: RunContext, path: Path) -> str:
 
 def stage_evolve(ctx: RunContext) -> dict[str, Any]:
     """Evolve a robot for the task; leave ``evolve/best.json``, ``log.csv`` and ``fitness.png``."""
-    from circuitc.evolve.executors import make_executor
-    from circuitc.evolve.run import evolve
-
     task = ctx.evolution_task
     folder = ctx.stage_dir("evolve")
     executor = make_executor(ctx.workers, ctx.scheduler, ctx.worker_timeout)
@@ -118,9 +137,6 @@ def stage_evolve(ctx: RunContext) -> dict[str, Any]:
 
 def stage_simplify(ctx: RunContext) -> dict[str, Any]:
     """Compile the best brain: simplify, prove, and export BLIF, AIGER, Verilog and pictures."""
-    from circuitc.logic.export import aiger, blif, dot, verilog
-    from circuitc.tree.printer import to_text
-
     best = ctx.best()
     folder = ctx.stage_dir("circuit")
     compiled = ctx.compiled()
@@ -162,10 +178,6 @@ def stage_simplify(ctx: RunContext) -> dict[str, Any]:
 
 def stage_trajectory(ctx: RunContext) -> dict[str, Any]:
     """Run the best robot on a few test trials and draw its first trajectory."""
-    from circuitc.evolve.evaluate import evaluate_controllers
-    from sim.plot import plot_trajectory
-    from sim.replay import replay_fragment, replay_from_rollout, write_replay
-
     best = ctx.best()
     task = ctx.task()
     folder = ctx.stage_dir("trajectory")
@@ -192,12 +204,6 @@ def _clean(value: float, scale: float = 1.0) -> float:
 
 def stage_build(ctx: RunContext) -> dict[str, Any]:
     """Make the LEGO build sheet of the best robot (skipped for the fixed Khepera body)."""
-    from circuitc.body import BodyPlan
-    from circuitc.lego.catalog import load_catalog
-    from circuitc.lego.resim import run_resim
-    from circuitc.lego.sensors import sensors_to_mount
-    from circuitc.lego.sheet import make_sheet, plan_build, write_sheet
-
     best = ctx.best()
     if not isinstance(best.body, BodyPlan):
         return {"built": False, "reason": f"the {best.body.name} body is fixed: there is no body to build"}
@@ -241,9 +247,6 @@ def stage_verify(ctx: RunContext) -> dict[str, Any]:
     Fails the run when the three do not issue identical motor commands and leave identical
     trajectories: firmware from a circuit that drives differently must not be exported.
     """
-    from circuitc.codegen.host import host_compiler
-    from circuitc.codegen.verify import verify
-
     best = ctx.best()
     try:
         host_compiler()
@@ -266,9 +269,6 @@ def stage_transfer(ctx: RunContext) -> dict[str, Any]:
     Skipped, not failed, where g++ or libenki-dev is missing (the run says so): it is a check of
     the robot, not a step that firmware depends on.
     """
-    from circuitc.transfer.compare import plot_transfer, transfer
-    from circuitc.transfer.enki import ENKI_PACKAGE, enki_available
-
     if not enki_available():
         return {"skipped": f"{ENKI_PACKAGE} or g++ is not installed",
                 "line": f"skipped: {ENKI_PACKAGE} or g++ is not installed"}
@@ -293,14 +293,6 @@ def stage_firmware(ctx: RunContext) -> dict[str, Any]:
     A target that cannot carry the circuit (more sensors than its ports) is reported as such,
     not as a failure of the run: the other targets are still emitted.
     """
-    from circuitc.codegen.firmware import build_firmware, write_firmware
-    from circuitc.codegen.motors import check_table
-    from circuitc.codegen.netlist import compile_for_firmware
-    from circuitc.codegen.request import control_period_ms
-    from circuitc.codegen.targets import TARGETS
-    from circuitc.codegen.toolchains import check_target
-    from circuitc.tree.printer import to_text
-
     best = ctx.best()
     task = ctx.task()
     # the same settings as the circuit stage (the tree's own layout, simplified): one circuit
@@ -340,8 +332,6 @@ def stage_firmware(ctx: RunContext) -> dict[str, Any]:
 
 def stage_report(ctx: RunContext) -> dict[str, Any]:
     """Write ``report.html``: every stage's results on one self-contained page."""
-    from circuitc.pipeline.report import render_report
-
     html = render_report(ctx.out, ctx.summaries)
     atomic.write_text(ctx.out / "report.html", html)
     return {"report": "report.html", "line": f"{ctx.out / 'report.html'}"}

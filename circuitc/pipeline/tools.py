@@ -13,6 +13,9 @@ import os
 import shutil
 from dataclasses import dataclass
 
+from circuitc.codegen.targets import TARGETS
+from circuitc.transfer.enki import missing_packages
+
 #: the Debian package that installs each tool
 DEBIAN_PACKAGE = {
     "gcc": "gcc",
@@ -42,8 +45,6 @@ def check_tools(stages: set[str]) -> ToolCheck:
 
     Each line names the stage, what it will not do, the missing tool and how to install it.
     """
-    from circuitc.codegen.targets import TARGETS
-
     fatal, notes = [], []
     if "verify" in stages:
         cc = os.environ.get("CC") or "gcc"
@@ -58,8 +59,6 @@ def check_tools(stages: set[str]) -> ToolCheck:
             notes.append(f"firmware: {', '.join(missing)} will be emitted but not compiled: "
                          f"{', '.join(sorted(set(missing.values())))} not installed ({_install(list(missing.values()))})")
     if "transfer" in stages:
-        from circuitc.transfer.enki import missing_packages
-
         packages = missing_packages()
         if packages:
             notes.append(f"transfer: the Enki comparison will be skipped: {', '.join(packages)} not installed "

@@ -10,9 +10,11 @@ Enki's own noise is seeded from each trial's robot seed, so a seed gives the sam
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
+from circuitc.atomic import atomic_open
 from circuitc.body import FixedBody
 from circuitc.codegen.cemit import emit_core
 from circuitc.codegen.host import HostCircuit
@@ -21,6 +23,7 @@ from circuitc.errors import CircuitcError
 from circuitc.evolve import seeds as seeding
 from circuitc.evolve.evaluate import evaluate_controllers, robot_for
 from circuitc.transfer import enki, scenario
+from sim.geometry import rect_corners
 from sim.noise import robot_key
 from sim.world import load_world, start_pose
 
@@ -136,13 +139,10 @@ def transfer(tree, body, task, *, source: str = "robot", trials: int = 100, seed
 
 def plot_transfer(report: TransferReport, path, trials=(0, 1, 2, 3)) -> None:
     """Draw the trajectories of *trials* in both simulators, one panel per trial (PNG or SVG)."""
-    import math
-
+    # late: matplotlib costs start-up time and only drawing needs it
     from matplotlib.figure import Figure
     from matplotlib.patches import Circle, Polygon
 
-    from circuitc.atomic import atomic_open
-    from sim.geometry import rect_corners
 
     trials = [t for t in trials if t < report.trials]
     fig = Figure(figsize=(4 * len(trials), 4.4))
