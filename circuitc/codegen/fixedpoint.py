@@ -205,8 +205,6 @@ class MotorFilter:
     @property
     def coefficient(self) -> int:
         """The integer A (1..4096) of the update."""
-        import math
-
         a = 1.0 - math.exp(-self.dt_s / self.tau_s) if self.tau_s > 0 else 1.0
         return max(1, min(self.SHIFT, round(a * self.SHIFT)))
 

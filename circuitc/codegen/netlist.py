@@ -11,8 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from circuitc.codegen.ir import CircuitIR, Gate
+from circuitc.logic import compile_tree
 from circuitc.logic.compile import CompiledCircuit
 from circuitc.tree.interpret import SensorLayout
+from circuitc.tree.printer import to_text
 
 
 @dataclass(frozen=True)
@@ -30,9 +32,6 @@ def compile_for_firmware(tree, *, layout=None, simplify: bool = True, compiled=N
     *compiled*, a :class:`~circuitc.logic.compile.CompiledCircuit` of *tree* made earlier, is
     used as it is instead of compiling again (*layout* and *simplify* are then its own).
     """
-    from circuitc.logic import compile_tree
-    from circuitc.tree.printer import to_text
-
     if compiled is None:
         compiled = compile_tree(tree, layout=layout, simplify=simplify)
     return CompiledForFirmware(ir_from_netlist(compiled.netlist, source=to_text(tree)), compiled, compiled.layout)

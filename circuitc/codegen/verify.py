@@ -24,6 +24,7 @@ import numpy as np
 from circuitc.codegen.cemit import emit_core
 from circuitc.codegen.host import HostCircuit
 from circuitc.codegen.netlist import compile_for_firmware
+from circuitc.evolve.evaluate import evaluate_controllers
 from circuitc.tree.interpret import BatchInterpreter
 
 
@@ -102,8 +103,6 @@ def verify(tree, task, body, *, trials: int, seed: int, steps: int | None = None
     *compiled* is the tree's :class:`~circuitc.logic.compile.CompiledCircuit` where the caller
     has it already (otherwise the tree is compiled here).
     """
-    from circuitc.evolve.evaluate import evaluate_controllers
-
     compiled = compile_for_firmware(tree, compiled=compiled)
     reference = BatchInterpreter(tree, compiled.layout)
     layout = reference.layout

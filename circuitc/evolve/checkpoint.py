@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from circuitc import atomic
-from circuitc.body import BodyPlan
+from circuitc.body import BodyPlan, check_body_plan
 from circuitc.errors import CircuitcError
 from circuitc.tree.ast import Prog
 from circuitc.tree.parser import parse
@@ -130,8 +130,6 @@ def _list(value, key: str) -> list:
 
 
 def _genome(data, key: str, coevolve: bool) -> Genome:
-    from circuitc.body import check_body_plan
-
     if not isinstance(data, dict) or not isinstance(data.get("brain"), str):
         raise _Damaged(f"{key} must be an object with a brain (tree text)")
     try:

@@ -17,11 +17,15 @@ import json
 from pathlib import Path
 from typing import Sequence
 
+from jinja2 import Environment, FileSystemLoader, StrictUndefined
+
 from circuitc import atomic
 from circuitc.body import BOUNDS, BodyPlan, check_body_plan
 from circuitc.errors import CircuitcError
 from circuitc.evolve import seeds
+from circuitc.evolve.evaluate import evaluate_controllers
 from circuitc.individual import Individual
+from circuitc.resources import templates_dir
 from circuitc.tasks.config import Task
 from circuitc.tree.printer import to_text
 
@@ -64,8 +68,6 @@ def body_grid(evolved: BodyPlan, sizes: Sequence | None = None, bases: Sequence 
 def coupling_table(task: Task, ind: Individual, trials: int = 100, seed: int = 0, sizes=None, bases=None,
                    radii=None, steps: int | None = None) -> dict:
     """Run the coupling test; return the table as a JSON-ready dict (see :func:`table_markdown`)."""
-    from circuitc.evolve.evaluate import evaluate_controllers
-
     if not isinstance(ind.body, BodyPlan):
         raise CircuitcError("coupling", "the individual has the fixed Khepera body; the coupling test needs an "
                                         "evolved body plan")
@@ -102,10 +104,6 @@ def _num(x: float) -> str:
 
 def table_markdown(table: dict) -> str:
     """Return the coupling table as Markdown (rows: body size and wheel base; columns: radius)."""
-    from jinja2 import Environment, FileSystemLoader, StrictUndefined
-
-    from circuitc.resources import templates_dir
-
     rows = table["rows"]
     radii = sorted({r["wheel_radius"] for r in rows})
     keys = sorted({(r["body_size"], r["wheel_base"]) for r in rows})

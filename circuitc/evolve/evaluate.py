@@ -32,8 +32,7 @@ import numpy as np
 
 from circuitc.body import KHEPERA, Body, BodyPlan, FixedBody
 from circuitc.errors import CircuitcError
-from circuitc.evolve import caches
-from circuitc.evolve import seeds as seeding
+from circuitc.evolve import caches, seeds as seeding
 from circuitc.evolve.brains import PopulationController, compile_brain
 from circuitc.tasks.config import Task
 from circuitc.tasks.fitness import Penalty
@@ -41,7 +40,11 @@ from circuitc.tasks.worlds import world_error
 from circuitc.tree.ast import Prog, SensorKind
 from circuitc.tree.interpret import BatchInterpreter, SensorLayout
 from circuitc.tree.validate import distinct_sensors
+from sim import bodies as simbodies
+from sim.core import Batch
 from sim.errors import SimConfigError
+from sim.rollout import Rollout
+from sim.world import load_world, start_pose
 
 _NO_SENSORS = SensorLayout(())
 
@@ -108,8 +111,6 @@ def robot_for(body: Body, layout: SensorLayout, light: bool = False):
     reads one), LIGHT0..LIGHT7 (columns 8-15). An evolved body gets a sensor at each position
     the layout names: the simulator lists IR sensors first, then light sensors.
     """
-    from sim import bodies as simbodies
-
     if isinstance(body, FixedBody):
         if any(s.positioned for s in layout.sensors):
             raise CircuitcError("brain", "positioned sensors (IR <p>) need an evolved body, not the Khepera")
@@ -168,8 +169,6 @@ def _world_source(task: Task, world):
 def _layouts_and_starts(world_spec, robots, trial_seeds, trial_of: Sequence[int]):
     """Per-trial layouts and start poses (robot k runs trial ``trial_of[k]``), shared by every
     robot of equal radius."""
-    from sim.world import start_pose
-
     layouts = [world_spec.layout(s) for s in trial_seeds]
     cache: dict[tuple[int, float], tuple[float, float, float]] = {}
     starts = []
@@ -262,8 +261,6 @@ def _body_list(task: Task, bodies: Body | Sequence[Body] | None, n: int) -> list
 
 def _load_world_spec(task: Task, world):
     """The simulator's world for *world* (default: the task's), user errors as CircuitcError."""
-    from sim.world import load_world
-
     try:
         return load_world(_world_source(task, world))
     except SimConfigError as err:
@@ -312,8 +309,6 @@ def _batch_order(n: int, trials: int, blocks: int) -> list[int]:
 
 def _make_batch(task: Task, world_spec, robots: list, tseeds, order: list[int], trials: int, table: np.ndarray):
     """The :class:`sim.core.Batch` of *robots* (in batch *order*), each in its trial's world."""
-    from sim.core import Batch
-
     robot_seeds = [tseeds[r % trials] for r in order]
     try:
         world_layouts, starts = _layouts_and_starts(world_spec, robots, tseeds, [r % trials for r in order])
@@ -445,8 +440,6 @@ class _Accumulator:
 def _make_rollout(poses: np.ndarray, boxes: np.ndarray, records: dict, batch, sensors: list | None = None):
     """A :class:`sim.rollout.Rollout` of the run, for :mod:`sim.plot` and :mod:`sim.replay`
     (*sensors*: the readings [n, m] each step started from, if kept)."""
-    from sim.rollout import Rollout
-
     stacked = {k: np.stack(v) for k, v in records.items()}
     readings = np.stack(sensors) if sensors else None
     # a run of no steps records no command or index (None)

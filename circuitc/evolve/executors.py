@@ -16,14 +16,25 @@ and ``--resume`` carries on from it.
 
 from __future__ import annotations
 
+import concurrent.futures
+from concurrent.futures import CancelledError
 import hashlib
 import json
+import logging
 import math
+import multiprocessing
+import signal
+import time
 from typing import Any, Sequence
 
+import numba
 import numpy as np
 
+from circuitc.body import KHEPERA, BodyPlan
 from circuitc.errors import CircuitcError
+from circuitc.evolve.evaluate import evaluate_controllers
+from circuitc.tasks.config import task_from_dict
+from circuitc.tree.parser import parse
 
 #: a worker keeps the tasks it has built, by config digest
 _TASKS: dict[str, Any] = {}
@@ -46,13 +57,6 @@ def evaluate_chunk(config: dict, digest: str, genomes: Sequence[tuple[str, tuple
                    entropy: int, spawn_key: tuple, trials: int) -> np.ndarray:
     """Evaluate *genomes* (tree text, body genes or None) on the trials of the seed
     ``SeedSequence(entropy, spawn_key)``; return penalties ``[n, trials]``. Runs anywhere."""
-    from circuitc.body import KHEPERA, BodyPlan
-    from circuitc.evolve.evaluate import evaluate_controllers
-    from circuitc.tasks.config import task_from_dict
-    from circuitc.tree.parser import parse
-
-    import numba
-
     numba.set_num_threads(1)  # a chunk per worker: the workers are the parallelism
     task = _TASKS.get(digest)
     if task is None:
@@ -66,9 +70,6 @@ def evaluate_chunk(config: dict, digest: str, genomes: Sequence[tuple[str, tuple
 
 
 def _evaluate_here(task, genomes, entropy: int, spawn_key: tuple, trials: int) -> np.ndarray:
-    from circuitc.body import KHEPERA
-    from circuitc.evolve.evaluate import evaluate_controllers
-
     seed = np.random.SeedSequence(entropy, spawn_key=tuple(spawn_key))
     bodies = [KHEPERA if g.body is None else g.body for g in genomes]
     return evaluate_controllers(task, [g.brain for g in genomes], bodies, trials=trials, seed=seed,
@@ -102,8 +103,6 @@ class SerialExecutor:
 
 def _ignore_interrupts() -> None:
     """Let a worker ignore Ctrl-C: the command it serves handles the interrupt and stops it."""
-    import signal
-
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
@@ -113,9 +112,6 @@ class ProcessExecutor:
     name = "processes"
 
     def __init__(self, workers: int):
-        import concurrent.futures
-        import multiprocessing
-
         self.workers = workers
         self._pool = concurrent.futures.ProcessPoolExecutor(max_workers=workers,
                                                             mp_context=multiprocessing.get_context("spawn"),
@@ -144,6 +140,7 @@ class DaskExecutor:
 
     def __init__(self, scheduler, worker_timeout: float = DEFAULT_WORKER_TIMEOUT):
         try:
+            # late: Dask (the dask extra) loads only for the dask executor
             from distributed import Client
         except ImportError:
             raise CircuitcError("--scheduler", "Dask is not installed; install circuitc[dask]") from None
@@ -165,6 +162,7 @@ class DaskExecutor:
         """Return how many workers the scheduler has now; raise ClusterLost if it cannot be asked."""
         if self.client.status not in ("running", "connecting", "newly-created"):
             raise self._lost("lost the connection to the Dask scheduler")
+        # late: Dask (the dask extra) loads only for the dask executor
         from distributed.client import ClosedClientError
 
         try:
@@ -173,8 +171,6 @@ class DaskExecutor:
             raise self._lost(f"lost the Dask scheduler ({type(err).__name__})") from None
 
     def _lost(self, what: str) -> ClusterLost:
-        import logging
-
         # from here on the client's own reconnect and shutdown logs (tracebacks) only repeat
         # the one line the run stops with
         for name in ["distributed", *logging.root.manager.loggerDict]:
@@ -188,9 +184,7 @@ class DaskExecutor:
         Raises :class:`ClusterLost` when the cluster has had no live worker for
         ``worker_timeout`` seconds or the scheduler is gone.
         """
-        import time
-        from concurrent.futures import CancelledError
-
+        # late: Dask (the dask extra) loads only for the dask executor
         from distributed import wait
         from distributed.client import ClosedClientError
 
@@ -221,8 +215,7 @@ class DaskExecutor:
         return np.concatenate(self._gather(futures), axis=0)
 
     def _gather(self, futures) -> list:
-        from concurrent.futures import CancelledError
-
+        # late: Dask (the dask extra) loads only for the dask executor
         from distributed import KilledWorker
         from distributed.client import ClosedClientError
 

@@ -32,14 +32,15 @@ import numpy as np
 from circuitc import atomic
 from circuitc.body import KHEPERA, BodyPlan
 from circuitc.errors import CircuitcError
-from circuitc.evolve import checkpoint as ckpt
-from circuitc.evolve import seeds
+from circuitc.evolve import checkpoint as ckpt, seeds
+from circuitc.evolve.evaluate import evaluate_controllers
 from circuitc.evolve.executors import SerialExecutor
 from circuitc.evolve.plots import experiment_curve, per_generation
 from circuitc.evolve.run import evaluate_genomes, evolve, read_log
 from circuitc.individual import Individual, load_individual, save_individual
 from circuitc.tasks.config import Task
 from circuitc.tasks.worlds import check_worlds
+from sim.plot import plot_trajectory
 
 #: spawn-key purpose of the trials that compare the runs' best robots
 COMPARE = 5
@@ -148,10 +149,6 @@ def write_curves(path: Path, gens, best: np.ndarray, mean: np.ndarray) -> None:
 
 def plot_best(task: Task, ind, path: Path, trial: int = 0, seed: int = 0) -> Path:
     """Draw *ind*'s trajectory in trial *trial* of the task's world (the paper's Figs 6b-9b)."""
-    from sim.plot import plot_trajectory
-
-    from circuitc.evolve.evaluate import evaluate_controllers
-
     body = ind.body if ind.body is not None else KHEPERA
     task = task.for_individual(ind.extra)
     res = evaluate_controllers(task, [ind.brain], [body], trials=trial + 1, seed=seed, rollout=True)

@@ -15,9 +15,11 @@ from circuitc import atomic
 
 
 def _figure(width: float = 6.0, height: float = 4.0):
+    # late: matplotlib costs start-up time and only drawing needs it
     import matplotlib
 
     matplotlib.use("Agg", force=False)
+    # after use("Agg"), so the backend is chosen before the first figure
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(width, height))
@@ -58,6 +60,7 @@ def per_generation(log: Sequence[dict]) -> tuple[list[int], list[float], list[fl
 
 def _generation_axis(ax) -> None:
     """Label the x axis as generations, with whole-number ticks only."""
+    # late: matplotlib costs start-up time and only drawing needs it
     from matplotlib.ticker import MaxNLocator
 
     ax.set_xlabel("generation")

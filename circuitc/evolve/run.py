@@ -40,15 +40,15 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
+from tqdm import tqdm
 
 from circuitc import atomic
 from circuitc.body import KHEPERA
 from circuitc.errors import CircuitcError
-from circuitc.evolve import caches
-from circuitc.evolve import checkpoint as ckpt
-from circuitc.evolve import ga, gp, islands, seeds
+from circuitc.evolve import caches, checkpoint as ckpt, ga, gp, islands, seeds
 from circuitc.evolve.checkpoint import Genome, HallEntry, RunState
 from circuitc.evolve.executors import SerialExecutor
+from circuitc.evolve.plots import fitness_curve
 from circuitc.evolve.select import ranking, tournament
 from circuitc.individual import Individual, save_individual
 from circuitc.tasks.config import Task, task_from_dict
@@ -179,10 +179,6 @@ class _Progress:
     def __init__(self, enabled: bool, total: int, initial: int, label: str):
         self.bar = None
         if enabled:
-            try:
-                from tqdm import tqdm
-            except ImportError:  # pragma: no cover - tqdm is a dependency
-                return
             self.bar = tqdm(total=total, initial=initial, desc=label, unit="gen", dynamic_ncols=True,
                             file=sys.stderr, leave=True)
 
@@ -248,8 +244,6 @@ def _evolve(task: Task, seed: int, out: str | Path | None, executor, resume: boo
             "executor": getattr(executor, "name", "serial"), "workers": getattr(executor, "workers", 1),
             "resumed": resume}, indent=2) + "\n")
         try:
-            from circuitc.evolve.plots import fitness_curve
-
             fitness_curve(state.log, folder / "fitness.png", title=f"{task.name}, seed {seed}")
         except ImportError:  # matplotlib missing: the curve is optional
             pass

@@ -25,6 +25,8 @@ from circuitc.body import json_type
 from circuitc.errors import CircuitcError
 from circuitc.tree.ast import SensorKind
 from circuitc.tree.rules import FUNCTIONS, Terminals, TreeRules
+from sim.errors import SimConfigError
+from sim.robust import RobustModel
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 
@@ -528,9 +530,6 @@ ROBUST_NUMBERS = ("ir_floor", "wheel_imbalance")
 def _robust_model(table, where: str):
     """Return the :class:`sim.robust.RobustModel` of a ``[robust]`` table (None without one, or
     with ``enabled = false``); a key left out keeps its plain value (no variation)."""
-    from sim.errors import SimConfigError
-    from sim.robust import RobustModel
-
     if table is None:
         return None
     sec = _Reader(table, "robust", where)

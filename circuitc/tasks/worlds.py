@@ -4,6 +4,9 @@ from __future__ import annotations
 
 from circuitc.errors import CircuitcError
 from circuitc.tasks.config import Task
+from sim import bodies
+from sim.errors import SimConfigError
+from sim.world import load_world, start_pose
 
 
 def world_error(task: Task, label: str, err: Exception) -> CircuitcError:
@@ -18,10 +21,6 @@ def world_error(task: Task, label: str, err: Exception) -> CircuitcError:
 def check_worlds(task: Task, seeds: tuple[int, ...] = (0, 1, 2)) -> None:
     """Load the task's world and test world and place its largest robot in each (trial
     *seeds*); raise :class:`CircuitcError` naming the world and the problem. Returns None."""
-    from sim import bodies
-    from sim.errors import SimConfigError
-    from sim.world import load_world, start_pose
-
     if task.coevolve:
         radius = 0.5 * bodies.BODY_BOUNDS["body_size"][2] / 100.0
     else:

@@ -2,7 +2,8 @@
 
 import pytest
 
-import sim.world
+import circuitc.evolve.evaluate
+import circuitc.tasks.worlds
 from circuitc.errors import CircuitcError
 from circuitc.evolve.evaluate import evaluate_controllers
 from circuitc.tasks.config import load_task
@@ -24,7 +25,8 @@ def test_a_plain_value_error_is_a_bug_and_propagates(monkeypatch):
     def broken(source):
         raise ValueError("an internal check failed")
 
-    monkeypatch.setattr(sim.world, "load_world", broken)
+    for module in (circuitc.tasks.worlds, circuitc.evolve.evaluate):  # each calls its own load_world
+        monkeypatch.setattr(module, "load_world", broken)
     task = load_task("obstacle-avoidance")
     for call in (lambda: check_worlds(task), lambda: evaluate_controllers(task, [TREE], trials=1, steps=2)):
         with pytest.raises(ValueError, match="an internal check failed") as err:
