@@ -12,10 +12,12 @@ work; a long one is announced on stderr with its estimate.
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 import time
 from dataclasses import dataclass
+import math
 
 from circuitc.errors import CircuitcError
 
@@ -149,9 +151,6 @@ def add_options(p) -> None:
 
 
 def _positive(text: str) -> float:
-    import argparse
-    import math
-
     try:
         value = float(text)
     except ValueError:

@@ -9,6 +9,10 @@ from __future__ import annotations
 import sys
 
 from circuitc.errors import CircuitcError
+from circuitc.tree.ast import SensorKind
+from circuitc.tree.validate import distinct_sensors
+from sim.errors import SimConfigError
+from sim.world import load_world
 
 #: set by ``--warnings-as-errors``
 strict = False
@@ -29,12 +33,6 @@ def warn_line(line: str) -> None:
 
 def light_without_lights(tree, world, where: str) -> None:
     """Warn when *tree* reads LIGHT sensors but *world* (a world name, file or spec) has no light."""
-    from sim.errors import SimConfigError
-    from sim.world import load_world
-
-    from circuitc.tree.ast import SensorKind
-    from circuitc.tree.validate import distinct_sensors
-
     reads = [s for s in distinct_sensors(tree) if s.kind is SensorKind.LIGHT]
     if not reads:
         return
@@ -49,11 +47,6 @@ def light_without_lights(tree, world, where: str) -> None:
 
 def task_light_without_lights(task, where: str = "task") -> None:
     """Warn when *task* lets brains read LIGHT sensors but its world has no light."""
-    from sim.errors import SimConfigError
-    from sim.world import load_world
-
-    from circuitc.tree.ast import SensorKind
-
     if SensorKind.LIGHT not in task.rules.terminals.kinds:
         return
     try:

@@ -28,6 +28,7 @@ import shutil
 import stat
 import tempfile
 from pathlib import Path
+import shlex
 
 from circuitc.errors import CircuitcError
 
@@ -51,8 +52,6 @@ command_line: list[str] = []
 
 def resume_command(flag: str | None = "--resume") -> str:
     """Return the running command line as a shell command, with *flag* added once (None: as it is)."""
-    import shlex
-
     argv = [a for a in command_line if a != flag]
     return shlex.join(["circuitc", *argv, *([flag] if flag else [])])
 

@@ -19,12 +19,16 @@ own optimizer, run without the theory, ends with more AND nodes.
 
 from __future__ import annotations
 
+import argparse
 import time
 from dataclasses import asdict, dataclass
+import json
+import sys
 from typing import Any, Sequence
 
 from circuitc.logic.atoms import lower
 from circuitc.logic.compile import compile_tree
+from circuitc.logic.corpus import corpus, evolved_like
 from circuitc.logic.export.blif import aig_blif
 from circuitc.logic.export.verilog import netlist_verilog
 from circuitc.logic.external import ABC_SCRIPT, abc_stats, yosys_blif
@@ -157,8 +161,6 @@ def report(bit_cases: int = 30, deep: int = 60) -> dict:
     depth-13 trees with 80 atoms (clustered and spread thresholds); bit level on the first
     *bit_cases* trees of the clustered and spread corpora.
     """
-    from circuitc.logic.corpus import corpus, evolved_like
-
     out: dict = {"atom": {}, "bit": {}, "not_won": []}
     for name, kwargs in CORPORA.items():
         rows = [atom_level(c.name, c.tree, c.depth) for c in corpus(**kwargs)]
@@ -185,10 +187,6 @@ def report(bit_cases: int = 30, deep: int = 60) -> dict:
 
 def main(argv=None) -> int:
     """``python -m circuitc.logic.abc_compare [--bit-cases N] [--deep N]``: print :func:`report` as JSON; return 0."""
-    import argparse
-    import json
-    import sys
-
     parser = argparse.ArgumentParser(
         prog="python -m circuitc.logic.abc_compare",
         description="Compare the compiler with Berkeley ABC (and Yosys at the bit level) on the corpora of "

@@ -59,12 +59,14 @@ class CompiledCircuit:
 
     def sympy_outputs(self) -> list:
         """The outputs as sympy Boolean expressions over atom symbols (``IR2 > 531``)."""
+        # late: sympy adds about 0.35 s to start-up and only this view needs it
         from circuitc.logic.sympy_view import netlist_exprs
 
         return netlist_exprs(self.netlist)
 
     def latex_outputs(self) -> list[str]:
         """The outputs in LaTeX."""
+        # late: sympy adds about 0.35 s to start-up and only this view needs it
         from circuitc.logic.sympy_view import latex_outputs
 
         return latex_outputs(self.netlist)

@@ -133,6 +133,7 @@ class _Interior:
         return True
 
     def __repr__(self) -> str:
+        # late: circuitc.tree.printer imports this module (a true cycle)
         from circuitc.tree.printer import to_text
 
         assert isinstance(self, (Prog, Gate, Compare))

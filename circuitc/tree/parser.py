@@ -22,9 +22,10 @@ import re
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
+import sys
 
 from circuitc.errors import CircuitcError
-from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Pos, Prog, Sensor, SensorKind, is_boolean
+from circuitc.tree.ast import Compare, Const, Gate, Node, Op, Pos, Prog, Sensor, SensorKind, is_boolean, walk
 
 #: deepest nesting of parentheses accepted (evolved trees are at most 13 deep)
 MAX_NESTING = 1000
@@ -177,8 +178,6 @@ def _build(frame: _Frame, lexer: _Lexer) -> Node:
 
 
 def _check_one_sensor_style(root: Node, where: str) -> None:
-    from circuitc.tree.ast import walk
-
     first: Sensor | None = None
     for node in walk(root):
         if isinstance(node, Sensor):
@@ -290,8 +289,6 @@ def read_text_file(path: str | Path) -> str:
     Raises :class:`CircuitcError` naming the file when it is missing, a folder, unreadable or
     not UTF-8.
     """
-    import sys
-
     name = str(path)
     if name == "-":
         return decode_source(sys.stdin.buffer.read(), "<stdin>")
