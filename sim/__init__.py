@@ -19,6 +19,7 @@ from sim.bodies import BODY_BOUNDS, RobotSpec, Sensor, khepera, parametric_robot
 from sim.core import DEFAULT_DT, Batch
 from sim.env import RobotEnv
 from sim.errors import SimConfigError
+from sim.plot import plot_trajectory as draw
 from sim.rollout import RECORD_NAMES, Rollout, run
 from sim.world import Layout, WorldSpec, load_world, parse_world, start_pose
 from sim.worlds import BUILTIN_WORLDS, builtin_config
@@ -26,8 +27,6 @@ from sim.worlds import BUILTIN_WORLDS, builtin_config
 
 def plot_trajectory(rollout, path, robot: int = 0, **options):
     """Draw one robot's path in its world to a PNG or SVG file; see :func:`sim.plot.plot_trajectory`."""
-    from sim.plot import plot_trajectory as draw
-
     return draw(rollout, path, robot, **options)
 
 

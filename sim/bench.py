@@ -21,6 +21,7 @@ robots (:func:`scaling_rows`).
 
 from __future__ import annotations
 
+import argparse
 import functools
 import math
 import os
@@ -392,8 +393,6 @@ def run(quick: bool = False) -> list[dict]:
 
 def main() -> int:
     """Print the benchmark table (``python -m sim.bench [--quick]``); return 0."""
-    import argparse
-
     parser = argparse.ArgumentParser(prog="python -m sim.bench",
                                      description="Robot-steps per second of the batched simulator against a plain "
                                                  "per-robot Python loop, in the obstacle arena and in 4/16/64-wall "

@@ -43,7 +43,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from sim.bodies import RobotSpec
+from sim.bodies import RobotSpec, khepera
 from sim.core import DEFAULT_DT, DEFAULT_FRONT, Batch
 from sim.noise import NOISE_LEVEL
 from sim.rollout import RECORD_NAMES
@@ -77,8 +77,6 @@ def render_modes() -> list[str]:
 def default_robot(world) -> RobotSpec:
     """Return the Khepera for *world* (a WorldSpec): with its light sensors only where the world
     has lights, so an IR-only world gives 8 readings, not 16."""
-    from sim.bodies import khepera
-
     return khepera(light=bool(world.base.lights))
 
 
@@ -264,6 +262,7 @@ class SimEnv(gymnasium.Env):
     def close(self) -> None:
         """Release the episode's state and any window."""
         if self._window is not None:
+            # late: pyplot only for a window, and matplotlib only when rendering
             import matplotlib.pyplot as plt
 
             plt.close(self._window[0])

@@ -22,6 +22,7 @@ FORMATS = (".png", ".svg")
 def draw_obstacles(ax, lay) -> None:
     """Draw the walls, round obstacles and blocks of layout *lay* on the matplotlib axes *ax*
     (the fixed part of the world, the same in a trajectory picture and a replay's frames)."""
+    # late: matplotlib costs start-up time and only drawing needs it
     from matplotlib.patches import Circle, Polygon
 
     for x1, y1, x2, y2 in lay.walls:

@@ -21,7 +21,7 @@ import numpy as np
 
 from sim.bodies import RobotSpec
 from sim.files import write_atomically
-from sim.frames import LIGHT_RAY_RADII, RAY_COLORMAP
+from sim.frames import FrameDrawer, LIGHT_RAY_RADII, RAY_COLORMAP
 from sim.geometry import rect_corners
 from sim.world import Layout
 
@@ -129,8 +129,6 @@ def write_replay(replay: Replay, path, *, fps: float | None = None, size: tuple[
     if suffix == ".mp4" and not animation.writers.is_available("ffmpeg"):
         raise ValueError("MP4 replays need the ffmpeg program (e.g. apt-get install ffmpeg); "
                          "write a .gif or .html replay instead")
-    from sim.frames import FrameDrawer
-
     drawer = FrameDrawer(replay.robot, replay.layout, size=size, bounds=replay.view())
     # matplotlib takes a float frame rate (the stubs say int): 1 / dt need not be whole
     writer = (animation.PillowWriter(fps=fps) if suffix == ".gif"  # type: ignore[arg-type]
@@ -158,6 +156,7 @@ def write_replay(replay: Replay, path, *, fps: float | None = None, size: tuple[
 
 # ----------------------------------------------------------------------------- the HTML player
 def _palette() -> list[str]:
+    # late: matplotlib costs start-up time and only drawing needs it
     from matplotlib import colormaps
     from matplotlib.colors import to_hex
 

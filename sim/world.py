@@ -18,6 +18,7 @@ from typing import Any, Callable, Mapping, cast
 from sim import geometry as geo
 from sim.errors import SimConfigError
 from sim.noise import substream
+from sim.worlds import BUILTIN_WORLDS
 
 #: the largest arena side and wall coordinate, m
 MAX_EXTENT = 1000.0
@@ -420,8 +421,6 @@ def load_world(source) -> WorldSpec:
 
     Raises SimConfigError for an unknown name, a missing or unreadable file, or a bad config.
     """
-    from sim.worlds import BUILTIN_WORLDS
-
     if isinstance(source, WorldSpec):
         return source
     if isinstance(source, Mapping):

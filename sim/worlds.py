@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import copy
 
+from sim.errors import SimConfigError
+
 _OBSTACLE_AVOIDANCE = {
     "name": "obstacle-avoidance",
     "arena": [0.6, 0.6],
@@ -75,8 +77,6 @@ BUILTIN_WORLDS: dict[str, dict] = {
 
 def builtin_config(name: str) -> dict:
     """Return a deep copy of the config dict of built-in world *name* (to edit and pass back)."""
-    from sim.errors import SimConfigError
-
     if name not in BUILTIN_WORLDS:
         raise SimConfigError("world", f"unknown world {name!r}; built-in worlds: {', '.join(BUILTIN_WORLDS)}")
     return copy.deepcopy(BUILTIN_WORLDS[name])
