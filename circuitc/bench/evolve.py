@@ -115,7 +115,6 @@ def run_deap(sizes: dict, generations: int) -> tuple[float, list[int], float]:
     # late: DEAP (the bench extra) loads only for the DEAP baseline
     from deap import algorithms, base, creator, gp, tools
 
-
     task = _task(sizes)
     pset = _pset()
     if not hasattr(creator, "CircuitcPenalty"):
