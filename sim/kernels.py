@@ -817,7 +817,7 @@ def table_pair(p, r, raw, unit, bit, state, n_atoms, lcol, lval, rcol, rval, shi
     """Step pair p of a table policy (:mod:`sim.policy`) on robot r's raw readings ``raw[r]``:
     update its delay state and return its output bit, placed at the pair's bit of the index."""
     u = unit[p]
-    code = 0
+    code = np.int64(0)
     for k in range(n_atoms[u]):
         c = lcol[u, k]
         a = np.int64(raw[r, c]) if c >= 0 else lval[u, k]

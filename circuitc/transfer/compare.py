@@ -122,7 +122,7 @@ def transfer(tree, body, task, *, source: str = "robot", trials: int = 100, seed
     res = evaluate_controllers(task, [host], body, trials=trials, seed=seed, steps=steps, record_poses=poses,
                                world=world)
     ours = SimFigures("circuitc", res.bumps[0], res.distance[0], res.coverage[0], res.box_distance[0],
-                      np.asarray(res.poses[0]) if poses else None)
+                      np.asarray(res.poses[0]) if poses and res.poses is not None else None)
 
     tseeds, layouts, starts = trial_starts(task, robot, trials, seed, world)
     erobot = enki_robot_for(body, robot)
@@ -143,7 +143,6 @@ def plot_transfer(report: TransferReport, path, trials=(0, 1, 2, 3)) -> None:
     from matplotlib.figure import Figure
     from matplotlib.patches import Circle, Polygon
 
-
     trials = [t for t in trials if t < report.trials]
     fig = Figure(figsize=(4 * len(trials), 4.4))
     for k, t in enumerate(trials):
@@ -159,6 +158,8 @@ def plot_transfer(report: TransferReport, path, trials=(0, 1, 2, 3)) -> None:
             ax.add_patch(Polygon(rect_corners(lay.box), closed=True, fill=False, edgecolor="tab:brown", ls="--"))
         for fig_sim, color, radius in ((report.circuitc, "tab:blue", report.radii[0]),
                                        (report.enki, "tab:red", report.radii[1])):
+            if fig_sim.poses is None:
+                raise ValueError("plot_transfer needs a report run with poses=True")
             p = fig_sim.poses[t]
             ax.plot(p[:, 0], p[:, 1], color=color, lw=0.8,
                     label=f"{fig_sim.name}: {int(fig_sim.bumps[t])} bumps, {fig_sim.distance[t]:.2f} m")
