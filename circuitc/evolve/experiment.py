@@ -33,6 +33,7 @@ from circuitc import atomic
 from circuitc.body import KHEPERA, BodyPlan
 from circuitc.errors import CircuitcError
 from circuitc.evolve import checkpoint as ckpt, seeds
+from circuitc.evolve.checkpoint import Genome
 from circuitc.evolve.evaluate import evaluate_controllers
 from circuitc.evolve.executors import SerialExecutor
 from circuitc.evolve.plots import experiment_curve, per_generation
@@ -101,8 +102,6 @@ def run_experiment(task: Task, runs: int, out: str | Path, seed: int = 0, execut
     experiment_curve(gens, best_curve[:, 0], mean_curve[:, 0], out / "curves.png",
                      title=f"{task.name}", runs=runs)
     # compare the runs' bests on one common set of trials
-    from circuitc.evolve.checkpoint import Genome
-
     genomes = [Genome(b.brain, _evolved_body(b) if task.coevolve else None) for b in bests]
     trials = max(task.final_trials, task.trials)
     fit, _ = evaluate_genomes(task, executor, genomes, seeds.sequence(seed, COMPARE), trials)
