@@ -29,12 +29,16 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
+from jinja2 import Environment, FileSystemLoader, StrictUndefined
+from sim.plot import plot_trajectory
 
 from circuitc import atomic
 from circuitc.body import BOUNDS, BodyPlan, check_body_plan
 from circuitc.errors import CircuitcError
 from circuitc.evolve import seeds
+from circuitc.evolve.evaluate import evaluate_controllers
 from circuitc.individual import Individual
+from circuitc.resources import templates_dir
 from circuitc.tasks.config import Task
 from circuitc.tree.printer import to_text
 
@@ -153,8 +157,6 @@ def coupling_table(task: Task, ind: Individual, trials: int = 100, seed: int = 0
     :func:`body_grid` with the levels *sizes*, *bases*, *radii*. Every body meets the same
     trials (the TEST stream of *seed*).
     """
-    from circuitc.evolve.evaluate import evaluate_controllers
-
     if not isinstance(ind.body, BodyPlan):
         raise CircuitcError("coupling", "the individual has the fixed Khepera body; the coupling test needs an "
                                         "evolved body plan")
@@ -221,10 +223,6 @@ def _verdict(table: dict) -> str:
 def table_markdown(table: dict) -> str:
     """Return the coupling table as Markdown: for the paper layout one row per body (what
     changed, its case letter); for the grid, rows of body size and wheel base, columns of radius."""
-    from jinja2 import Environment, FileSystemLoader, StrictUndefined
-
-    from circuitc.resources import templates_dir
-
     rows = table["rows"]
     ev = next(r for r in rows if r["evolved"])
     env = Environment(loader=FileSystemLoader(str(templates_dir())), undefined=StrictUndefined,
@@ -264,10 +262,6 @@ def case_trajectories(task: Task, ind: Individual, table: dict, folder: str | Pa
     ``trajectory-LABEL-bump.png``, its first trial with a bump (each where one exists); LABEL is
     ``evolved`` or the case letter.
     """
-    from sim.plot import plot_trajectory
-
-    from circuitc.evolve.evaluate import evaluate_controllers
-
     folder = Path(folder)
     paths = []
     for r in table["rows"]:
