@@ -14,8 +14,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("circuitc", "sim")
-#: packages not yet held to the rule
-EXEMPT = ("circuitc/lego/",)
+#: packages not yet held to the rule (none now)
+EXEMPT: tuple[str, ...] = ()
 
 
 def _modules() -> list[Path]:

@@ -13,7 +13,9 @@ from typing import Sequence
 
 from circuitc.body import Body
 from circuitc.errors import CircuitcError
+from circuitc.evolve.evaluate import evaluate_controllers
 from circuitc.individual import Individual
+from circuitc.tasks.config import load_task
 
 #: trials run on each body by default
 DEFAULT_TRIALS = 20
@@ -106,8 +108,6 @@ def run_resim(ind: Individual, built_body: Body, *, task=None, trials: int = DEF
     :func:`circuitc.evolve.evaluate.evaluate_controllers`, both bodies with the same trial seeds.
     Raises :class:`CircuitcError` when no task is known.
     """
-    from circuitc.evolve.evaluate import evaluate_controllers
-    from circuitc.tasks.config import load_task
 
     if task is None or isinstance(task, str):
         name = task or ind.task
