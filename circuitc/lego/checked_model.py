@@ -30,7 +30,15 @@ from circuitc.lego.check import BEARING_TOL_DEG, CheckReport, check_model
 from circuitc.lego.library import part_geometry
 from circuitc.lego.model import parse_model
 from circuitc.lego.rcx_chassis import MOTOR_X_CHOICES, mount_rcx_sensors, rcx_chassis, wheel_base_ldu
-from circuitc.lego.snap import EVOLVED_TOP_WHEEL_SPEED, BuildPlan, Deviation, Drive
+from circuitc.lego.geared import (
+    GEARED_HUB_FACE_X,
+    GearVariant,
+    choose_drive,
+    drive_options,
+    geared_time_constant,
+    geared_wheels,
+)
+from circuitc.lego.snap import EVOLVED_TOP_WHEEL_SPEED, BuildPlan, Deviation, Drive, GearPair
 
 #: the kits with a designed chassis: their layout and the motor it is measured on
 LAYOUTS: dict[str, tuple[Layout, str]] = {"nxt": (NXT_LAYOUT, "53787.dat"), "ev3": (EV3_LAYOUT, "95658.dat")}
@@ -117,19 +125,38 @@ def model_text(pieces: list[Piece], title: str, note: str, loose: list[tuple[str
     return "\n".join(lines + subs + ["0 NOFILE"]) + "\n"
 
 
-def direct_drive(plan: BuildPlan, motor, wheel: Wheel) -> tuple[Drive, str | None]:
-    """Return the direct drive of *wheel* by *motor* for *plan*, and a warning when it is too slow."""
+def direct_drive(plan: BuildPlan, motor, wheel: Wheel, gears: GearPair | None = None) -> tuple[Drive, str | None]:
+    """Return the drive of *wheel* by *motor* for *plan*, directly or through *gears*, and a warning when it
+    is too slow.
+
+    A gear pair of ratio G (motor turns per wheel turn) divides the wheel's top speed by G and the robot's
+    inertia seen by the motor by G squared (see :func:`circuitc.lego.geared.geared_time_constant`).
+    """
     r = wheel.diameter_mm / 2000.0
+    ratio = float(gears.ratio) if gears else 1.0
     target = plan.evolved.wheel_radius / 100.0 * EVOLVED_TOP_WHEEL_SPEED
-    top = motor.no_load_rad_s
+    top = motor.no_load_rad_s / ratio
     load = (plan.mass_g / 1000.0 / 2.0) * r * r
-    tau = motor.time_constant(load)
+    tau = geared_time_constant(motor, load, ratio)
     scale = min(1.0, target / (top * r))
     warning = None
+    how = f"the {gears.driver.teeth}:{gears.driven.teeth} gear pair" if gears else "direct drive"
     if top * r < target:
-        warning = (f"top speed: direct drive reaches {top * r * 100:.1f} cm/s, under the evolved {target * 100:.1f} "
+        warning = (f"top speed: {how} reaches {top * r * 100:.1f} cm/s, under the evolved {target * 100:.1f} "
                    f"cm/s")
-    return Drive(motor, None, top, scale, tau, max(0.0, plan.evolved.motor_time_constant - tau)), warning
+    return Drive(motor, gears, top, scale, tau, max(0.0, plan.evolved.motor_time_constant - tau)), warning
+
+
+def _drive_words(drive: Drive) -> str:
+    g = drive.gears
+    return f"geared {g.driver.teeth}:{g.driven.teeth} (ratio {float(g.ratio):.3g})" if g else "direct drive"
+
+
+def _gear_pair(catalog: Catalog, variant: GearVariant | None) -> GearPair | None:
+    if variant is None:
+        return None
+    by_file = {g.part.file: g for g in catalog.gears}
+    return GearPair(by_file[variant.driver], by_file[variant.driven])
 
 
 def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
@@ -161,7 +188,13 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
     if plan.drive.motor is not motor:
         warnings.append(f"motor: the chassis is designed for the {motor.part.name}; built with it rather than the "
                         f"{plan.drive.motor.part.name}")
-    drive, slow = direct_drive(plan, motor, wheel)
+    hub_faces = {None: HUB_FACE_X}
+    options = [None] if rcx else drive_options(plan.kit.key, shape)
+    hub_faces.update({v: GEARED_HUB_FACE_X for v in options if v})
+    fits = {v: 0 <= round((want - hub_faces[v] - shape.width / 2) / 10) <= MAX_SPACERS for v in options}
+    variant = choose_drive(options, motor.no_load_rad_s, wheel.diameter_mm / 2000.0,
+                           plan.evolved.wheel_radius / 100.0 * EVOLVED_TOP_WHEEL_SPEED, fits)
+    drive, slow = direct_drive(plan, motor, wheel, _gear_pair(catalog, variant))
     if slow:
         warnings.append(slow)
     wanted = [(m.terminal.name, m.evolved_position * 2 * math.pi, m.part.part.file, m.part.facing_ldraw)
@@ -179,10 +212,11 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
         mount_note = "on a Technic brick 1 x 1 on the sensor frame"
         steps = RCX_STEPS
     else:
-        spacers = round((want - HUB_FACE_X - shape.width / 2) / 10)
+        hub_face = hub_faces[variant]
+        spacers = round((want - hub_face - shape.width / 2) / 10)
         if spacers < 0 or spacers > MAX_SPACERS:
             clipped = min(max(spacers, 0), MAX_SPACERS)
-            base = 2 * (HUB_FACE_X + 10 * clipped) + shape.width
+            base = 2 * (hub_face + 10 * clipped) + shape.width
             warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
                             f"{'least' if spacers < 0 else 'most'} ({clipped} half bushes a side), "
                             f"not the evolved {plan.evolved.wheel_base:g} cm")
@@ -191,6 +225,10 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
         layout = LAYOUTS[plan.kit.key][0]
         axles = {n: p.file for n, p in catalog.axles.items()}
         pieces = nxt_chassis(shape, spacers, axles, motor=motor_file, brick=plan.kit.brick.part.file, layout=layout)
+        if variant:
+            pieces = [p for p in pieces if p.step != "wheels"] + geared_wheels(shape, spacers, axles, variant)
+            spacing += (f", wheel axle {variant.distance_ldu * 0.4:g} mm ahead of the motor's, driven through "
+                        f"{variant.driver_teeth}:{variant.driven_teeth} double bevel gears")
         mounted, built_bearings = mount_sensors(lib, pieces, wanted, dy=layout.frame_dy)
         mount_note = "on a long pin in the sensor frame"
         steps = STEPS
@@ -198,7 +236,8 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
     for (name, _, _, _), b in zip(wanted, built_bearings):
         if math.isnan(b):
             raise CircuitcError("brain", f"sensor {name}: no free place on the sensor frame for it")
-    note = f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {spacing}, direct drive by {motor.part.name}"
+    note = (f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {spacing}, "
+            f"{'geared' if variant else 'direct'} drive by {motor.part.name}")
     text = model_text(pieces, title, note, loose, plan.kit.brick.key.upper(), steps)
     report = check_model(lib, parse_model(text, "model.ldr"), catalog.sensor_facings())
     off_bearing = [p for p in report.problems if p.startswith("sensor ") and "stated bearing" in p]
@@ -232,7 +271,7 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
                           abs(built.body_size - d.evolved) / d.evolved > 0.10)
         elif d.name == "motor time constant (hardware)":
             d = Deviation(d.name, d.unit, d.evolved, drive.hardware_time_constant,
-                          f"{motor.part.name}, J w0 / T_stall with the robot's inertia, direct drive", d.flagged)
+                          f"{motor.part.name}, J w0 / T_stall with the robot's inertia, {_drive_words(drive)}", d.flagged)
         elif d.name == "motor time constant (with firmware filter)":
             d = Deviation(d.name, d.unit, d.evolved, built.motor_time_constant,
                           f"the firmware low-passes each motor command with a {drive.firmware_time_constant:.3f} s "
@@ -243,7 +282,7 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
             value = top * drive.command_scale if scaled else top
             d = Deviation(d.name, d.unit, d.evolved, value,
                           (f"the firmware scales motor commands by {drive.command_scale:.3f}" if scaled else
-                           f"no-load {motor.no_load_rpm:g} rpm, direct drive"),
+                           f"no-load {motor.no_load_rpm:g} rpm, {_drive_words(drive)}"),
                           scaled and abs(value - d.evolved) / d.evolved > 0.10)
         elif d.name.startswith("sensor ") and d.name.endswith(" bearing"):
             key = d.name[len("sensor "):-len(" bearing")].replace(" ", "")
