@@ -35,6 +35,7 @@ from circuitc.lego.geared import (
     GearVariant,
     choose_drive,
     drive_options,
+    geared_steps,
     geared_time_constant,
     geared_wheels,
 )
@@ -231,7 +232,7 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
                         f"{variant.driver_teeth}:{variant.driven_teeth} double bevel gears")
         mounted, built_bearings = mount_sensors(lib, pieces, wanted, dy=layout.frame_dy)
         mount_note = "on a long pin in the sensor frame"
-        steps = STEPS
+        steps = geared_steps(STEPS) if variant else STEPS
     pieces += mounted
     for (name, _, _, _), b in zip(wanted, built_bearings):
         if math.isnan(b):

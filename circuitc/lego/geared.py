@@ -151,3 +151,15 @@ def choose_drive(options: list[GearVariant | None], top_rad_s: float, radius_m: 
     if fitting or reach:
         return min(fitting or reach, key=lambda v: top(v))
     return max(options, key=top)
+
+
+#: the words of the geared drive's build step
+GEARED_WHEELS_STEP = ("Lay a 15-hole beam along each motor's side, two of its holes on the motor's side holes (the "
+                      "towers' long pins go through both); push an axle into each motor hub through the beam and put "
+                      "the driver gear on it; put the wheel axle in the beam's hole two studs ahead, then the driven "
+                      "gear, the half bushes and the wheel.")
+
+
+def geared_steps(steps: tuple[tuple[str, str], ...]) -> tuple[tuple[str, str], ...]:
+    """Return *steps* with the wheels step's words for the geared drive."""
+    return tuple((name, GEARED_WHEELS_STEP if name == "wheels" else words) for name, words in steps)
