@@ -161,8 +161,11 @@ def _gear_pair(catalog: Catalog, variant: GearVariant | None) -> GearPair | None
 
 
 def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
-                        loose: list[tuple[str, int, str]]) -> tuple[BuildPlan, str, CheckReport]:
+                        loose: list[tuple[str, int, str]], gears: bool = True) -> tuple[BuildPlan, str, CheckReport]:
     """Design, write and check the model for *plan* (RCX, NXT, EV3); return (measured plan, model text, report).
+
+    A geared drive (*gears* True) whose wheels leave a sensor no place within ``BEARING_TOL_DEG`` of
+    its bearing is built again with direct drive, with a warning.
 
     Raises :class:`CircuitcError` when the checker finds a problem in the model.
     """
@@ -190,7 +193,7 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
         warnings.append(f"motor: the chassis is designed for the {motor.part.name}; built with it rather than the "
                         f"{plan.drive.motor.part.name}")
     hub_faces = {None: HUB_FACE_X}
-    options = [None] if rcx else drive_options(plan.kit.key, shape)
+    options = [None] if rcx or not gears else drive_options(plan.kit.key, shape)
     hub_faces.update({v: GEARED_HUB_FACE_X for v in options if v})
     fits = {v: 0 <= round((want - hub_faces[v] - shape.width / 2) / 10) <= MAX_SPACERS for v in options}
     variant = choose_drive(options, motor.no_load_rad_s, wheel.diameter_mm / 2000.0,
@@ -235,13 +238,18 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
         steps = geared_steps(STEPS) if variant else STEPS
     pieces += mounted
     for (name, _, _, _), b in zip(wanted, built_bearings):
-        if math.isnan(b):
+        if math.isnan(b) and not variant:
             raise CircuitcError("brain", f"sensor {name}: no free place on the sensor frame for it")
     note = (f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {spacing}, "
             f"{'geared' if variant else 'direct'} drive by {motor.part.name}")
     text = model_text(pieces, title, note, loose, plan.kit.brick.key.upper(), steps)
     report = check_model(lib, parse_model(text, "model.ldr"), catalog.sensor_facings())
     off_bearing = [p for p in report.problems if p.startswith("sensor ") and "stated bearing" in p]
+    if variant and (off_bearing or any(math.isnan(b) for b in built_bearings)):
+        why = (f"gear ratio: the {variant.driver_teeth}:{variant.driven_teeth} geared drive's wheels leave a sensor no "
+               f"place within {BEARING_TOL_DEG:g} deg of its bearing; built with direct drive")
+        return build_checked_model(dataclasses.replace(plan, warnings=plan.warnings + (why,)), catalog, lib, title,
+                                   loose, gears=False)
     for p in off_bearing:
         report.problems.remove(p)
         warnings.append(f"{p.split(':')[0]}: no free place on the frame within {BEARING_TOL_DEG:g} deg of its bearing; "

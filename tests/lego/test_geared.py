@@ -96,3 +96,12 @@ def test_twenty_random_bodies_that_choose_a_geared_drive():
         geared += 1
         assert_buildable(sheet)
         assert len(sheet.plan.check.meshes) == 2
+
+
+def test_a_geared_drive_that_leaves_a_sensor_off_its_bearing_falls_back_to_direct_drive():
+    ldraw_library()
+    # sensors at 50 and 94 deg: the geared drive's wheel, 16 mm ahead, takes the frame holes they need
+    sheet = make_sheet(Individual(parse("(PROG (> IR 0.14 IR 0.26) (> IR 0.44 0.4))"), GEARED_BODY), "ev3")
+    assert sheet.plan.drive.gears is None
+    assert any(w.startswith("gear ratio: the 12:20 geared drive") for w in sheet.plan.warnings)
+    assert_buildable(sheet)
