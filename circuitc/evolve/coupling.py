@@ -135,6 +135,12 @@ def paper_bodies(evolved: BodyPlan) -> list[tuple[BodyPlan, tuple[str, ...], str
         (body(size=hi_size, radius=hi_radius), "d"),
         (body(size=hi_size, base=hi_size, radius=hi_radius), "e"),
     ]
+    return _distinct_rows(wanted, evolved)
+
+
+def _distinct_rows(wanted: list[tuple[BodyPlan, str]], evolved: BodyPlan) -> list[tuple[BodyPlan, tuple[str, ...], str]]:
+    """One row per distinct body of *wanted* (checked), its first place kept and the first case
+    letter any of its repeats carries; sorted (stably) by the number of genes changed."""
     rows: dict[tuple, list] = {}
     for plan, case in wanted:
         check_body_plan(plan, where="coupling bodies")
