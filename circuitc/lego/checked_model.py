@@ -15,7 +15,7 @@ import math
 
 from circuitc.body import BOUNDS, BodyPlan, check_body_plan
 from circuitc.errors import CircuitcError
-from circuitc.lego.catalog import Catalog, Wheel
+from circuitc.lego.catalog import Catalog, Motor, Wheel
 from circuitc.lego.chassis import (
     EV3_LAYOUT,
     HUB_FACE_X,
@@ -118,8 +118,9 @@ def model_text(pieces: list[Piece], title: str, note: str, loose: list[tuple[str
         for p in group:
             if p.comment:
                 subs.append(f"0 // {p.comment}")
-            if p.role_line():
-                subs.append(p.role_line())
+            role = p.role_line()
+            if role:
+                subs.append(role)
             subs.append(p.line())
     for name, n, reason in loose:
         lines.append(f"0 // loose: {n} x {name}: {reason}")
@@ -160,17 +161,9 @@ def _gear_pair(catalog: Catalog, variant: GearVariant | None) -> GearPair | None
     return GearPair(by_file[variant.driver], by_file[variant.driven])
 
 
-def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
-                        loose: list[tuple[str, int, str]], gears: bool = True) -> tuple[BuildPlan, str, CheckReport]:
-    """Design, write and check the model for *plan* (RCX, NXT, EV3); return (measured plan, model text, report).
-
-    A geared drive (*gears* True) whose wheels leave a sensor no place within ``BEARING_TOL_DEG`` of
-    its bearing is built again with direct drive, with a warning.
-
-    Raises :class:`CircuitcError` when the checker finds a problem in the model.
-    """
-    warnings = list(plan.warnings)
-    rcx = plan.kit.key == "rcx"
+def _fit_wheel(plan: BuildPlan, catalog: Catalog, rcx: bool, warnings: list[str]) -> Wheel:
+    """Return the catalog wheel the chassis can carry nearest *plan*'s: too large or too small a wheel is
+    swapped for the nearest that fits, with a warning appended to *warnings*."""
     low_r, high_r = RCX_WHEEL_RADIUS_MM if rcx else (MIN_NXT_WHEEL_RADIUS_MM, MAX_NXT_WHEEL_RADIUS_MM)
     wheel = plan.wheel
     if wheel.diameter_mm / 2 > high_r:
@@ -185,77 +178,96 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
         warnings.append(f"wheel radius: the {wheel.lego_size or wheel.id} wheel leaves {why} on the "
                         f"floor; built with {bigger.lego_size} ({bigger.radius_cm:.2f} cm)")
         wheel = bigger
-    shape = wheel_parts(lib, wheel)
-    want = plan.evolved.wheel_base * 25.0 / 2    # half the evolved wheel base in LDU
+    return wheel
+
+
+def _chassis_motor(plan: BuildPlan, rcx: bool, warnings: list[str]) -> tuple[Motor, str]:
+    """Return (motor, its part file): the kit motor the chassis is designed round, with a warning appended to
+    *warnings* when the plan chose another."""
     motor_file = RCX_MOTOR if rcx else LAYOUTS[plan.kit.key][1]
     motor = next(m for m in plan.kit.motors if m.part.file == motor_file)
     if plan.drive.motor is not motor:
         warnings.append(f"motor: the chassis is designed for the {motor.part.name}; built with it rather than the "
                         f"{plan.drive.motor.part.name}")
-    hub_faces = {None: HUB_FACE_X}
-    options = [None] if rcx or not gears else drive_options(plan.kit.key, shape)
+    return motor, motor_file
+
+
+def _choose_variant(plan: BuildPlan, motor: Motor, wheel: Wheel, shape: WheelParts, want: float, rcx: bool,
+                    gears: bool) -> tuple[GearVariant | None, dict[GearVariant | None, float]]:
+    """Return (the gear variant to build, None for direct drive; each offered variant's hub face x in LDU)."""
+    hub_faces: dict[GearVariant | None, float] = {None: HUB_FACE_X}
+    options: list[GearVariant | None] = [None] if rcx or not gears else drive_options(plan.kit.key, shape)
     hub_faces.update({v: GEARED_HUB_FACE_X for v in options if v})
     fits = {v: 0 <= round((want - hub_faces[v] - shape.width / 2) / 10) <= MAX_SPACERS for v in options}
     variant = choose_drive(options, motor.no_load_rad_s, wheel.diameter_mm / 2000.0,
                            plan.evolved.wheel_radius / 100.0 * EVOLVED_TOP_WHEEL_SPEED, fits)
-    drive, slow = direct_drive(plan, motor, wheel, _gear_pair(catalog, variant))
-    if slow:
-        warnings.append(slow)
-    wanted = [(m.terminal.name, m.evolved_position * 2 * math.pi, m.part.part.file, m.part.facing_ldraw)
-              for m in plan.sensors]
-    if rcx:
-        motor_x = min(MOTOR_X_CHOICES, key=lambda x: (abs(wheel_base_ldu(shape, x) / 2 - want), x))
-        base = wheel_base_ldu(shape, motor_x)
-        if abs(base / 2 - want) > 10:
-            warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
-                            f"{'least' if base / 2 > want else 'most'} (motors {motor_x:g} LDU either side of the "
-                            f"middle), not the evolved {plan.evolved.wheel_base:g} cm")
-        spacing = f"motors {motor_x * 0.4:g} mm either side of the middle, wheels straight on their output axles"
-        pieces = rcx_chassis(shape, motor_x, brick=plan.kit.brick.part.file, motor=motor_file)
-        mounted, built_bearings = mount_rcx_sensors(lib, pieces, wanted)
-        mount_note = "on a Technic brick 1 x 1 on the sensor frame"
-        steps = RCX_STEPS
-    else:
-        hub_face = hub_faces[variant]
-        spacers = round((want - hub_face - shape.width / 2) / 10)
-        if spacers < 0 or spacers > MAX_SPACERS:
-            clipped = min(max(spacers, 0), MAX_SPACERS)
-            base = 2 * (hub_face + 10 * clipped) + shape.width
-            warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
-                            f"{'least' if spacers < 0 else 'most'} ({clipped} half bushes a side), "
-                            f"not the evolved {plan.evolved.wheel_base:g} cm")
-            spacers = clipped
-        spacing = f"{spacers} half bushes between hub and wheel"
-        layout = LAYOUTS[plan.kit.key][0]
-        axles = {n: p.file for n, p in catalog.axles.items()}
-        pieces = nxt_chassis(shape, spacers, axles, motor=motor_file, brick=plan.kit.brick.part.file, layout=layout)
-        if variant:
-            pieces = [p for p in pieces if p.step != "wheels"] + geared_wheels(shape, spacers, axles, variant)
-            spacing += (f", wheel axle {variant.distance_ldu * 0.4:g} mm ahead of the motor's, driven through "
-                        f"{variant.driver_teeth}:{variant.driven_teeth} double bevel gears")
-        mounted, built_bearings = mount_sensors(lib, pieces, wanted, dy=layout.frame_dy)
-        mount_note = "on a long pin in the sensor frame"
-        steps = geared_steps(STEPS) if variant else STEPS
-    pieces += mounted
-    for (name, _, _, _), b in zip(wanted, built_bearings):
-        if math.isnan(b) and not variant:
-            raise CircuitcError("brain", f"sensor {name}: no free place on the sensor frame for it")
-    note = (f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {spacing}, "
-            f"{'geared' if variant else 'direct'} drive by {motor.part.name}")
-    text = model_text(pieces, title, note, loose, plan.kit.brick.key.upper(), steps)
-    report = check_model(lib, parse_model(text, "model.ldr"), catalog.sensor_facings())
-    off_bearing = [p for p in report.problems if p.startswith("sensor ") and "stated bearing" in p]
-    if variant and (off_bearing or any(math.isnan(b) for b in built_bearings)):
-        why = (f"gear ratio: the {variant.driver_teeth}:{variant.driven_teeth} geared drive's wheels leave a sensor no "
-               f"place within {BEARING_TOL_DEG:g} deg of its bearing; built with direct drive")
-        return build_checked_model(dataclasses.replace(plan, warnings=plan.warnings + (why,)), catalog, lib, title,
-                                   loose, gears=False)
+    return variant, hub_faces
+
+
+@dataclasses.dataclass
+class _Chassis:
+    """The designed chassis before it is checked: its pieces (sensors mounted), the sensors' built bearings,
+    how the wheels are spaced, how the sensors are mounted, and the build steps."""
+
+    pieces: list[Piece]
+    built_bearings: list[float]
+    spacing: str
+    mount_note: str
+    steps: tuple
+
+
+def _rcx_design(plan: BuildPlan, lib: str, shape: WheelParts, want: float, motor_file: str,
+                wanted: list, warnings: list[str]) -> _Chassis:
+    """Design the RCX chassis with its motors placed nearest half the evolved wheel base *want* (LDU)."""
+    motor_x = min(MOTOR_X_CHOICES, key=lambda x: (abs(wheel_base_ldu(shape, x) / 2 - want), x))
+    base = wheel_base_ldu(shape, motor_x)
+    if abs(base / 2 - want) > 10:
+        warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
+                        f"{'least' if base / 2 > want else 'most'} (motors {motor_x:g} LDU either side of the "
+                        f"middle), not the evolved {plan.evolved.wheel_base:g} cm")
+    spacing = f"motors {motor_x * 0.4:g} mm either side of the middle, wheels straight on their output axles"
+    pieces = rcx_chassis(shape, motor_x, brick=plan.kit.brick.part.file, motor=motor_file)
+    mounted, built_bearings = mount_rcx_sensors(lib, pieces, wanted)
+    return _Chassis(pieces + mounted, built_bearings, spacing, "on a Technic brick 1 x 1 on the sensor frame",
+                    RCX_STEPS)
+
+
+def _nxt_design(plan: BuildPlan, catalog: Catalog, lib: str, shape: WheelParts, want: float, motor_file: str,
+                variant: GearVariant | None, hub_face: float, wanted: list, warnings: list[str]) -> _Chassis:
+    """Design the NXT/EV3 chassis with the half-bush spacers nearest half the evolved wheel base *want* (LDU),
+    directly driven or through *variant*'s gears."""
+    spacers = round((want - hub_face - shape.width / 2) / 10)
+    if spacers < 0 or spacers > MAX_SPACERS:
+        clipped = min(max(spacers, 0), MAX_SPACERS)
+        base = 2 * (hub_face + 10 * clipped) + shape.width
+        warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
+                        f"{'least' if spacers < 0 else 'most'} ({clipped} half bushes a side), "
+                        f"not the evolved {plan.evolved.wheel_base:g} cm")
+        spacers = clipped
+    spacing = f"{spacers} half bushes between hub and wheel"
+    layout = LAYOUTS[plan.kit.key][0]
+    axles = {n: p.file for n, p in catalog.axles.items()}
+    pieces = nxt_chassis(shape, spacers, axles, motor=motor_file, brick=plan.kit.brick.part.file, layout=layout)
+    if variant:
+        pieces = [p for p in pieces if p.step != "wheels"] + geared_wheels(shape, spacers, axles, variant)
+        spacing += (f", wheel axle {variant.distance_ldu * 0.4:g} mm ahead of the motor's, driven through "
+                    f"{variant.driver_teeth}:{variant.driven_teeth} double bevel gears")
+    mounted, built_bearings = mount_sensors(lib, pieces, wanted, dy=layout.frame_dy)
+    return _Chassis(pieces + mounted, built_bearings, spacing, "on a long pin in the sensor frame",
+                    geared_steps(STEPS) if variant else STEPS)
+
+
+def _accept_off_bearing(report: CheckReport, off_bearing: list[str], warnings: list[str]) -> None:
+    """Take the checker's off-bearing sensor problems out of *report* and append them to *warnings*."""
     for p in off_bearing:
         report.problems.remove(p)
         warnings.append(f"{p.split(':')[0]}: no free place on the frame within {BEARING_TOL_DEG:g} deg of its bearing; "
                         f"built {p.split('its face is at ')[1].split(' and')[0]} (measured in the model)")
-    if not report.ok:
-        raise CircuitcError("model.ldr", "the built model fails the build check: " + "; ".join(report.problems))
+
+
+def _built_body(report: CheckReport, drive: Drive, warnings: list[str]) -> BodyPlan:
+    """Return the body plan measured in the checked model, its body size clipped to the body-plan bounds
+    (with a warning appended to *warnings*)."""
     low, high = BOUNDS["body_size"]
     body = min(max(report.body_size_mm / 10, low), high)
     if report.body_size_mm / 10 > high:
@@ -265,43 +277,88 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
                      wheel_base=round(report.wheel_base_mm / 10, 4), wheel_radius=round(report.wheel_radius_mm / 10, 4),
                      body_size=math.ceil(body * 1000 - 1e-9) / 1000)
     check_body_plan(built, "built body")
+    return built
+
+
+@dataclasses.dataclass
+class _Measured:
+    """What the deviations are measured against: the built body, drive, motor, wheel and checker report."""
+
+    built: BodyPlan
+    drive: Drive
+    motor: Motor
+    wheel: Wheel
+    report: CheckReport
+    spacing: str
+    mount_note: str
+
+
+def _off(built: float, evolved: float) -> bool:
+    return abs(built - evolved) / evolved > 0.10
+
+
+def _body_deviation(d: Deviation, m: _Measured) -> Deviation | None:
+    """Return deviation *d* of the wheel base, wheel radius or body size as measured, else None."""
+    if d.name == "wheel base":
+        return Deviation(d.name, d.unit, d.evolved, m.built.wheel_base, f"measured between the tyres' centres in the "
+                         f"model ({m.spacing})", _off(m.built.wheel_base, d.evolved))
+    if d.name == "wheel radius":
+        return Deviation(d.name, d.unit, d.evolved, m.built.wheel_radius, f"measured tyre, wheel {m.wheel.lego_size}",
+                         _off(m.built.wheel_radius, d.evolved))
+    if d.name == "body size":
+        return Deviation(d.name, d.unit, d.evolved, m.built.body_size, "measured: the disc about the turning centre "
+                         "(between the tyres) that holds every vertex of the model", _off(m.built.body_size, d.evolved))
+    return None
+
+
+def _motor_deviation(d: Deviation, m: _Measured) -> Deviation | None:
+    """Return deviation *d* of a motor time constant or a top speed as built, else None."""
+    drive, motor = m.drive, m.motor
+    if d.name == "motor time constant (hardware)":
+        return Deviation(d.name, d.unit, d.evolved, drive.hardware_time_constant,
+                         f"{motor.part.name}, J w0 / T_stall with the robot's inertia, {_drive_words(drive)}",
+                         d.flagged)
+    if d.name == "motor time constant (with firmware filter)":
+        return Deviation(d.name, d.unit, d.evolved, m.built.motor_time_constant,
+                         f"the firmware low-passes each motor command with a {drive.firmware_time_constant:.3f} s "
+                         f"filter", _off(m.built.motor_time_constant, d.evolved))
+    if d.name.startswith("top speed"):
+        top = drive.top_wheel_speed * m.built.wheel_radius
+        scaled = d.name.endswith("(with firmware scale)")
+        value = top * drive.command_scale if scaled else top
+        return Deviation(d.name, d.unit, d.evolved, value,
+                         (f"the firmware scales motor commands by {drive.command_scale:.3f}" if scaled else
+                          f"no-load {motor.no_load_rpm:g} rpm, {_drive_words(drive)}"),
+                         scaled and _off(value, d.evolved))
+    return None
+
+
+def _sensor_deviation(d: Deviation, m: _Measured) -> Deviation | None:
+    """Return deviation *d* of a sensor bearing as measured in the model, else None."""
+    if not (d.name.startswith("sensor ") and d.name.endswith(" bearing")):
+        return None
+    key = d.name[len("sensor "):-len(" bearing")].replace(" ", "")
+    got = next((s for s in m.report.sensors if s.name == key), None)
+    if got is None:
+        return None
+    built_rev = d.evolved + got.bearing_error / 360.0
+    return Deviation(d.name, d.unit, d.evolved, built_rev,
+                     f"measured: face at ({got.x_mm:.0f}, {got.y_mm:.0f}) mm, facing {got.facing_deg:.1f} deg, "
+                     f"{m.mount_note}", abs(got.bearing_error) > BEARING_TOL_DEG)
+
+
+def _measured_deviations(plan: BuildPlan, m: _Measured) -> list[Deviation]:
+    """Return *plan*'s deviations with the built values measured in the model (others unchanged)."""
     devs = []
     for d in plan.deviations:
-        if d.name == "wheel base":
-            d = Deviation(d.name, d.unit, d.evolved, built.wheel_base, f"measured between the tyres' centres in the "
-                          f"model ({spacing})",
-                          abs(built.wheel_base - d.evolved) / d.evolved > 0.10)
-        elif d.name == "wheel radius":
-            d = Deviation(d.name, d.unit, d.evolved, built.wheel_radius, f"measured tyre, wheel {wheel.lego_size}",
-                          abs(built.wheel_radius - d.evolved) / d.evolved > 0.10)
-        elif d.name == "body size":
-            d = Deviation(d.name, d.unit, d.evolved, built.body_size, "measured: the disc about the turning centre "
-                          "(between the tyres) that holds every vertex of the model",
-                          abs(built.body_size - d.evolved) / d.evolved > 0.10)
-        elif d.name == "motor time constant (hardware)":
-            d = Deviation(d.name, d.unit, d.evolved, drive.hardware_time_constant,
-                          f"{motor.part.name}, J w0 / T_stall with the robot's inertia, {_drive_words(drive)}", d.flagged)
-        elif d.name == "motor time constant (with firmware filter)":
-            d = Deviation(d.name, d.unit, d.evolved, built.motor_time_constant,
-                          f"the firmware low-passes each motor command with a {drive.firmware_time_constant:.3f} s "
-                          f"filter", abs(built.motor_time_constant - d.evolved) / d.evolved > 0.10)
-        elif d.name.startswith("top speed"):
-            top = drive.top_wheel_speed * built.wheel_radius
-            scaled = d.name.endswith("(with firmware scale)")
-            value = top * drive.command_scale if scaled else top
-            d = Deviation(d.name, d.unit, d.evolved, value,
-                          (f"the firmware scales motor commands by {drive.command_scale:.3f}" if scaled else
-                           f"no-load {motor.no_load_rpm:g} rpm, {_drive_words(drive)}"),
-                          scaled and abs(value - d.evolved) / d.evolved > 0.10)
-        elif d.name.startswith("sensor ") and d.name.endswith(" bearing"):
-            key = d.name[len("sensor "):-len(" bearing")].replace(" ", "")
-            got = next((m for m in report.sensors if m.name == key), None)
-            if got is not None:
-                built_rev = d.evolved + got.bearing_error / 360.0
-                d = Deviation(d.name, d.unit, d.evolved, built_rev,
-                              f"measured: face at ({got.x_mm:.0f}, {got.y_mm:.0f}) mm, facing {got.facing_deg:.1f} deg, "
-                              f"{mount_note}", abs(got.bearing_error) > BEARING_TOL_DEG)
-        devs.append(d)
+        devs.append(_body_deviation(d, m) or _motor_deviation(d, m) or _sensor_deviation(d, m) or d)
+    return devs
+
+
+def _settle_warnings(warnings: list[str], devs: list[Deviation], report: CheckReport, slow: str | None) -> list[str]:
+    """Return *warnings* with the size warnings restated from the measured *devs* and only the built top-speed
+    warning *slow* kept."""
+    high = BOUNDS["body_size"][1]
     for d in devs:
         if d.name in ("wheel base", "body size", "wheel radius"):
             warnings = [w for w in warnings if not w.startswith(f"{d.name}: built")]
@@ -310,7 +367,55 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
             warnings = [w for w in warnings if not w.startswith(d.name)]
             warnings.append(f"{d.name}: built {d.built:.3g} cm (measured in the model) vs evolved {d.evolved:.3g} cm "
                             f"({(d.built / d.evolved - 1) * 100:+.0f} %)")
-    warnings = [w for w in warnings if not w.startswith("top speed") or w == slow]
+    return [w for w in warnings if not w.startswith("top speed") or w == slow]
+
+
+def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
+                        loose: list[tuple[str, int, str]], gears: bool = True) -> tuple[BuildPlan, str, CheckReport]:
+    """Design, write and check the model for *plan* (RCX, NXT, EV3); return (measured plan, model text, report).
+
+    A geared drive (*gears* True) whose wheels leave a sensor no place within ``BEARING_TOL_DEG`` of
+    its bearing is built again with direct drive, with a warning.
+
+    Raises :class:`CircuitcError` when the checker finds a problem in the model.
+    """
+    warnings = list(plan.warnings)
+    rcx = plan.kit.key == "rcx"
+    wheel = _fit_wheel(plan, catalog, rcx, warnings)
+    shape = wheel_parts(lib, wheel)
+    want = plan.evolved.wheel_base * 25.0 / 2    # half the evolved wheel base in LDU
+    motor, motor_file = _chassis_motor(plan, rcx, warnings)
+    variant, hub_faces = _choose_variant(plan, motor, wheel, shape, want, rcx, gears)
+    drive, slow = direct_drive(plan, motor, wheel, _gear_pair(catalog, variant))
+    if slow:
+        warnings.append(slow)
+    wanted = [(m.terminal.name, m.evolved_position * 2 * math.pi, m.part.part.file, m.part.facing_ldraw)
+              for m in plan.sensors]
+    if rcx:
+        chassis = _rcx_design(plan, lib, shape, want, motor_file, wanted, warnings)
+    else:
+        chassis = _nxt_design(plan, catalog, lib, shape, want, motor_file, variant, hub_faces[variant], wanted,
+                              warnings)
+    for (name, _, _, _), b in zip(wanted, chassis.built_bearings):
+        if math.isnan(b) and not variant:
+            raise CircuitcError("brain", f"sensor {name}: no free place on the sensor frame for it")
+    note = (f"{plan.kit.name}; wheel {wheel.lego_size or wheel.id}, {chassis.spacing}, "
+            f"{'geared' if variant else 'direct'} drive by {motor.part.name}")
+    text = model_text(chassis.pieces, title, note, loose, plan.kit.brick.key.upper(), chassis.steps)
+    report = check_model(lib, parse_model(text, "model.ldr"), catalog.sensor_facings())
+    off_bearing = [p for p in report.problems if p.startswith("sensor ") and "stated bearing" in p]
+    if variant and (off_bearing or any(math.isnan(b) for b in chassis.built_bearings)):
+        why = (f"gear ratio: the {variant.driver_teeth}:{variant.driven_teeth} geared drive's wheels leave a sensor no "
+               f"place within {BEARING_TOL_DEG:g} deg of its bearing; built with direct drive")
+        return build_checked_model(dataclasses.replace(plan, warnings=plan.warnings + (why,)), catalog, lib, title,
+                                   loose, gears=False)
+    _accept_off_bearing(report, off_bearing, warnings)
+    if not report.ok:
+        raise CircuitcError("model.ldr", "the built model fails the build check: " + "; ".join(report.problems))
+    built = _built_body(report, drive, warnings)
+    devs = _measured_deviations(plan, _Measured(built, drive, motor, wheel, report, chassis.spacing,
+                                                chassis.mount_note))
+    warnings = _settle_warnings(warnings, devs, report, slow)
     measured = dataclasses.replace(plan, built=built, wheel=wheel, drive=drive, deviations=tuple(devs),
                                    warnings=tuple(warnings))
     return measured, text, report
