@@ -1,4 +1,5 @@
-"""The shipped NXT design for the example robots and for random valid bodies: every one passes the checker."""
+"""The shipped designs for the example robots and for random valid bodies of each kit: every one
+passes the checker."""
 
 from __future__ import annotations
 
@@ -71,17 +72,22 @@ def test_a_raised_sensor_without_its_pin_joiner_is_not_connected():
     assert any(p.startswith("not connected") and "55969.dat" in p for p in report.problems), report.summary()
 
 
+def random_body(rng: random.Random) -> BodyPlan:
+    """A body with every gene drawn uniformly in its bounds, drawn again until it is valid
+    (a wheel base no wider than the body)."""
+    while True:
+        body = BodyPlan(**{k: rng.uniform(*BOUNDS[k]) for k in ("motor_time_constant", "wheel_base",
+                                                                  "wheel_radius", "body_size")})
+        if body.wheel_base <= body.body_size:
+            return body
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("kit", ["nxt", "ev3"])
+@pytest.mark.parametrize("kit", ["nxt", "ev3", "rcx"])
 def test_twenty_random_bodies(kit):
     ldraw_library()
     rng = random.Random(14)
-    bodies = []
-    while len(bodies) < 20:
-        body = BodyPlan(**{k: rng.uniform(*BOUNDS[k]) for k in ("motor_time_constant", "wheel_base",
-                                                                  "wheel_radius", "body_size")})
-        if body.wheel_base <= body.body_size:            # a valid body
-            bodies.append(body)
+    bodies = [random_body(rng) for _ in range(20)]
     for body in bodies:
         while True:                                      # three sensors at random bearings, 36 deg apart or more
             a, b, c = (round(rng.random() * 0.99, 2) for _ in range(3))

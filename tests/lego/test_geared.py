@@ -6,7 +6,7 @@ import random
 
 import pytest
 
-from circuitc.body import BOUNDS, BodyPlan
+from circuitc.body import BodyPlan
 from circuitc.individual import Individual
 from circuitc.lego.catalog import load_catalog
 from circuitc.lego.check import check_model
@@ -16,7 +16,7 @@ from circuitc.lego.model import parse_model
 from circuitc.lego.sheet import make_sheet
 from circuitc.tree import parse
 from tests.lego.ldraw_lib import ldraw_library
-from tests.lego.test_designs import assert_buildable
+from tests.lego.test_designs import assert_buildable, random_body
 
 BRAIN = "(PROG (> IR 0.97 IR 0.03) (> IR 0.5 0.4))"
 #: a wide, slow body: the 12:20 pair reaches its top speed with less to spare than direct drive
@@ -84,10 +84,7 @@ def test_twenty_random_bodies_that_choose_a_geared_drive():
     rng = random.Random(17)
     geared = tried = 0
     while geared < 20:
-        body = BodyPlan(**{k: rng.uniform(*BOUNDS[k]) for k in ("motor_time_constant", "wheel_base",
-                                                                  "wheel_radius", "body_size")})
-        if body.wheel_base > body.body_size:
-            continue
+        body = random_body(rng)
         tried += 1
         assert tried < 80
         sheet = make_sheet(Individual(parse(BRAIN), body), "ev3")

@@ -1,9 +1,8 @@
 """The RCX chassis: every wheel and wheel-base variant passes the checker, planted stud defects are found,
-and the co-evolved robot and random valid bodies build from the RCX kit."""
+and the co-evolved robot builds from the RCX kit (random valid bodies: tests/lego/test_designs.py)."""
 
 from __future__ import annotations
 
-import random
 import subprocess
 from pathlib import Path
 
@@ -11,8 +10,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from circuitc.body import BOUNDS, BodyPlan
-from circuitc.individual import Individual, load_individual
+from circuitc.individual import load_individual
 from circuitc.lego.catalog import load_catalog
 from circuitc.lego.check import check_model
 from circuitc.lego.checked_model import RCX_WHEEL_RADIUS_MM, wheel_parts
@@ -20,7 +18,6 @@ from circuitc.lego.library import part_geometry
 from circuitc.lego.model import parse_model
 from circuitc.lego.rcx_chassis import MOTOR_X_CHOICES, rcx_chassis, wheel_base_ldu
 from circuitc.lego.sheet import make_sheet
-from circuitc.tree import parse
 from tests.lego.ldraw_lib import ldraw_library
 from tests.lego.test_check import index_of, moved, text_of
 from tests.lego.test_designs import assert_buildable
@@ -170,22 +167,3 @@ def test_leocad_draws_the_multi_part_document_as_the_plain_model(coevolved_rcx, 
     assert drawn > 0.05 * a.shape[0] * a.shape[1]                # the robot is drawn, not an empty scene
     differ = np.any(np.abs(a - b) > 16, axis=2).sum()
     assert differ < 0.01 * drawn                                 # and as the plain file draws it (edge pixels aside)
-
-
-@pytest.mark.slow
-def test_twenty_random_bodies_build_from_the_rcx_kit():
-    ldraw_library()
-    rng = random.Random(14)
-    bodies = []
-    while len(bodies) < 20:
-        body = BodyPlan(**{k: rng.uniform(*BOUNDS[k]) for k in ("motor_time_constant", "wheel_base",
-                                                                  "wheel_radius", "body_size")})
-        if body.wheel_base <= body.body_size:            # a valid body
-            bodies.append(body)
-    for body in bodies:
-        while True:                                      # three sensors (the RCX's ports) 36 deg apart or more
-            a, b, c = (round(rng.random() * 0.99, 2) for _ in range(3))
-            if all(min(abs(p - q), 1 - abs(p - q)) >= 0.1 for p, q in ((a, b), (b, c), (a, c))):
-                break
-        ind = Individual(parse(f"(PROG (> IR {a} IR {b}) (> IR {c} 0.4))"), body)
-        assert_buildable(make_sheet(ind, "rcx"))
