@@ -297,9 +297,18 @@ def sensor_turn(theta: float, roll: int) -> np.ndarray:
     return np.column_stack([x_img, y_img, z_img])
 
 
-def face_bearing(face: np.ndarray) -> float:
-    """Return the bearing (rad, [0, 2 pi)) of an LDraw point seen from the turning centre (the origin)."""
-    return math.atan2(face[0], -face[2]) % (2 * math.pi)
+def face_bearing(face: np.ndarray, centre_z: float = 0.0) -> float:
+    """Return the bearing (rad, [0, 2 pi)) of an LDraw point seen from the turning centre, on the
+    model's Z axis at *centre_z* (the origin by default)."""
+    return math.atan2(face[0], -(face[2] - centre_z)) % (2 * math.pi)
+
+
+def bearing_error(built: float, theta: float) -> float:
+    """Return how far (rad, [0, pi]) bearing *built* lies from bearing *theta*; inf where *built*
+    is NaN (no place found)."""
+    if math.isnan(built):
+        return math.inf
+    return abs((built - theta + math.pi) % (2 * math.pi) - math.pi)
 
 
 def mount_sensors(lib: str, chassis: list[Piece], sensors: list[tuple[str, float, str, tuple]],
@@ -317,7 +326,7 @@ def mount_sensors(lib: str, chassis: list[Piece], sensors: list[tuple[str, float
         for _ in range(3):
             pieces, built = mount_in_order(lib, chassis, [sensors[k] for k in order], colour=colour, dy=dy,
                                            raised=raised)
-            errors = [_bearing_error(b, sensors[k][1]) for k, b in zip(order, built)]
+            errors = [bearing_error(b, sensors[k][1]) for k, b in zip(order, built)]
             by_input = [0.0] * len(sensors)
             for k, b in zip(order, built):
                 by_input[k] = b
@@ -331,12 +340,6 @@ def mount_sensors(lib: str, chassis: list[Piece], sensors: list[tuple[str, float
             break
     assert best is not None
     return best[1], best[2]
-
-
-def _bearing_error(built: float, theta: float) -> float:
-    if math.isnan(built):
-        return math.inf
-    return abs((built - theta + math.pi) % (2 * math.pi) - math.pi)
 
 
 #: a raised mount: on the frame's long pin a pin joiner and a second long pin (one stage), the sensor's tab
@@ -381,7 +384,7 @@ def _mount_places(holes, used: set[tuple[float, float, float]], hole_z, face_loc
                     r = sensor_turn(theta, roll)
                     origin = np.array([hx, tab_y, hz]) - r @ np.array([0.0, 0.0, hzl])
                     face = origin + r @ face_local
-                    err = abs((face_bearing(face) - theta + math.pi) % (2 * math.pi) - math.pi)
+                    err = bearing_error(face_bearing(face), theta)
                     cands.append((err, -float(np.hypot(face[0], face[2])), hx, hz, pin_y, origin, r, level, top))
     cands.sort(key=lambda c: (c[0] > GOOD_RAD, _stages(c[7]) if c[0] <= GOOD_RAD else 0, round(c[0], 4), c[1]))
     return cands

@@ -36,6 +36,8 @@ from circuitc.lego.chassis import (
     YELLOW,
     Piece,
     WheelParts,
+    bearing_error,
+    face_bearing,
     piece_transform,
     rot_y,
 )
@@ -180,8 +182,8 @@ def mount_rcx_sensors(lib: str, chassis: list[Piece], sensors: list[tuple[str, f
             for pv in pivots:
                 origin = np.array([s[0], s[1] - SENSOR_BASE_H - bottom, s[2]]) - r @ np.array([pv[0], 0.0, pv[2]])
                 face = origin + r @ face_local
-                got = math.atan2(face[0], -(face[2] - AXLE_Z)) % (2 * math.pi)
-                err = abs((got - theta + math.pi) % (2 * math.pi) - math.pi)
+                got = face_bearing(face, AXLE_Z)
+                err = bearing_error(got, theta)
                 cands.append((round(err, 4), -float(np.hypot(face[0], face[2] - AXLE_Z)), s, origin, got))
         cands.sort(key=lambda c: (c[0], c[1]))
         for _err, _, s, origin, got in cands[:tries]:
