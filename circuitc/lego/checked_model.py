@@ -36,7 +36,6 @@ from circuitc.lego.geared import (
     choose_drive,
     drive_options,
     geared_steps,
-    geared_time_constant,
     geared_wheels,
 )
 from circuitc.lego.snap import EVOLVED_TOP_WHEEL_SPEED, BuildPlan, Deviation, Drive, GearPair
@@ -132,14 +131,14 @@ def direct_drive(plan: BuildPlan, motor, wheel: Wheel, gears: GearPair | None = 
     is too slow.
 
     A gear pair of ratio G (motor turns per wheel turn) divides the wheel's top speed by G and the robot's
-    inertia seen by the motor by G squared (see :func:`circuitc.lego.geared.geared_time_constant`).
+    inertia seen by the motor by G squared.
     """
     r = wheel.diameter_mm / 2000.0
     ratio = float(gears.ratio) if gears else 1.0
     target = plan.evolved.wheel_radius / 100.0 * EVOLVED_TOP_WHEEL_SPEED
     top = motor.no_load_rad_s / ratio
     load = (plan.mass_g / 1000.0 / 2.0) * r * r
-    tau = geared_time_constant(motor, load, ratio)
+    tau = motor.time_constant(load / ratio ** 2)
     scale = min(1.0, target / (top * r))
     warning = None
     how = f"the {gears.driver.teeth}:{gears.driven.teeth} gear pair" if gears else "direct drive"

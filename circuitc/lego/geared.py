@@ -76,15 +76,6 @@ def min_wheel_radius_ldu(variant: GearVariant) -> float:
     return variant.outer_radius_ldu + 2.5
 
 
-def geared_time_constant(motor, load_inertia_kgm2: float, ratio: float) -> float:
-    """Return the motor's time constant (s) with *load_inertia_kgm2* at the wheel, geared by *ratio*.
-
-    The wheel's inertia is seen at the motor divided by the ratio squared; the wheel's speed
-    follows the motor's with the same time constant.
-    """
-    return (motor.output_inertia_kgm2 + load_inertia_kgm2 / ratio ** 2) * motor.no_load_rad_s / motor.stall_torque_nm
-
-
 def geared_wheels(wheel: WheelParts, spacers: int, axles: dict[int, str], variant: GearVariant) -> list[Piece]:
     """Return the pieces of the geared drive on both sides (step ``wheels``), replacing the direct drive's.
 

@@ -10,7 +10,8 @@ from circuitc.body import BodyPlan
 from circuitc.individual import Individual
 from circuitc.lego.catalog import load_catalog
 from circuitc.lego.check import check_model
-from circuitc.lego.geared import VARIANTS, choose_drive, drive_options, geared_time_constant
+from circuitc.lego.checked_model import direct_drive
+from circuitc.lego.geared import VARIANTS, choose_drive, drive_options
 from circuitc.lego.chassis import WheelParts
 from circuitc.lego.model import parse_model
 from circuitc.lego.sheet import make_sheet
@@ -42,11 +43,16 @@ def test_only_the_ev3_with_a_tyre_clearing_the_gears_is_offered_gears():
 
 
 def test_a_reduction_shortens_the_time_constant_by_its_square():
-    motor = next(m for m in load_catalog().kits["ev3"].motors if m.part.file == "95658.dat")
-    load = 1e-4
-    assert geared_time_constant(motor, load, 1.0) == pytest.approx(motor.time_constant(load))
-    g = 5 / 3
-    assert geared_time_constant(motor, load, g) == pytest.approx(motor.time_constant(load / g ** 2))
+    plan = _geared_sheet().plan
+    drive = plan.drive
+    g = float(drive.ratio)
+    assert g == pytest.approx(5 / 3)
+    r = plan.wheel.diameter_mm / 2000.0
+    load = (plan.mass_g / 1000.0 / 2.0) * r * r          # the robot's inertia at each wheel
+    assert drive.hardware_time_constant == pytest.approx(drive.motor.time_constant(load / g ** 2))
+    direct, _ = direct_drive(plan, drive.motor, plan.wheel)
+    assert direct.hardware_time_constant == pytest.approx(drive.motor.time_constant(load))
+    assert drive.hardware_time_constant < direct.hardware_time_constant
 
 
 def _geared_sheet():
