@@ -80,6 +80,7 @@ class TaskPenalty:
         self.terms = Penalty(task.fitness, n).terms()
         self.light_cols = light_cols
         self.speed = self.contact = 0.0
+        self.touched = np.zeros(n, dtype=bool)
         self.steps = 0
         f = self.spec
         self.before = f.alpha + f.beta  # exploration's penalty before the first step (nothing visited, speed 0)
@@ -97,7 +98,7 @@ class TaskPenalty:
                 self.contact = self.contact + 1.0 * records["bump"]
                 now = now + f.bump * self.contact / steps
             step, self.before = now - self.before, now
-            return step
+            return step + self._first_contact(records) if f.bump_trial else step
         total = 0.0
         for name, weight, complement in self.terms:
             if name == "light":
@@ -108,7 +109,16 @@ class TaskPenalty:
             total = total + weight * (1.0 - x if complement else x)
         if f.bump:
             total = total + f.bump * (1.0 * records["bump"])
-        return total
+        return total + self._first_contact(records) if f.bump_trial else total
+
+    def _first_contact(self, records: Mapping[str, Any]):
+        """Return ``bump_trial`` for each robot touching something for the first time this trial,
+        else 0 (so the step penalties still sum to the trial's penalty)."""
+        bump = np.asarray(records["bump"], dtype=bool)
+        first = bump & ~self.touched.reshape(bump.shape)
+        self.touched = self.touched | first.reshape(self.touched.shape)
+        out = self.spec.bump_trial * first
+        return float(out) if np.ndim(out) == 0 else out
 
 
 def task_penalty(task: Task, robot: simbodies.RobotSpec):

@@ -1,6 +1,7 @@
 """circuitc.gym: every built-in task registered with Gymnasium, checked by Gymnasium's checker,
 its vector entry point against SyncVectorEnv, and the README's example run as written."""
 
+import dataclasses
 import re
 import warnings
 from pathlib import Path
@@ -82,3 +83,14 @@ def test_readme_gymnasium_example_runs_as_written(capsys):
     assert len(code.strip().splitlines()) <= 12
     exec(compile(code, "README.md", "exec"), {})
     assert "return" in capsys.readouterr().out
+
+
+def test_bump_trial_reward_is_paid_at_the_first_contact_only():
+    task = load_task("obstacle-avoidance")
+    task = dataclasses.replace(task, fitness=dataclasses.replace(task.fitness, bump=0.0, bump_trial=9.0,
+                                                                 alpha=0.0, beta=0.0, gamma=0.0))
+    pen = cgym.TaskPenalty(task, 2, np.zeros(1, dtype=np.int32))
+    steps = [np.array([False, True]), np.array([True, True]), np.array([True, False])]
+    got = [pen({"max_ir": np.zeros(2), "v": np.zeros(2), "w": np.zeros(2), "bump": b}, np.zeros((2, 1)))
+           for b in steps]
+    np.testing.assert_array_equal(np.array(got), [[0.0, 9.0], [9.0, 0.0], [0.0, 0.0]])

@@ -7,8 +7,8 @@ folder ``run-NN``), then writes into the experiment folder:
   runs (with their standard deviations over runs) -- the paper's Figs 6a, 7a, 8a and 9a;
 * ``curves.png``: the same as a plot;
 * ``best.json``: the best robot of all runs. Each run's best is evaluated again on one common
-  set of ``final_trials`` trials (the COMPARE stream of seed S), so the runs are compared on
-  equal terms; the lowest mean penalty wins;
+  set of ``final_trials`` trials (the COMPARE stream of seed S, in the world where the task
+  compares a run's candidates), so the runs are compared on equal terms; the lowest mean penalty wins;
 * ``trajectory.png``: that robot's path in trial 0 of the task's world;
 * ``summary.json``: per-run best penalties and wall times (``seconds`` is their sum: the time
   the runs took, whether this call ran them or found them finished; ``wall_seconds`` is this
@@ -104,7 +104,7 @@ def run_experiment(task: Task, runs: int, out: str | Path, seed: int = 0, execut
     # compare the runs' bests on one common set of trials
     genomes = [Genome(b.brain, _evolved_body(b) if task.coevolve else None) for b in bests]
     trials = max(task.final_trials, task.trials)
-    fit, _ = evaluate_genomes(task, executor, genomes, seeds.sequence(seed, COMPARE), trials)
+    fit, _ = evaluate_genomes(task.for_final_choice(), executor, genomes, seeds.sequence(seed, COMPARE), trials)
     k = int(np.argmin(fit))
     winner = bests[k].with_(fitness=float(fit[k]), seed=seed + k,
                             extra={**bests[k].extra, "experiment_run": k, "fitness_trials": trials})

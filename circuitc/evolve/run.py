@@ -19,9 +19,10 @@ One generation:
 
 At the end the best individual is chosen: the hall of fame holds each generation's best; the
 :data:`FINAL_CANDIDATES` distinct ones with the lowest penalties are evaluated again on
-``final_trials`` fresh trials (the FINAL stream), and the lowest mean penalty wins (ties: the
-earliest). Its penalty there is the fitness in ``best.json``. That guards against a lucky
-evaluation on one generation's four trials.
+``final_trials`` fresh trials (the FINAL stream; in the task's test world where its
+``final_world`` is ``"test"``), and the lowest mean penalty wins (ties: the earliest). Its
+penalty there is the fitness in ``best.json``. That guards against a lucky evaluation on one
+generation's four trials.
 
 Everything random comes from :mod:`circuitc.evolve.seeds`, so the same seed and config give
 the same ``log.csv`` and ``best.json`` however the evaluations are spread, and after a
@@ -300,7 +301,8 @@ def choose_best(task: Task, executor, state: RunState) -> Individual:
     candidates = [candidates[i] for i in sorted(keep)]
     if task.final_trials > 0:
         genomes = [c[1] for c in candidates]
-        fit, _ = evaluate_genomes(task, executor, genomes, seeds.final_base(state.seed), task.final_trials)
+        fit, _ = evaluate_genomes(task.for_final_choice(), executor, genomes, seeds.final_base(state.seed),
+                                  task.final_trials)
         k = int(ranking(fit)[0])
         generation, genome, fitness = candidates[k][0], candidates[k][1], float(fit[k])
         trials = task.final_trials

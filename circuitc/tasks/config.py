@@ -57,6 +57,12 @@ class FitnessSpec:
     gamma: float
     response: str = "ir"
     bump: float = 0.0
+    bump_trial: float = 0.0
+
+    @property
+    def counts_contact(self) -> bool:
+        """True when the penalty needs the steps spent in contact (``bump`` or ``bump_trial``)."""
+        return self.bump > 0.0 or self.bump_trial > 0.0
 
 
 @dataclass(frozen=True)
@@ -105,11 +111,19 @@ class Task:
     source: str = field(default="", compare=False, repr=False)
     #: the robust sensor and motor model (``[robust]``, :class:`sim.robust.RobustModel`); None: plain
     robust: Any = None
+    #: where a run's best candidates are compared (``evaluation.final_world``): ``"train"`` in
+    #: ``world``, ``"test"`` in ``test_world`` (new trials of the changed environments)
+    final_world: str = "train"
 
     @property
     def coevolve(self) -> bool:
         """True when the body evolves with the brain."""
         return self.body == "evolved"
+
+    def for_final_choice(self) -> "Task":
+        """Return the task in which a run's best candidates are compared: this task, or with
+        ``final_world = "test"`` this task with its test world as its world."""
+        return dataclasses.replace(self, world=self.test_world) if self.final_world == "test" else self
 
     def with_overrides(self, where: str = "command line", **values) -> "Task":
         """Return this task with config keys replaced (``evolution__population=20``-style names
@@ -238,7 +252,7 @@ def task_from_config(config: Mapping[str, Any], where: str = "") -> Task:
     rules = _brain_section(top, where, body, kinds)
     rows = _motors_section(top, where, rules.outputs)
     world, test_world = _world_section(top, where)
-    steps, trials, final_trials, dt = _evaluation_section(top, where)
+    steps, trials, final_trials, final_world, dt = _evaluation_section(top, where)
     fitness = _fitness_section(top, where, rules.terminals.kinds)
     evolution = _evolution_section(top, where)
     test = _Reader(top.get("test", {}), "test", where)
@@ -249,7 +263,7 @@ def task_from_config(config: Mapping[str, Any], where: str = "") -> Task:
     return Task(name=name, description=description, body=body, rules=rules, motor_table=rows,
                 world=world, test_world=test_world, steps=steps, trials=trials, final_trials=final_trials,
                 dt=dt, fitness=fitness, evolution=evolution, test_trials=test_trials,
-                config=copy.deepcopy(dict(config)), source=where, robust=robust)
+                config=copy.deepcopy(dict(config)), source=where, robust=robust, final_world=final_world)
 
 
 def _robot_section(top: _Reader, where: str) -> tuple[str, list[str]]:
@@ -333,15 +347,17 @@ def _world_section(top: _Reader, where: str) -> tuple[Any, Any]:
     return world, test_world
 
 
-def _evaluation_section(top: _Reader, where: str) -> tuple[int, int, int, float]:
-    """``[evaluation]``: return steps per trial, trials, final trials and the time step dt."""
+def _evaluation_section(top: _Reader, where: str) -> tuple[int, int, int, str, float]:
+    """``[evaluation]``: return steps per trial, trials, final trials, the final choice's world
+    (``train`` or ``test``) and the time step dt."""
     ev = _Reader(top.get("evaluation", {}), "evaluation", where)
     steps = ev.integer("steps", 400, lo=1, hi=100000)
     trials = ev.integer("trials", 4, lo=1, hi=10000)
     final_trials = ev.integer("final_trials", 20, lo=0, hi=10000)
+    final_world = ev.string("final_world", "train", ("train", "test"))
     dt = ev.number("dt", 0.1, hi=1.0, positive=True)
     ev.finish()
-    return steps, trials, final_trials, dt
+    return steps, trials, final_trials, final_world, dt
 
 
 def _fitness_section(top: _Reader, where: str, kinds: tuple[SensorKind, ...]) -> FitnessSpec:
@@ -353,7 +369,7 @@ def _fitness_section(top: _Reader, where: str, kinds: tuple[SensorKind, ...]) ->
         raise fit.fail("response", "\"virtual-ir\" applies to the obstacle-avoidance function only")
     fitness = FitnessSpec(function=function, alpha=fit.number("alpha", lo=0.0), beta=fit.number("beta", lo=0.0),
                           gamma=fit.number("gamma", 0.0, lo=0.0), response=response,
-                          bump=fit.number("bump", 0.0, lo=0.0))
+                          bump=fit.number("bump", 0.0, lo=0.0), bump_trial=fit.number("bump_trial", 0.0, lo=0.0))
     fit.finish()
     if function == "phototaxis" and SensorKind.LIGHT not in kinds:
         raise _key_error(where, "robot.sensors", "the phototaxis function needs \"LIGHT\" among the sensors")

@@ -17,7 +17,9 @@ by element per robot, so a robot's penalty depends on its own trial only:
   brightest normalized light reading.
 
 ``bump`` (our addition, 0 in the paper's form) adds ``bump`` per step spent in contact with
-a wall or an obstacle (for exploration: times the fraction of such steps).
+a wall or an obstacle (for exploration: times the fraction of such steps); ``bump_trial`` (also
+ours, 0 by default) adds ``bump_trial`` once to a trial in which the robot touched anything at
+all, so that a robot which bumps briefly in one trial of many pays for that trial as a whole.
 """
 
 from __future__ import annotations
@@ -73,7 +75,7 @@ class Penalty:
         terms = self.terms()
         if terms is not None:
             self._add_terms([np.asarray(light if name == "light" else rec[name])[None] for name, _, _ in terms])
-        if self.spec.bump:
+        if self.spec.counts_contact:
             self.contact += rec["bump"]
         self.speed += rec["v"]
         self.coverage = rec["coverage"]
@@ -90,7 +92,7 @@ class Penalty:
         terms = self.terms()
         if terms is not None:
             self._add_terms([recs[name] for name, _, _ in terms])
-        if self.spec.bump:
+        if self.spec.counts_contact:
             self.contact = _running_sum(self.contact, recs["bump"].astype(np.float64))
         self.speed = _running_sum(self.speed, v)
         self.coverage = recs["coverage"][-1].copy()
@@ -111,7 +113,7 @@ class Penalty:
             return
         if self.terms() is not None:
             self.sum = np.array(sums["term"], dtype=np.float64)
-        if self.spec.bump:
+        if self.spec.counts_contact:
             self.contact = np.array(sums["bump"], dtype=np.float64)
         self.speed = np.array(sums["v"], dtype=np.float64)
         self.coverage = np.array(sums["coverage"], dtype=np.float64)
@@ -128,8 +130,10 @@ class Penalty:
         if f.function == "exploration":
             steps = max(self.steps, 1)
             out = f.alpha * (1.0 - self.coverage) + f.beta * (1.0 - self.speed / steps)
-            return out + f.bump * self.contact / steps if f.bump else out
-        return self.sum + f.bump * self.contact if f.bump else self.sum.copy()
+            out = out + f.bump * self.contact / steps if f.bump else out
+        else:
+            out = self.sum + f.bump * self.contact if f.bump else self.sum.copy()
+        return out + f.bump_trial * (self.contact > 0.0) if f.bump_trial else out
 
 
 def _running_sum(start: np.ndarray, terms: np.ndarray) -> np.ndarray:

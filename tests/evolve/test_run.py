@@ -16,7 +16,9 @@ from circuitc.body import check_body_plan
 from circuitc.errors import CircuitcError
 from circuitc.evolve import checkpoint as ckpt
 from circuitc.evolve.executors import DaskExecutor, ProcessExecutor, SerialExecutor
-from circuitc.evolve.run import evolve, initial_state, read_log
+from circuitc.evolve import seeds
+from circuitc.evolve.checkpoint import Genome
+from circuitc.evolve.run import evaluate_genomes, evolve, initial_state, read_log
 from circuitc.tree.validate import depth
 from tests.evolve.conftest import tiny
 
@@ -72,6 +74,16 @@ def test_every_brain_keeps_to_the_sensor_budget(tiny_coevolve):
     assert seen and max(len(distinct_sensors(b)) for b in seen) <= 3
     assert len(distinct_sensors(result.best.brain)) <= 3
     assert max(len(distinct_sensors(g.brain)) for pop in initial_state(task, 3).populations for g in pop) <= 3
+
+
+def test_final_world_test_chooses_best_json_in_the_test_world():
+    task = tiny("coevolve-obstacle-avoidance-paper", evaluation__final_world="test")
+    result = evolve(task, seed=4)
+    assert result.best.task == task.name
+    genome = Genome(result.best.brain, result.best.body)
+    in_test, _ = evaluate_genomes(task.for_final_choice(), SerialExecutor(), [genome], seeds.final_base(4), 3)
+    in_train, _ = evaluate_genomes(task, SerialExecutor(), [genome], seeds.final_base(4), 3)
+    assert result.best.fitness == in_test[0] != in_train[0]
 
 
 def test_elite_survives(tiny_task):

@@ -85,6 +85,8 @@ def test_overrides():
     ('base = "obstacle-avoidance"\n[robot]\nsensors = ["SONAR"]\n', "robot.sensors", "IR"),
     ('base = "phototaxis"\n[robot]\nsensors = ["IR"]\n', "robot.sensors", "LIGHT"),
     ('base = "obstacle-avoidance"\n[evaluation]\nsteps = 0\n', "evaluation.steps", "from 1 to"),
+    ('base = "obstacle-avoidance"\n[evaluation]\nfinal_world = "both"\n', "evaluation.final_world", "one of"),
+    ('base = "obstacle-avoidance"\n[fitness]\nbump_trial = -5\n', "fitness.bump_trial", ">= 0"),
     ('base = "obstacle-avoidance"\n[world]\nname = 3\n', "world.name", "world name"),
     ('base = "obstacle-avoidance"\nevolution = 3\n', "evolution", "table"),
     ('base = "nothing"\n', "task", "unknown task"),
@@ -101,6 +103,14 @@ def test_bad_configs_name_the_key(tmp_path, text, where, what):
     assert where in message and what in message
     if where != "task":
         assert str(path) in message
+
+
+def test_final_world_picks_where_a_runs_candidates_are_compared():
+    paper = load_task("coevolve-obstacle-avoidance-paper")
+    assert paper.final_world == "test" and paper.for_final_choice().world == paper.test_world
+    assert paper.for_final_choice().test_world == paper.test_world
+    fixed = load_task("obstacle-avoidance")
+    assert fixed.final_world == "train" and fixed.for_final_choice() is fixed
 
 
 def test_unreadable_files(tmp_path):

@@ -1,6 +1,8 @@
 """Penalty: the task's fitness summed step by step, over many steps at once, or inside the
 compiled rollout -- the same sums to the last bit."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -52,3 +54,26 @@ def test_phototaxis_needs_every_steps_light():
     assert p.needs_light and p.terms()[0][0] == "light"
     with pytest.raises(ValueError, match="light"):
         p.set_sums({}, 3)
+
+
+def test_bump_trial_is_charged_once_to_each_trial_with_contact():
+    task = load_task("obstacle-avoidance")
+    spec = dataclasses.replace(task.fitness, bump_trial=200.0)
+    batch, policy = prepare_batch_for_tests(task, seed=3, n=16)
+    recs = batch.rollout_tables(policy, 200)
+    plain, charged = Penalty(task.fitness, batch.n), Penalty(spec, batch.n)
+    plain.add_steps(recs)
+    charged.add_steps(recs)
+    touched = recs["bump"].any(axis=0)
+    assert 0 < touched.sum() < batch.n  # both kinds of trial are in the sample
+    np.testing.assert_array_equal(charged.value(), plain.value() + 200.0 * touched)
+
+
+def test_bump_trial_alone_still_counts_contact_steps():
+    task = load_task("obstacle-avoidance")
+    spec = dataclasses.replace(task.fitness, bump=0.0, bump_trial=7.0)
+    assert spec.counts_contact and not dataclasses.replace(spec, bump_trial=0.0).counts_contact
+    p = Penalty(spec, 2)
+    p.add({"max_ir": np.zeros(2), "v": np.ones(2), "w": np.zeros(2), "bump": np.array([False, True]),
+           "coverage": np.zeros(2)})
+    np.testing.assert_array_equal(p.value(), [0.0, 7.0])
