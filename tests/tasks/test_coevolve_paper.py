@@ -7,7 +7,8 @@ from circuitc.tasks import load_task
 
 #: the keys that differ, each documented in docs/evolution.md ("Co-evolution as the paper ran it")
 DIFFERENT = {("name",), ("description",), ("robot", "body"), ("world", "name"), ("world", "test"),
-             ("fitness", "response"), ("evaluation", "trials"), ("robust", "motor_time_constant")}
+             ("fitness", "response"), ("evaluation", "trials"),
+             ("evaluation", "final_trials"), ("evaluation", "final_world"), ("robust", "motor_time_constant")}
 
 
 def _flat(cfg, prefix=()):
