@@ -58,8 +58,8 @@ def test_coevolved_robot_and_its_coupling():
 def test_the_paper_tasks_coevolved_robot_drives_and_rarely_bumps():
     ind, task, res = _run("coevolve-obstacle-avoidance-paper", test=True)
     assert task.name == "coevolve-obstacle-avoidance-paper" and task.rules.max_sensors is None
-    assert res.successes[0] == 99          # docs/evolution.md, README Results
-    assert res.distance[0].mean() > 2.0    # 2.27 m a trial: it drives, not stands
+    assert res.successes[0] == 100         # docs/evolution.md, README Results
+    assert res.distance[0].mean() > 1.0    # 1.54 m a trial: it drives, not stands
 
 
 @pytest.mark.slow
@@ -67,8 +67,8 @@ def test_the_paper_robots_coupling_table():
     ind, task, _ = _run("coevolve-obstacle-avoidance-paper", test=True, trials=1)
     table = coupling_table(task, ind, trials=100, seed=0)
     rows = {r["case"]: r["successes"] for r in table["rows"] if r["case"]}
-    assert table["evolved_successes"] == 96 and table["evolved_rank"] == 3   # as documented
-    assert rows == {"a": 60, "b": 84, "c": 43, "d": 36, "e": 34}
+    assert table["evolved_successes"] == 97 and table["evolved_rank"] == 5   # as documented
+    assert rows == {"a": 80, "b": 88, "c": 64, "d": 75, "e": 59}
 
 
 @pytest.mark.slow
@@ -79,3 +79,15 @@ def test_the_shipped_avoider_is_what_its_run_evolves():
     ind = load_individual(EXAMPLES / "evolved-obstacle-avoidance.json")
     result = evolve(load_task("obstacle-avoidance"), seed=ind.seed)
     assert result.best.brain == ind.brain and result.best.extra["generation"] == ind.extra["generation"]
+
+
+@pytest.mark.slow
+def test_the_shipped_paper_task_robot_is_what_its_run_evolves():
+    """examples/evolved-coevolve-obstacle-avoidance-paper.json is run 8 of the experiment, its
+    best chosen on 100 trials of the changed environments: seed 8 evolves and picks it again."""
+    from circuitc.evolve.run import evolve
+
+    ind = load_individual(EXAMPLES / "evolved-coevolve-obstacle-avoidance-paper.json")
+    result = evolve(load_task("coevolve-obstacle-avoidance-paper"), seed=ind.seed)
+    assert result.best.brain == ind.brain and result.best.body == ind.body
+    assert result.best.fitness == ind.fitness and ind.extra["fitness_trials"] == 100
