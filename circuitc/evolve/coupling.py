@@ -25,6 +25,7 @@ paper's Fig. 10).
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -187,6 +188,8 @@ def coupling_table(task: Task, ind: Individual, trials: int = 100, seed: int = 0
             "failed_trials": [int(j) for j in np.flatnonzero(res.bumps[i] > 0)],
         })
     evolved = next(r for r in rows if r["evolved"])
+    for r in rows:
+        r["vs_evolved"] = paired_difference(evolved["failed_trials"], r["failed_trials"], trials)
     others = [r for r in rows if not r["evolved"]]
     best_other = max(others, key=lambda r: r["successes"]) if others else None
     world = task.test_world if isinstance(task.test_world, str) else "inline"
@@ -198,6 +201,28 @@ def coupling_table(task: Task, ind: Individual, trials: int = 100, seed: int = 0
         "evolved_is_best": best_other is None or evolved["successes"] >= best_other["successes"],
         "evolved_rank": 1 + sum(r["successes"] > evolved["successes"] for r in others),
     }
+
+
+def mcnemar_exact(b: int, c: int) -> float:
+    """Return the two-sided p-value of McNemar's exact test for *b* trials in which only the
+    first of two paired bodies succeeded and *c* in which only the second did: the chance of a
+    split at least this uneven when either is equally likely to be the one (1.0 for b == c == 0)."""
+    n = b + c
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, k) for k in range(min(b, c) + 1)) / 2.0 ** n
+    return min(1.0, 2.0 * tail)
+
+
+def paired_difference(evolved_failed: Sequence[int], failed: Sequence[int], trials: int) -> dict[str, Any]:
+    """Compare a body with the evolved one over the same *trials* (their failed trial numbers):
+    return ``evolved_only`` (trials only the evolved body got through safely), ``this_only``
+    (the reverse) and ``p``, :func:`mcnemar_exact` of the two."""
+    ev, this = set(evolved_failed), set(failed)
+    if any(not 0 <= j < trials for j in ev | this):
+        raise ValueError(f"a failed trial number outside 0 ... {trials - 1}")
+    evolved_only, this_only = len(this - ev), len(ev - this)
+    return {"evolved_only": evolved_only, "this_only": this_only, "p": mcnemar_exact(evolved_only, this_only)}
 
 
 def _num(x: float) -> str:
@@ -213,6 +238,25 @@ def _verdict(table: dict) -> str:
     other = table["best_other"]
     if other is None:
         return f"The evolved body scores {ev['successes']}/{table['trials']}."
+    return f"{_ranking(table, ev, other)} {_chance(other)}".rstrip()
+
+
+def _chance(other: dict) -> str:
+    """How far the evolved body's lead or lag on the best other body exceeds chance."""
+    d = other.get("vs_evolved")
+    if d is None:  # a table written before the paired comparison
+        return ""
+    n = d["evolved_only"] + d["this_only"]
+    if n == 0:
+        return "The two bodies succeed and fail on the same trials."
+    within = "within chance" if d["p"] >= 0.05 else "beyond chance (p < 0.05)"
+    return (f"Over the same trials they differ in {n}: {d['evolved_only']} only the evolved body got through "
+            f"safely, {d['this_only']} only the other; McNemar's exact test gives p = {d['p']:.2g}, "
+            f"{within}.")
+
+
+def _ranking(table: dict, ev: dict, other: dict) -> str:
+    """Where the evolved body ranks, against the best other body."""
     if ev["successes"] == other["successes"]:
         return (f"The evolved body ties for the highest score: {ev['successes']}/{table['trials']} "
                 f"(as does size {_num(other['body_size'])} cm, base {_num(other['wheel_base'])} cm, "

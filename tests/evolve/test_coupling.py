@@ -5,9 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from hypothesis import given, strategies as st
 
 from circuitc.body import BOUNDS, PAPER_BODY, BodyPlan
-from circuitc.evolve.coupling import CASES, body_grid, case_trajectories, coupling_table, paper_bodies, table_markdown
+from circuitc.evolve.coupling import (CASES, body_grid, case_trajectories, coupling_table, mcnemar_exact,
+                                      paired_difference, paper_bodies, table_markdown)
 from circuitc.individual import Individual
 from circuitc.tasks import load_task
 from circuitc.tree.parser import parse
@@ -57,6 +59,9 @@ def test_paper_layout_table_runs_every_body_on_the_same_trials(tmp_path):
     assert len(table["rows"]) == len(paper_bodies(PAPER_BODY))
     for r in table["rows"]:
         assert 0 <= r["successes"] <= 3 and len(r["failed_trials"]) == 3 - r["successes"]
+        d = r["vs_evolved"]
+        assert d["evolved_only"] - d["this_only"] == table["evolved_successes"] - r["successes"]
+        assert r["vs_evolved"] == {"evolved_only": 0, "this_only": 0, "p": 1.0} or not r["evolved"]
     md = table_markdown(table)
     assert "| evolved * |" in md and "(a) much wider wheel base, small wheels" in md
     paths = case_trajectories(task, ind, table, tmp_path)
@@ -81,3 +86,24 @@ def test_the_cli_keeps_grid_levels_to_the_grid(capsys):
     assert main(["coupling", str(robot), "--layout", "paper", "--sizes", "20"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("circuitc: error: --layout: ") and "\n" not in err
+
+
+@pytest.mark.parametrize("b, c, p", [(0, 0, 1.0), (3, 3, 1.0), (0, 5, 0.0625), (5, 0, 0.0625), (1, 9, 0.021484375),
+                                     (2, 1, 1.0)])
+def test_mcnemar_exact_matches_the_binomial_tails(b, c, p):
+    assert mcnemar_exact(b, c) == pytest.approx(p, rel=1e-12)
+
+
+@given(st.sets(st.integers(0, 49)), st.sets(st.integers(0, 49)))
+def test_paired_difference_counts_the_trials_only_one_body_got_through(evolved_failed, failed):
+    d = paired_difference(sorted(evolved_failed), sorted(failed), 50)
+    assert d["evolved_only"] == len(failed - evolved_failed) and d["this_only"] == len(evolved_failed - failed)
+    # the two success counts differ by exactly the difference of the discordant trials
+    assert (50 - len(evolved_failed)) - (50 - len(failed)) == d["evolved_only"] - d["this_only"]
+    # a split of n discordant trials no more uneven than n/2 either way is as likely as can be
+    assert 0.0 < d["p"] <= 1.0 and (d["p"] == 1.0) == (abs(d["evolved_only"] - d["this_only"]) <= 1)
+
+
+def test_paired_difference_refuses_trial_numbers_out_of_range():
+    with pytest.raises(ValueError, match="outside"):
+        paired_difference([0, 50], [], 50)
