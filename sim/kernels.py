@@ -242,9 +242,16 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
     sensor out of range changes nothing, as if skipped):
     ``mount_x``, ``mount_y``, ``mount_r2`` [n, mi] are the mounts' columns of *mount*, and
     ``ray_x``, ``ray_y`` [n, K * mi] the rays' directions, ray t of sensor q at ``t * mi + q``.
-    The circles' loop does :func:`sim.reference._ray_circle`'s arithmetic the same way. Both
-    loops write out the same nearest-hit update: a shared helper, even inlined, measured about
-    25 % slower here (the loops no longer vectorise as well).
+    The circles' loop does :func:`sim.reference._ray_circle`'s arithmetic the same way. Before
+    a surface's ray loop, one loop over the sensors works out what does not depend on the ray
+    (the mount's offset from the surface, the segment test's numerator of the distance, the
+    circle test's ``|e|**2 - r**2``) and folds the sensor's range test into it (a length of -1,
+    an infinite ``|e|**2 - r**2``: no ray of a sensor out of range can hit), so the ray loops run
+    over all ``mi`` sensors, a trip count the same for every surface, with fewer operations and
+    no flags; a surface no sensor is in range of is passed over. Both loops write out the same
+    nearest-hit update: a shared helper, even inlined, measured about 25 % slower here (the
+    loops no longer vectorise as well). The responses start from each sensor's nearest hit over
+    its rays (one vectorised loop), so a sensor whose rays all miss costs one test.
 
     A ray that sees something (x = distance / range < 1) adds ``weights[i, t]`` times its response
     to the sensor's (the largest of its rays', 0 for none): :func:`analytic_ir` at x, or for a
@@ -262,7 +269,10 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
     K = rays.shape[2]
     best_d = np.empty(K * mi)  # ray t of sensor q at t * mi + q
     best_c = np.empty(K * mi)
-    in_range = np.empty(mi, dtype=np.bool_)
+    q_wx = np.empty(mi)  # per sensor, for the surface in hand
+    q_wy = np.empty(mi)
+    q_s = np.empty(mi)
+    q_len = np.empty(mi)
     half = K // 2
     for i in range(lo, hi):
         px, py, r = x[i], y[i], radius[i]
@@ -301,39 +311,47 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
             bux = c * ux + s * uy
             buy = c * uy - s * ux
             two = not one
-            # which sensors are within range of the segment (point_segment_sq, inlined)
-            for q in range(nq):
+            # per sensor: whether it is within range of the segment (point_segment_sq, inlined) and
+            # the parts of the ray test that do not depend on the ray; a sensor out of range (or
+            # past n_ir) gets the length -1, so that no ray of it can hit (td <= -1 after td >= 0)
+            any_in = False
+            for q in range(mi):
                 mx = mount_x[i, q]
                 my = mount_y[i, q]
                 tt = (mx - bax) * bux + (my - bay) * buy
                 tt = fmin(fmax(tt, 0.0), L)
                 ex = (mx - bax) - tt * bux
                 ey = (my - bay) - tt * buy
-                in_range[q] = ex * ex + ey * ey <= mount_r2[i, q]
+                wx = bax - mx
+                wy = bay - my
+                q_wx[q] = wx
+                q_wy[q] = wy
+                q_s[q] = wx * buy - wy * bux
+                inside = (q < nq) & (ex * ex + ey * ey <= mount_r2[i, q])
+                q_len[q] = L if inside else -1.0
+                any_in |= inside
+            if not any_in:
+                continue  # no sensor within range: every ray would miss
             # every ray at once: the ray-segment test, without branches
             for t in range(K):
                 base = t * mi
-                for q in range(nq):
+                for q in range(mi):
                     lane = base + q
-                    mx = mount_x[i, q]
-                    my = mount_y[i, q]
                     dx = ray_x[i, lane]
                     dy = ray_y[i, lane]
-                    wx = bax - mx
-                    wy = bay - my
                     den = dx * buy - dy * bux
                     cs = abs(den)
                     facing = (den < -_PARALLEL) | ((den > _PARALLEL) & two)
                     inv = 1.0 / den
-                    sd = (wx * buy - wy * bux) * inv
-                    td = (wx * dy - wy * dx) * inv
-                    hit = in_range[q] & facing & (sd >= 0.0) & (td >= 0.0) & (td <= L)
+                    sd = q_s[q] * inv
+                    td = (q_wx[q] * dy - q_wy[q] * dx) * inv
+                    hit = facing & (sd >= 0.0) & (td >= 0.0) & (td <= q_len[q])
                     sd = sd if hit else _INF
                     bd = best_d[lane]
                     bc = best_c[lane]
                     nearer = sd < bd
                     tie = (sd == bd) & (sd < _INF)
-                    best_c[lane] = cs if nearer else (fmax(bc, cs) if tie else bc)
+                    best_c[lane] = cs if nearer else fmax(bc, cs if tie else bc)
                     best_d[lane] = sd if nearer else bd
         for k in range(n_cand_circ[i]):
             j = cand_circ[i, k]
@@ -357,41 +375,57 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
             bcx = c * rx + s * ry
             bcy = c * ry - s * rx
             cr2 = cr * cr
-            for q in range(nq):
+            any_in = False
+            # per sensor: whether it is within range of the circle, and the parts of the ray test
+            # that do not depend on the ray; a sensor out of range (or past n_ir) gets cc = inf,
+            # so that no ray of it can hit (disc = -inf)
+            for q in range(mi):
                 ex = mount_x[i, q] - bcx
                 ey = mount_y[i, q] - bcy
                 dm = fmax(math.sqrt(ex * ex + ey * ey) - cr, 0.0)
-                in_range[q] = dm * dm <= mount_r2[i, q]
+                q_wx[q] = ex
+                q_wy[q] = ey
+                inside = (q < nq) & (dm * dm <= mount_r2[i, q])
+                q_s[q] = ex * ex + ey * ey - cr2 if inside else _INF
+                any_in |= inside
+            if not any_in:
+                continue  # no sensor within range: every ray would miss
             # every ray at once: the ray-circle test, without branches
             for t in range(K):
                 base = t * mi
-                for q in range(nq):
+                for q in range(mi):
                     lane = base + q
                     dx = ray_x[i, lane]
                     dy = ray_y[i, lane]
-                    ex = mount_x[i, q] - bcx
-                    ey = mount_y[i, q] - bcy
-                    b = ex * dx + ey * dy
-                    cc = ex * ex + ey * ey - cr2
-                    disc = b * b - cc
+                    b = q_wx[q] * dx + q_wy[q] * dy
+                    disc = b * b - q_s[q]
                     root = math.sqrt(fmax(disc, 0.0))
                     sd = -b - root
                     cs = root / cr
-                    hit = in_range[q] & (disc >= 0.0) & (sd >= 0.0)
+                    hit = (disc >= 0.0) & (sd >= 0.0)
                     sd = sd if hit else _INF
                     bd = best_d[lane]
                     bc = best_c[lane]
                     nearer = sd < bd
                     tie = (sd == bd) & (sd < _INF)
-                    best_c[lane] = cs if nearer else (fmax(bc, cs) if tie else bc)
+                    best_c[lane] = cs if nearer else fmax(bc, cs if tie else bc)
                     best_d[lane] = sd if nearer else bd
         near[i] = close
         if not seen:
             for q in range(nq):
                 resp[i, q] = 0.0
             continue
+        # each sensor's nearest hit, over its rays (vectorised): most sensors see nothing
+        for q in range(mi):
+            m = best_d[q]
+            for t in range(1, K):
+                m = fmin(m, best_d[t * mi + q])
+            q_s[q] = m
         for q in range(nq):
             rng = mount[i, q, 3]
+            if not q_s[q] < rng:  # every ray at x >= 1
+                resp[i, q] = 0.0
+                continue
             lut = is_lut[i, q]
             v = 0.0
             for u in range(K):
