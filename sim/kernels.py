@@ -248,10 +248,12 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
     circle test's ``|e|**2 - r**2``) and folds the sensor's range test into it (a length of -1,
     an infinite ``|e|**2 - r**2``: no ray of a sensor out of range can hit), so the ray loops run
     over all ``mi`` sensors, a trip count the same for every surface, with fewer operations and
-    no flags; a surface no sensor is in range of is passed over. Both loops write out the same
-    nearest-hit update: a shared helper, even inlined, measured about 25 % slower here (the
-    loops no longer vectorise as well). The responses start from each sensor's nearest hit over
-    its rays (one vectorised loop), so a sensor whose rays all miss costs one test.
+    no flags; a surface no sensor is in range of is passed over. In the ray loops each test that
+    can miss sends the distance to infinity by a select of its own (no boolean masks to combine:
+    they vectorised into packing and unpacking). Both loops write out the same nearest-hit
+    update: a shared helper, even inlined, measured about 25 % slower here (the loops no longer
+    vectorise as well). The responses start from each sensor's nearest hit over its rays (one
+    vectorised loop), so a sensor whose rays all miss costs one test.
 
     A ray that sees something (x = distance / range < 1) adds ``weights[i, t]`` times its response
     to the sensor's (the largest of its rays', 0 for none): :func:`analytic_ir` at x, or for a
@@ -341,18 +343,21 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
                     dy = ray_y[i, lane]
                     den = dx * buy - dy * bux
                     cs = abs(den)
-                    facing = (den < -_PARALLEL) | ((den > _PARALLEL) & two)
                     inv = 1.0 / den
                     sd = q_s[q] * inv
                     td = (q_wx[q] * dy - q_wy[q] * dx) * inv
-                    hit = facing & (sd >= 0.0) & (td >= 0.0) & (td <= q_len[q])
-                    sd = sd if hit else _INF
+                    # a miss is at infinity: not facing (|den| <= _PARALLEL, or den >= -_PARALLEL
+                    # for a one-sided edge), behind the ray, off either end or out of range
+                    sd = sd if (-cs if two else den) < -_PARALLEL else _INF
+                    sd = sd if sd >= 0.0 else _INF
+                    sd = sd if td >= 0.0 else _INF
+                    sd = sd if td <= q_len[q] else _INF
                     bd = best_d[lane]
                     bc = best_c[lane]
-                    nearer = sd < bd
-                    tie = (sd == bd) & (sd < _INF)
-                    best_c[lane] = cs if nearer else fmax(bc, cs if tie else bc)
-                    best_d[lane] = sd if nearer else bd
+                    tie = cs if sd == bd else bc  # a tie at a finite distance keeps the larger cosine
+                    tie = tie if sd < _INF else bc
+                    best_c[lane] = cs if sd < bd else fmax(bc, tie)
+                    best_d[lane] = sd if sd < bd else bd
         for k in range(n_cand_circ[i]):
             j = cand_circ[i, k]
             cx, cy, cr = circ[i, j, 0], circ[i, j, 1], circ[i, j, 2]
@@ -402,14 +407,14 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
                     root = math.sqrt(fmax(disc, 0.0))
                     sd = -b - root
                     cs = root / cr
-                    hit = (disc >= 0.0) & (sd >= 0.0)
-                    sd = sd if hit else _INF
+                    sd = sd if disc >= 0.0 else _INF
+                    sd = sd if sd >= 0.0 else _INF
                     bd = best_d[lane]
                     bc = best_c[lane]
-                    nearer = sd < bd
-                    tie = (sd == bd) & (sd < _INF)
-                    best_c[lane] = cs if nearer else fmax(bc, cs if tie else bc)
-                    best_d[lane] = sd if nearer else bd
+                    tie = cs if sd == bd else bc
+                    tie = tie if sd < _INF else bc
+                    best_c[lane] = cs if sd < bd else fmax(bc, tie)
+                    best_d[lane] = sd if sd < bd else bd
         near[i] = close
         if not seen:
             for q in range(nq):
