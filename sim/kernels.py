@@ -288,11 +288,24 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
         close = False
         lim = reach[i]
         margin = near_margin[i]
+        # a surface whose distance from the centre exceeds both lim and margin + r by a relative
+        # 1e-9 is neither within reach nor close: found from the squared distance, no square root
+        # (the slack is far above the rounding of the square root and of d - r)
+        far = fmax(lim, margin + r) * (1.0 + 1e-9) if (margin >= 0.0) & (r >= 0.0) else _INF
+        far2 = far * far
         for k in range(n_cand_seg[i]):
             j = cand_seg[i, k]
             ax, ay, ux, uy, L = seg[i, j, 0], seg[i, j, 1], seg[i, j, 2], seg[i, j, 3], seg[i, j, 4]
             one = seg[i, j, 5] != 0.0
-            d = point_segment(px, py, ax, ay, ux, uy, L)[0]
+            # point_segment's distance, written out to test its square first
+            tt = (px - ax) * ux + (py - ay) * uy
+            tt = fmin(fmax(tt, 0.0), L)
+            ex = px - (ax + tt * ux)
+            ey = py - (ay + tt * uy)
+            e2 = ex * ex + ey * ey
+            if e2 > far2:
+                continue
+            d = math.sqrt(e2)
             if d - r <= margin:
                 close = True
             if not d <= lim:
@@ -363,7 +376,11 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
             cx, cy, cr = circ[i, j, 0], circ[i, j, 1], circ[i, j, 2]
             ex = px - cx
             ey = py - cy
-            d = math.sqrt(ex * ex + ey * ey) - cr
+            e2 = ex * ex + ey * ey
+            reject = (far + cr) * (1.0 + 1e-9) if cr >= 0.0 else _INF
+            if e2 > reject * reject:
+                continue
+            d = math.sqrt(e2) - cr
             if d - r <= margin:
                 close = True
             if not d <= lim:
