@@ -263,9 +263,11 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
     bound times its weight cannot exceed the sensor's reading so far is skipped, which leaves
     the maximum, and so the reading, exactly as it was.
 
-    Its cyclomatic complexity (radon 37) is above the project's 20 on purpose: the segment and
+    Its cyclomatic complexity (radon 55) is above the project's 20 on purpose: the segment and
     circle loops are written out inside one compiled loop nest, because a shared helper, even
-    inlined, measured about 25 % slower (see above); ``noqa: C901`` on the definition says so.
+    inlined, measured about 25 % slower (see above), and each select of the ray loops (a
+    conditional expression, the branch-free form the vectoriser wants) counts as a branch;
+    ``noqa: C901`` on the definition says so.
     """
     mi = mount.shape[1]
     K = rays.shape[2]
