@@ -30,6 +30,7 @@ import math
 
 import numpy as np
 from numba import njit, prange
+from numba.cpython.unsafe.numbers import trailing_zeros
 
 _jit = njit(cache=True, nogil=True)
 # helpers called once per robot and step with many array arguments: inlined where they are
@@ -572,21 +573,31 @@ def readings(lo, hi, values, keys, step, channels, level, floor, obs, virtual):
     for j in range(channels.size):
         inner[j] = channel_hash(step, channels[j])
         inner_floor[j] = channel_hash(step, FLOOR_CHANNEL_BASE + channels[j])
+    nc = channels.size
     for i in range(lo, hi):
         key = keys[i]
-        for j in range(channels.size):
-            v = values[i, j]
-            a = floor[i, j]
-            raw = np.int32(0)
-            if a != 0.0:
-                v = v + a * keyed_noise(key, inner_floor[j])
+        for j in range(m):
+            obs[i, j] = 0
+        for j in range(nc - m):
+            virtual[i, j] = 0
+        # the channels that draw noise (a reading above 0, or a noise floor), as the bits of a
+        # word found without a branch per channel (which no predictor gets right)
+        for j0 in range(0, nc, 32):
+            bits = 0
+            for j in range(j0, min(j0 + 32, nc)):
+                bits |= (1 << (j - j0)) if (values[i, j] != 0.0) | (floor[i, j] != 0.0) else 0
+            while bits != 0:
+                j = j0 + trailing_zeros(bits)
+                bits &= bits - 1
+                v = values[i, j]
+                a = floor[i, j]
+                if a != 0.0:
+                    v = v + a * keyed_noise(key, inner_floor[j])
                 raw = quantize(v, keyed_noise(key, inner[j]), level)
-            elif v != 0.0:
-                raw = quantize(v, keyed_noise(key, inner[j]), level)
-            if j < m:
-                obs[i, j] = raw
-            else:
-                virtual[i, j - m] = raw
+                if j < m:
+                    obs[i, j] = raw
+                else:
+                    virtual[i, j - m] = raw
 
 
 # ----------------------------------------------------------------------------- motion and contacts
