@@ -27,10 +27,15 @@ only); circles ``(cx, cy, cr)``. This module imports nothing from :mod:`sim`: mo
 from __future__ import annotations
 
 import math
+from typing import Callable, cast
 
 import numpy as np
 from numba import njit, prange
-from numba.cpython.unsafe.numbers import trailing_zeros
+from numba.cpython.unsafe.numbers import trailing_zeros as _trailing_zeros_intrinsic
+
+#: the count of trailing zero bits of an integer (numba's intrinsic, compiled to one instruction;
+#: its stub's signature is the intrinsic's own, so it is given its call's type here)
+_trailing_zeros = cast(Callable[[int], int], _trailing_zeros_intrinsic)
 
 _jit = njit(cache=True, nogil=True)
 # helpers called once per robot and step with many array arguments: inlined where they are
@@ -587,7 +592,7 @@ def readings(lo, hi, values, keys, step, channels, level, floor, obs, virtual):
             for j in range(j0, min(j0 + 32, nc)):
                 bits |= (1 << (j - j0)) if (values[i, j] != 0.0) | (floor[i, j] != 0.0) else 0
             while bits != 0:
-                j = j0 + trailing_zeros(bits)
+                j = j0 + _trailing_zeros(bits)
                 bits &= bits - 1
                 v = values[i, j]
                 a = floor[i, j]
