@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 
 from circuitc.cli.main import main
+from tests.cli.signals import default_sigint
 from tests.toolchain import require_tool
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -46,7 +47,7 @@ def _generation(folder: Path) -> int:
 def _interrupt(argv: list[str], cwd: Path, ready, sig: int) -> subprocess.CompletedProcess:
     """Start ``circuitc ARGV``, send *sig* once ``ready()`` holds (plus a random instant), and wait."""
     proc = subprocess.Popen([sys.executable, "-m", "circuitc", *argv], cwd=cwd, env=_env(), text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=default_sigint)
     deadline = time.monotonic() + 240
     while not ready() and proc.poll() is None:
         assert time.monotonic() < deadline, "the run never reached the point to interrupt"

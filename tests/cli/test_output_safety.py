@@ -19,6 +19,7 @@ import pytest
 
 from circuitc import outputs
 from circuitc.cli.main import main
+from tests.cli.signals import default_sigint
 
 ROOT = Path(__file__).resolve().parents[2]
 PAPER = str(ROOT / "examples" / "paper-robot.json")
@@ -38,7 +39,7 @@ def _one_line_error(capsys, *parts: str) -> str:
 def _circuitc(*argv: str, cwd: Path, **kw) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     return subprocess.Popen([sys.executable, "-m", "circuitc", *argv], cwd=cwd, env=env, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, **kw)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=default_sigint, **kw)
 
 
 def _checkpointed_generation(folder: Path) -> int:
