@@ -238,14 +238,12 @@ def _verdict(table: dict) -> str:
     other = table["best_other"]
     if other is None:
         return f"The evolved body scores {ev['successes']}/{table['trials']}."
-    return f"{_ranking(table, ev, other)} {_chance(other)}".rstrip()
+    return f"{_ranking(table, ev, other)} {_chance(other)}"
 
 
 def _chance(other: dict) -> str:
     """How far the evolved body's lead or lag on the best other body exceeds chance."""
-    d = other.get("vs_evolved")
-    if d is None:  # a table written before the paired comparison
-        return ""
+    d = other["vs_evolved"]
     n = d["evolved_only"] + d["this_only"]
     if n == 0:
         return "The two bodies succeed and fail on the same trials."
@@ -280,7 +278,7 @@ def table_markdown(table: dict) -> str:
     common = dict(task=table["task"], trials=table["trials"], world=table["world"], seed=table["seed"],
                   steps=table["steps"], dt=_num(table["dt"]), brain=table["brain"],
                   time_constant=_num(ev["motor_time_constant"]), verdict=_verdict(table))
-    if table.get("layout", "grid") == "paper":
+    if table["layout"] == "paper":
         table_rows = []
         for r in rows:
             name = "evolved *" if r["evolved"] else (f"({r['case']}) {CASES[r['case']]}" if r["case"] else "")
