@@ -9,6 +9,7 @@ import pytest
 
 from circuitc.evolve.coupling import coupling_table
 from circuitc.evolve.evaluate import evaluate_controllers
+from circuitc.evolve.run import evolve
 from circuitc.individual import load_individual
 from circuitc.tasks import load_task
 
@@ -72,22 +73,13 @@ def test_the_paper_robots_coupling_table():
 
 
 @pytest.mark.slow
-def test_the_shipped_avoider_is_what_its_run_evolves():
-    """examples/evolved-obstacle-avoidance.json is run 2 of the experiment: seed 2 evolves it again."""
-    from circuitc.evolve.run import evolve
-
-    ind = load_individual(EXAMPLES / "evolved-obstacle-avoidance.json")
-    result = evolve(load_task("obstacle-avoidance"), seed=ind.seed)
-    assert result.best.brain == ind.brain and result.best.extra["generation"] == ind.extra["generation"]
-
-
-@pytest.mark.slow
-def test_the_shipped_paper_task_robot_is_what_its_run_evolves():
-    """examples/evolved-coevolve-obstacle-avoidance-paper.json is run 8 of the experiment, its
-    best chosen on 100 trials of the changed environments: seed 8 evolves and picks it again."""
-    from circuitc.evolve.run import evolve
-
-    ind = load_individual(EXAMPLES / "evolved-coevolve-obstacle-avoidance-paper.json")
-    result = evolve(load_task("coevolve-obstacle-avoidance-paper"), seed=ind.seed)
+@pytest.mark.parametrize("name, final_trials", [("obstacle-avoidance", 20), ("coevolve-obstacle-avoidance-paper", 100)])
+def test_the_shipped_robot_is_what_its_run_evolves(name, final_trials):
+    """examples/evolved-obstacle-avoidance.json is run 2 of its experiment, and
+    examples/evolved-coevolve-obstacle-avoidance-paper.json run 8 (its best chosen on 100 trials of
+    the changed environments): each run's seed evolves and picks the same robot again."""
+    ind = load_individual(EXAMPLES / f"evolved-{name}.json")
+    result = evolve(load_task(name), seed=ind.seed)
     assert result.best.brain == ind.brain and result.best.body == ind.body
-    assert result.best.fitness == ind.fitness and ind.extra["fitness_trials"] == 100
+    assert result.best.extra["generation"] == ind.extra["generation"]
+    assert result.best.fitness == ind.fitness and ind.extra["fitness_trials"] == final_trials
