@@ -213,18 +213,28 @@ def rollout_time(world, n: int, steps: int, rounds: int, warmup: int = 20) -> _C
 
 def bound_time(world, n: int, steps: int, rounds: int, warmup: int = 20):
     """Dump the ray tests of the same rollout as :func:`rollout_time` (steps *warmup* ... *warmup*
-    + *steps* - 1) and return ``(clock, tests, dump)``: the best time of :func:`sim.bound.replay`
-    over them and the number of tests it ran."""
+    + *steps* - 1) and return ``(warm, cold, tests, dump)``: the time of one pass of
+    :func:`sim.bound.replay` over them with each chunk's data in cache (*warm*: three passes less
+    one, halved, each the best of *rounds*), the best time of one pass streamed from memory
+    (*cold*), and the number of tests a pass runs.
+
+    The warm pass is the bound: the rollout keeps its robots' state and surfaces in cache, while
+    a single pass over the dump (30 000 robot-steps, about 25 MB) also times the memory system,
+    which moved the figure by 1.5x from run to run with the pages the kernel happened to give."""
     batch = avoider_batch(world, n)
     policy = avoider_policy(n)
     batch.rollout_tables(policy, warmup)
     dump = dump_ray_tests(batch, policy, steps)
     best_d, best_c = np.empty(dump.rays.shape[1]), np.empty(dump.rays.shape[1])
     tests = replay(dump, best_d, best_c)  # compile
-    clock = _Clock()
+    cold, three = _Clock(), _Clock()
     for _ in range(rounds):
-        clock.time(lambda: replay(dump, best_d, best_c))
-    return clock, tests, dump
+        cold.time(lambda: replay(dump, best_d, best_c))
+        three.time(lambda: replay(dump, best_d, best_c, passes=3))
+    warm = _Clock()  # (a smoke run too short to tell the passes apart: a third of the three)
+    warm.wall = (three.wall - cold.wall) / 2 if three.wall > cold.wall else three.wall / 3
+    warm.cpu = (three.cpu - cold.cpu) / 2 if three.cpu > cold.cpu else three.cpu / 3
+    return warm, cold, tests, dump
 
 
 def stage_times(world, n: int, steps: int, warmup: int = 20) -> dict[str, float]:
@@ -315,7 +325,7 @@ def bound_rows(quick: bool = False) -> list[dict]:
     bound_ns = 0.0
     for n in sizes:
         run_steps = steps if quick else 30_000 // n  # the dump: 30 000 robot-steps, about 25 MB
-        bound, tests, dump = bound_time(world, n, run_steps, rounds)
+        bound, cold, tests, dump = bound_time(world, n, run_steps, rounds)
         roll = rollout_time(world, n, run_steps, rounds)
         per = 1e9 / (n * run_steps)
         bound_ns, roll_ns = bound.wall * per, roll.wall * per
@@ -324,6 +334,7 @@ def bound_rows(quick: bool = False) -> list[dict]:
                      "higher_is_better": False,
                      "note": (f"rollout {roll_ns / bound_ns:.2f}x the bound; CPU {roll.cpu * per:.0f} vs "
                               f"{bound.cpu * per:.0f} ns; {tests / dump.robot_steps:.1f} ray tests a robot-step; "
+                              f"the bound streamed from memory {cold.wall * per:.0f} ns; "
                               f"one thread; {_load()}")})
     n = sizes[-1]
     stage_steps = 40 if quick else steps

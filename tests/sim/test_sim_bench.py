@@ -3,7 +3,7 @@
 import numpy as np
 
 from sim import bench
-from sim.bound import dump_ray_tests, replay
+from sim.bound import CHUNK, dump_ray_tests, replay
 from sim.sensors import RAYS_PER_SENSOR
 
 
@@ -40,6 +40,16 @@ def test_replay_hits_lie_on_the_dumped_surfaces():
         for cx, cy, cr in dump.circ[dump.circ_start[k]:dump.circ_start[k + 1]]:
             gaps.append(abs(np.hypot(px - cx, py - cy) - cr))
         assert min(gaps) < 1e-9
+
+
+def test_warm_passes_repeat_each_chunk_to_the_same_bits():
+    n, steps = 6, CHUNK // 6 + 7  # more than one chunk, the last one short
+    dump = dump_ray_tests(bench.avoider_batch("obstacle-avoidance", n), bench.avoider_policy(n), steps)
+    R = dump.rays.shape[1]
+    once, thrice = (np.empty(R), np.empty(R)), (np.full(R, -1.0), np.full(R, -1.0))
+    assert replay(dump, *once) == replay(dump, *thrice, passes=3) == dump.tests
+    for a, b in zip(once, thrice):
+        np.testing.assert_array_equal(a.view(np.int64), b.view(np.int64))
 
 
 def test_bound_and_scaling_rows_exist_and_are_positive():
