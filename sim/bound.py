@@ -7,9 +7,10 @@ frame, and the surfaces the broad phase gave that robot at that step (segments a
 copied out as they stood). :func:`replay` then runs only those ray tests, every ray of a
 robot-step against every one of its surfaces, keeping each ray's nearest hit and its incidence
 cosine, in a loop laid out for the machine (flat arrays, one robot-step after another, the
-surface outer and the rays inner, branch-free). Its time per robot-step is what the rollout
-could at best cost if sensing were all there is; :mod:`sim.bench` reports the rollout's time
-as a multiple of it.
+surface outer and the rays inner, branch-free). Its time per robot-step, with the data in
+cache as the rollout's are (a chunk of :data:`CHUNK` robot-steps replayed more than once: the
+passes after the first), is what the rollout could at best cost if sensing were all there
+is; :mod:`sim.bench` reports the rollout's time as a multiple of it.
 """
 
 from __future__ import annotations
