@@ -254,7 +254,9 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
     circle test's ``|e|**2 - r**2``) and folds the sensor's range test into it (a length of -1,
     an infinite ``|e|**2 - r**2``: no ray of a sensor out of range can hit), so the ray loops run
     over all ``mi`` sensors, a trip count the same for every surface, with fewer operations and
-    no flags; a surface no sensor is in range of is passed over. In the ray loops each test that
+    no flags. A surface within reach that no sensor is in range of goes through the ray loops
+    too, all its rays missing: skipping it took a branch per surface that changes with the
+    heading, which cost more than the loops it saved. In the ray loops each test that
     can miss sends the distance to infinity by a select of its own (no boolean masks to combine:
     they vectorised into packing and unpacking). Both loops write out the same nearest-hit
     update: a shared helper, even inlined, measured about 25 % slower here (the loops no longer
@@ -337,7 +339,6 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
             # per sensor: whether it is within range of the segment (point_segment_sq, inlined) and
             # the parts of the ray test that do not depend on the ray; a sensor out of range (or
             # past n_ir) gets the length -1, so that no ray of it can hit (td <= -1 after td >= 0)
-            any_in = False
             for q in range(mi):
                 mx = mount_x[i, q]
                 my = mount_y[i, q]
@@ -352,9 +353,6 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
                 q_s[q] = wx * buy - wy * bux
                 inside = (q < nq) & (ex * ex + ey * ey <= mount_r2[i, q])
                 q_len[q] = L if inside else -1.0
-                any_in |= inside
-            if not any_in:
-                continue  # no sensor within range: every ray would miss
             # every ray at once: the ray-segment test, without branches
             for t in range(K):
                 base = t * mi
@@ -405,7 +403,6 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
             bcx = c * rx + s * ry
             bcy = c * ry - s * rx
             cr2 = cr * cr
-            any_in = False
             # per sensor: whether it is within range of the circle, and the parts of the ray test
             # that do not depend on the ray; a sensor out of range (or past n_ir) gets cc = inf,
             # so that no ray of it can hit (disc = -inf)
@@ -417,9 +414,6 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
                 q_wy[q] = ey
                 inside = (q < nq) & (dm * dm <= mount_r2[i, q])
                 q_s[q] = ex * ex + ey * ey - cr2 if inside else _INF
-                any_in |= inside
-            if not any_in:
-                continue  # no sensor within range: every ray would miss
             # every ray at once: the ray-circle test, without branches
             for t in range(K):
                 base = t * mi
