@@ -27,15 +27,9 @@ only); circles ``(cx, cy, cr)``. This module imports nothing from :mod:`sim`: mo
 from __future__ import annotations
 
 import math
-from typing import Callable, cast
 
 import numpy as np
 from numba import njit, prange
-from numba.cpython.unsafe.numbers import trailing_zeros as _trailing_zeros_intrinsic
-
-#: the count of trailing zero bits of an integer (numba's intrinsic, compiled to one instruction;
-#: its stub's signature is the intrinsic's own, so it is given its call's type here)
-_trailing_zeros = cast(Callable[[int], int], _trailing_zeros_intrinsic)
 
 _jit = njit(cache=True, nogil=True)
 # helpers called once per robot and step with many array arguments: inlined where they are
@@ -565,7 +559,7 @@ def readings(lo, hi, values, keys, step, channels, level, floor, obs, virtual):
     """Quantise every robot's readings (*values* [n, m + mv], before noise) under its noise into
     *obs* [n, m] and *virtual* [n, mv] (int32). ``floor[i, j]`` is the amplitude of an additive
     uniform noise on reading j (on channel ``FLOOR_CHANNEL_BASE + channels[j]``), added before the
-    multiplicative noise; a zero reading without it stays 0 (no noise is drawn)."""
+    multiplicative noise; a zero reading without it stays 0 (whatever its noise)."""
     m = obs.shape[1]
     inner = np.empty(channels.size, dtype=np.uint64)
     inner_floor = np.empty(channels.size, dtype=np.uint64)
@@ -573,30 +567,29 @@ def readings(lo, hi, values, keys, step, channels, level, floor, obs, virtual):
         inner[j] = channel_hash(step, channels[j])
         inner_floor[j] = channel_hash(step, FLOOR_CHANNEL_BASE + channels[j])
     nc = channels.size
+    # every channel's noise is drawn and quantised, in loops without a branch, which the
+    # compiler vectorises (a zero reading without a floor quantises to 0 whatever its noise, so
+    # the readings are those of drawing only where needed); the floor's noise only for a robot
+    # with a floor
     for i in range(lo, hi):
         key = keys[i]
-        for j in range(m):
-            obs[i, j] = 0
-        for j in range(nc - m):
-            virtual[i, j] = 0
-        # the channels that draw noise (a reading above 0, or a noise floor), as the bits of a
-        # word found without a branch per channel (which no predictor gets right)
-        for j0 in range(0, nc, 32):
-            bits = 0
-            for j in range(j0, min(j0 + 32, nc)):
-                bits |= (1 << (j - j0)) if (values[i, j] != 0.0) | (floor[i, j] != 0.0) else 0
-            while bits != 0:
-                j = j0 + _trailing_zeros(bits)
-                bits &= bits - 1
-                v = values[i, j]
+        any_floor = False
+        for j in range(nc):
+            any_floor |= floor[i, j] != 0.0
+        if any_floor:
+            for j in range(nc):
                 a = floor[i, j]
-                if a != 0.0:
-                    v = v + a * keyed_noise(key, inner_floor[j])
+                v = values[i, j] + a * keyed_noise(key, inner_floor[j]) if a != 0.0 else values[i, j]
                 raw = quantize(v, keyed_noise(key, inner[j]), level)
                 if j < m:
                     obs[i, j] = raw
                 else:
                     virtual[i, j - m] = raw
+        else:
+            for j in range(m):
+                obs[i, j] = quantize(values[i, j], keyed_noise(key, inner[j]), level)
+            for j in range(m, nc):
+                virtual[i, j - m] = quantize(values[i, j], keyed_noise(key, inner[j]), level)
 
 
 # ----------------------------------------------------------------------------- motion and contacts
