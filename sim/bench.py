@@ -204,19 +204,25 @@ def rollout_time(world, n: int, steps: int, rounds: int, warmup: int = 20) -> _C
     thread (a fresh batch each round, after *warmup* steps, so every round runs the same steps)."""
     clock = _Clock()
     for _ in range(rounds):
-        batch = avoider_batch(world, n)
-        policy = avoider_policy(n)
-        _one_thread(functools.partial(batch.rollout_tables, policy, warmup))
-        clock.time(functools.partial(_one_thread, functools.partial(batch.rollout_tables, policy, steps)))
+        _rollout_round(world, n, steps, warmup, clock)
     return clock
+
+
+def _rollout_round(world, n: int, steps: int, warmup: int, clock: _Clock) -> None:
+    batch = avoider_batch(world, n)
+    policy = avoider_policy(n)
+    _one_thread(functools.partial(batch.rollout_tables, policy, warmup))
+    clock.time(functools.partial(_one_thread, functools.partial(batch.rollout_tables, policy, steps)))
 
 
 def bound_time(world, n: int, steps: int, rounds: int, warmup: int = 20):
     """Dump the ray tests of the same rollout as :func:`rollout_time` (steps *warmup* ... *warmup*
-    + *steps* - 1) and return ``(warm, cold, tests, dump)``: the time of one pass of
+    + *steps* - 1) and return ``(warm, cold, roll, tests, dump)``: the time of one pass of
     :func:`sim.bound.replay` over them with each chunk's data in cache (*warm*: three passes less
     one, halved, each the best of *rounds*), the best time of one pass streamed from memory
-    (*cold*), and the number of tests a pass runs.
+    (*cold*), :func:`rollout_time`'s clock (*roll*), and the number of tests a pass runs. The
+    rounds of the bound and of the rollout take turns, so that both meet the same phases of a
+    machine whose speed wanders.
 
     The warm pass is the bound: the rollout keeps its robots' state and surfaces in cache, while
     a single pass over the dump (30 000 robot-steps, about 25 MB) also times the memory system,
@@ -227,14 +233,15 @@ def bound_time(world, n: int, steps: int, rounds: int, warmup: int = 20):
     dump = dump_ray_tests(batch, policy, steps)
     best_d, best_c = np.empty(dump.rays.shape[1]), np.empty(dump.rays.shape[1])
     tests = replay(dump, best_d, best_c)  # compile
-    cold, three = _Clock(), _Clock()
+    cold, three, roll = _Clock(), _Clock(), _Clock()
     for _ in range(rounds):
         cold.time(lambda: replay(dump, best_d, best_c))
         three.time(lambda: replay(dump, best_d, best_c, passes=3))
+        _rollout_round(world, n, steps, warmup, roll)
     warm = _Clock()  # (a smoke run too short to tell the passes apart: a third of the three)
     warm.wall = (three.wall - cold.wall) / 2 if three.wall > cold.wall else three.wall / 3
     warm.cpu = (three.cpu - cold.cpu) / 2 if three.cpu > cold.cpu else three.cpu / 3
-    return warm, cold, tests, dump
+    return warm, cold, roll, tests, dump
 
 
 def stage_times(world, n: int, steps: int, warmup: int = 20) -> dict[str, float]:
@@ -319,14 +326,13 @@ def bound_rows(quick: bool = False) -> list[dict]:
     """Return the rows of the rollout against its ray-test bound at n = 100 and 1000 (10 and 30
     when *quick*), and the per-stage breakdown at the largest n; times in ns per robot-step."""
     sizes = (10, 30) if quick else (100, 1000)
-    steps, rounds = (5, 1) if quick else (200, 5)
+    steps, rounds = (5, 1) if quick else (200, 9)
     rows = []
     world = "obstacle-avoidance"
     bound_ns = 0.0
     for n in sizes:
         run_steps = steps if quick else 30_000 // n  # the dump: 30 000 robot-steps, about 25 MB
-        bound, cold, tests, dump = bound_time(world, n, run_steps, rounds)
-        roll = rollout_time(world, n, run_steps, rounds)
+        bound, cold, roll, tests, dump = bound_time(world, n, run_steps, rounds)
         per = 1e9 / (n * run_steps)
         bound_ns, roll_ns = bound.wall * per, roll.wall * per
         rows.append({"case": f"rollout vs its ray-test bound, n={n}", "value": roll_ns, "unit": NS_UNIT,
