@@ -33,7 +33,7 @@ import numpy as np
 
 from sim import kernels, physics
 from sim.bodies import khepera
-from sim.bound import dump_ray_tests, replay
+from sim.bound import dump_ray_tests, replay, split, warm_time
 from sim.core import _BOX_FRACTIONS, _WHEEL_CHANNELS, BROADPHASE_EVERY, Batch
 from sim.policy import TablePolicy
 from sim.reference import ReferenceRobot
@@ -217,9 +217,9 @@ def _rollout_round(world, n: int, steps: int, warmup: int, clock: _Clock) -> Non
 
 def bound_time(world, n: int, steps: int, rounds: int, warmup: int = 20):
     """Dump the ray tests of the same rollout as :func:`rollout_time` (steps *warmup* ... *warmup*
-    + *steps* - 1) and return ``(warm, cold, roll, tests, dump)``: the time of one pass of
-    :func:`sim.bound.replay` over them with each chunk's data in cache (*warm*: three passes less
-    one, halved, each the best of *rounds*), the best time of one pass streamed from memory
+    + *steps* - 1) and return ``(warm, cold, roll, tests, dump)``: the best wall time of one pass
+    of :func:`sim.bound.replay` over them with each chunk's data in cache
+    (:func:`sim.bound.warm_time`), the best :class:`_Clock` of one pass streamed from memory
     (*cold*), :func:`rollout_time`'s clock (*roll*), and the number of tests a pass runs. The
     rounds of the bound and of the rollout take turns, so that both meet the same phases of a
     machine whose speed wanders.
@@ -231,16 +231,14 @@ def bound_time(world, n: int, steps: int, rounds: int, warmup: int = 20):
     policy = avoider_policy(n)
     batch.rollout_tables(policy, warmup)
     dump = dump_ray_tests(batch, policy, steps)
+    parts = split(dump)
     best_d, best_c = np.empty(dump.rays.shape[1]), np.empty(dump.rays.shape[1])
     tests = replay(dump, best_d, best_c)  # compile
-    cold, three, roll = _Clock(), _Clock(), _Clock()
+    warm, cold, roll = math.inf, _Clock(), _Clock()
     for _ in range(rounds):
         cold.time(lambda: replay(dump, best_d, best_c))
-        three.time(lambda: replay(dump, best_d, best_c, passes=3))
+        warm = min(warm, warm_time(parts))
         _rollout_round(world, n, steps, warmup, roll)
-    warm = _Clock()  # (a smoke run too short to tell the passes apart: a third of the three)
-    warm.wall = (three.wall - cold.wall) / 2 if three.wall > cold.wall else three.wall / 3
-    warm.cpu = (three.cpu - cold.cpu) / 2 if three.cpu > cold.cpu else three.cpu / 3
     return warm, cold, roll, tests, dump
 
 
@@ -334,12 +332,12 @@ def bound_rows(quick: bool = False) -> list[dict]:
         run_steps = steps if quick else 30_000 // n  # the dump: 30 000 robot-steps, about 25 MB
         bound, cold, roll, tests, dump = bound_time(world, n, run_steps, rounds)
         per = 1e9 / (n * run_steps)
-        bound_ns, roll_ns = bound.wall * per, roll.wall * per
+        bound_ns, roll_ns = bound * per, roll.wall * per
         rows.append({"case": f"rollout vs its ray-test bound, n={n}", "value": roll_ns, "unit": NS_UNIT,
                      "baseline": bound_ns, "baseline_name": "compiled loop of the rollout's ray tests",
                      "higher_is_better": False,
-                     "note": (f"rollout {roll_ns / bound_ns:.2f}x the bound; CPU {roll.cpu * per:.0f} vs "
-                              f"{bound.cpu * per:.0f} ns; {tests / dump.robot_steps:.1f} ray tests a robot-step; "
+                     "note": (f"rollout {roll_ns / bound_ns:.2f}x the bound; rollout CPU {roll.cpu * per:.0f} ns; "
+                              f"{tests / dump.robot_steps:.1f} ray tests a robot-step; "
                               f"the bound streamed from memory {cold.wall * per:.0f} ns; "
                               f"one thread; {_load()}")})
     n = sizes[-1]

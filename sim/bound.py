@@ -16,6 +16,7 @@ is; :mod:`sim.bench` reports the rollout's time as a multiple of it.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -175,11 +176,45 @@ def replay(dump: RayDump, best_d: np.ndarray | None = None, best_c: np.ndarray |
     """Run every ray test of *dump* in the bare compiled loop; return how many it ran (in one pass).
 
     The robot-steps go by in chunks of :data:`CHUNK`, each chunk *passes* times over before the
-    next: every pass after the first finds the chunk's data in cache (what
-    :func:`warm_pass_time` times). Each ray's nearest hit distance (inf for none) and incidence
+    next: every pass after the first finds the chunk's data in cache. Each ray's nearest hit distance (inf for none) and incidence
     cosine go into *best_d* and *best_c* ([R] each; fresh arrays when not given)."""
     R = dump.rays.shape[1]
     best_d = np.empty(R) if best_d is None else best_d
     best_c = np.empty(R) if best_c is None else best_c
     return int(_replay(dump.rays, dump.ray_start, dump.seg, dump.seg_start, dump.circ, dump.circ_start,
                        best_d, best_c, passes))
+
+
+def split(dump: RayDump, size: int = CHUNK) -> list[RayDump]:
+    """Return *dump* cut into dumps of *size* robot-steps (the last one shorter), each with its
+    own contiguous arrays: the pieces :func:`warm_time` replays."""
+    parts = []
+    for a in range(0, dump.robot_steps, size):
+        b = min(a + size, dump.robot_steps)
+        rs, ss, cs = dump.ray_start[a:b + 1], dump.seg_start[a:b + 1], dump.circ_start[a:b + 1]
+        parts.append(RayDump(np.ascontiguousarray(dump.rays[:, rs[0]:rs[-1]]), rs - rs[0],
+                             np.ascontiguousarray(dump.seg[ss[0]:ss[-1]]), ss - ss[0],
+                             np.ascontiguousarray(dump.circ[cs[0]:cs[-1]]), cs - cs[0]))
+    return parts
+
+
+def warm_time(parts: list[RayDump], passes: int = 4) -> float:
+    """Return the seconds of one pass over all of *parts* (:func:`split`) with each part's data
+    in cache: each part replayed once untimed, then *passes* times in one timed call, less the
+    time of the same call on no robot-steps (the call itself), the sum divided by *passes*."""
+    empty = RayDump(np.empty((4, 0)), np.zeros(1, np.int64), np.empty((0, 5)), np.zeros(1, np.int64),
+                    np.empty((0, 3)), np.zeros(1, np.int64))
+    call = math.inf
+    for _ in range(20):
+        t = time.perf_counter()
+        replay(empty, passes=passes)
+        call = min(call, time.perf_counter() - t)
+    total = 0.0
+    for part in parts:
+        best_d, best_c = np.empty(part.rays.shape[1]), np.empty(part.rays.shape[1])
+        replay(part, best_d, best_c)
+        t = time.perf_counter()
+        replay(part, best_d, best_c, passes=passes)
+        total += time.perf_counter() - t
+    net = total - call * len(parts)
+    return (net if net > 0 else total) / passes  # (a smoke run's few tests: the call kept in)

@@ -3,7 +3,7 @@
 import numpy as np
 
 from sim import bench
-from sim.bound import CHUNK, dump_ray_tests, replay
+from sim.bound import CHUNK, dump_ray_tests, replay, split, warm_time
 from sim.sensors import RAYS_PER_SENSOR
 
 
@@ -50,6 +50,15 @@ def test_warm_passes_repeat_each_chunk_to_the_same_bits():
     assert replay(dump, *once) == replay(dump, *thrice, passes=3) == dump.tests
     for a, b in zip(once, thrice):
         np.testing.assert_array_equal(a.view(np.int64), b.view(np.int64))
+    # the pieces the warm bound replays hold the same tests, in order, to the same bits
+    parts = split(dump, 50)
+    assert [p.robot_steps for p in parts] == [50] * (dump.robot_steps // 50) + [dump.robot_steps % 50]
+    pieces = [(np.empty(p.rays.shape[1]), np.empty(p.rays.shape[1])) for p in parts]
+    assert sum(replay(p, *out) for p, out in zip(parts, pieces)) == dump.tests
+    for k in range(2):
+        whole = np.concatenate([out[k] for out in pieces])
+        np.testing.assert_array_equal(whole.view(np.int64), once[k].view(np.int64))
+    assert warm_time(parts) > 0
 
 
 def test_bound_and_scaling_rows_exist_and_are_positive():
