@@ -207,17 +207,15 @@ def broadphase(lo, hi, x, y, seg, seg_lo, seg_hi, circ, n_circ, reach, cand_seg,
         k = 0
         for j in range(seg_lo[i], seg_hi[i]):
             d = point_segment(px, py, seg[i, j, 0], seg[i, j, 1], seg[i, j, 2], seg[i, j, 3], seg[i, j, 4])[0]
-            if d <= lim:
-                cand_seg[i, k] = j
-                k += 1
+            cand_seg[i, k] = j  # written always, kept when within reach (k <= j - seg_lo: in bounds)
+            k += d <= lim
         n_cand_seg[i] = k
         k = 0
         for j in range(n_circ[i]):
             ex = px - circ[i, j, 0]
             ey = py - circ[i, j, 1]
-            if math.sqrt(ex * ex + ey * ey) - circ[i, j, 2] <= lim:
-                cand_circ[i, k] = j
-                k += 1
+            cand_circ[i, k] = j
+            k += math.sqrt(ex * ex + ey * ey) - circ[i, j, 2] <= lim
         n_cand_circ[i] = k
 
 
