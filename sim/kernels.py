@@ -277,6 +277,7 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
     q_wy = np.empty(mi)
     q_s = np.empty(mi)
     q_len = np.empty(mi)
+    keep = np.empty(cand_seg.shape[1], np.int64)  # the robot's segments within reach
     half = K // 2
     for i in range(lo, hi):
         px, py, r = x[i], y[i], radius[i]
@@ -295,32 +296,35 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
         # (the slack is far above the rounding of the square root and of d - r)
         far = fmax(lim, margin + r) * (1.0 + 1e-9) if (margin >= 0.0) & (r >= 0.0) else _INF
         far2 = far * far
+        # the candidates within reach (and not an edge seen from behind), listed without a branch
+        # per candidate (which changes as robots move, and no predictor learns)
+        ns = 0
         for k in range(n_cand_seg[i]):
             j = cand_seg[i, k]
             ax, ay, ux, uy, L = seg[i, j, 0], seg[i, j, 1], seg[i, j, 2], seg[i, j, 3], seg[i, j, 4]
-            one = seg[i, j, 5] != 0.0
-            # point_segment's distance, written out to test its square first
+            # point_segment's distance, written out to test its square too
             tt = (px - ax) * ux + (py - ay) * uy
             tt = fmin(fmax(tt, 0.0), L)
             ex = px - (ax + tt * ux)
             ey = py - (ay + tt * uy)
             e2 = ex * ex + ey * ey
-            if e2 > far2:
-                continue
             d = math.sqrt(e2)
-            if d - r <= margin:
-                close = True
-            if not d <= lim:
-                continue
-            if one and not ((px - ax) * uy - (py - ay) * ux >= -r * _SIDE):
-                continue
-            if not seen:
-                seen = True
-                c = math.cos(th[i])
-                s = math.sin(th[i])
-                for lane in range(K * mi):
-                    best_d[lane] = _INF
-                    best_c[lane] = 0.0
+            inside = e2 <= far2
+            close |= inside & (d - r <= margin)
+            facing = (seg[i, j, 5] == 0.0) | ((px - ax) * uy - (py - ay) * ux >= -r * _SIDE)
+            keep[ns] = j
+            ns += inside & (d <= lim) & facing
+        if ns > 0:
+            seen = True
+            c = math.cos(th[i])
+            s = math.sin(th[i])
+            for lane in range(K * mi):
+                best_d[lane] = _INF
+                best_c[lane] = 0.0
+        for k in range(ns):
+            j = keep[k]
+            ax, ay, ux, uy, L = seg[i, j, 0], seg[i, j, 1], seg[i, j, 2], seg[i, j, 3], seg[i, j, 4]
+            one = seg[i, j, 5] != 0.0
             rx = ax - px
             ry = ay - py
             bax = c * rx + s * ry
