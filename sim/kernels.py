@@ -278,6 +278,7 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
     q_s = np.empty(mi)
     q_len = np.empty(mi)
     keep = np.empty(cand_seg.shape[1], np.int64)  # the robot's segments within reach
+    keep_circ = np.empty(cand_circ.shape[1], np.int64)  # and its circles
     half = K // 2
     for i in range(lo, hi):
         px, py, r = x[i], y[i], radius[i]
@@ -373,6 +374,8 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
                     tie = tie if sd < _INF else bc
                     best_c[lane] = cs if sd < bd else fmax(bc, tie)
                     best_d[lane] = sd if sd < bd else bd
+        # the circles within reach, listed the same way
+        nc = 0
         for k in range(n_cand_circ[i]):
             j = cand_circ[i, k]
             cx, cy, cr = circ[i, j, 0], circ[i, j, 1], circ[i, j, 2]
@@ -380,20 +383,21 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
             ey = py - cy
             e2 = ex * ex + ey * ey
             reject = (far + cr) * (1.0 + 1e-9) if cr >= 0.0 else _INF
-            if e2 > reject * reject:
-                continue
             d = math.sqrt(e2) - cr
-            if d - r <= margin:
-                close = True
-            if not d <= lim:
-                continue
-            if not seen:
-                seen = True
-                c = math.cos(th[i])
-                s = math.sin(th[i])
-                for lane in range(K * mi):
-                    best_d[lane] = _INF
-                    best_c[lane] = 0.0
+            inside = e2 <= reject * reject
+            close |= inside & (d - r <= margin)
+            keep_circ[nc] = j
+            nc += inside & (d <= lim)
+        if nc > 0 and not seen:
+            seen = True
+            c = math.cos(th[i])
+            s = math.sin(th[i])
+            for lane in range(K * mi):
+                best_d[lane] = _INF
+                best_c[lane] = 0.0
+        for k in range(nc):
+            j = keep_circ[k]
+            cx, cy, cr = circ[i, j, 0], circ[i, j, 1], circ[i, j, 2]
             rx = cx - px
             ry = cy - py
             bcx = c * rx + s * ry
