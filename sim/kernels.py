@@ -315,7 +315,21 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
             facing = (seg[i, j, 5] == 0.0) | ((px - ax) * uy - (py - ay) * ux >= -r * _SIDE)
             keep[ns] = j
             ns += inside & (d <= lim) & facing
-        if ns > 0:
+        # the circles within reach, listed the same way
+        nc = 0
+        for k in range(n_cand_circ[i]):
+            j = cand_circ[i, k]
+            cx, cy, cr = circ[i, j, 0], circ[i, j, 1], circ[i, j, 2]
+            ex = px - cx
+            ey = py - cy
+            e2 = ex * ex + ey * ey
+            reject = (far + cr) * (1.0 + 1e-9) if cr >= 0.0 else _INF
+            d = math.sqrt(e2) - cr
+            inside = e2 <= reject * reject
+            close |= inside & (d - r <= margin)
+            keep_circ[nc] = j
+            nc += inside & (d <= lim)
+        if ns + nc > 0:
             seen = True
             c = math.cos(th[i])
             s = math.sin(th[i])
@@ -374,27 +388,6 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
                     tie = tie if sd < _INF else bc
                     best_c[lane] = cs if sd < bd else fmax(bc, tie)
                     best_d[lane] = sd if sd < bd else bd
-        # the circles within reach, listed the same way
-        nc = 0
-        for k in range(n_cand_circ[i]):
-            j = cand_circ[i, k]
-            cx, cy, cr = circ[i, j, 0], circ[i, j, 1], circ[i, j, 2]
-            ex = px - cx
-            ey = py - cy
-            e2 = ex * ex + ey * ey
-            reject = (far + cr) * (1.0 + 1e-9) if cr >= 0.0 else _INF
-            d = math.sqrt(e2) - cr
-            inside = e2 <= reject * reject
-            close |= inside & (d - r <= margin)
-            keep_circ[nc] = j
-            nc += inside & (d <= lim)
-        if nc > 0 and not seen:
-            seen = True
-            c = math.cos(th[i])
-            s = math.sin(th[i])
-            for lane in range(K * mi):
-                best_d[lane] = _INF
-                best_c[lane] = 0.0
         for k in range(nc):
             j = keep_circ[k]
             cx, cy, cr = circ[i, j, 0], circ[i, j, 1], circ[i, j, 2]
