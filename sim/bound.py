@@ -110,8 +110,8 @@ def dump_ray_tests(batch: Batch, policy: TablePolicy, steps: int) -> RayDump:
                    np.ascontiguousarray(np.concatenate(circs).reshape(-1, 3)), starts(n_circs))
 
 
-#: robot-steps replayed together: their rays, surfaces and results (about 1.2 kB a robot-step
-#: here) stay in a 256 kB share of the core's level-2 cache between passes
+#: robot-steps of a piece of :func:`split`: their rays, surfaces and results (about 1.2 kB a
+#: robot-step here) stay in a 256 kB share of the core's level-2 cache between passes
 CHUNK = 200
 
 
@@ -124,50 +124,48 @@ def _replay(rays, ray_start, seg, seg_start, circ, circ_start, best_d, best_c, p
     ox, oy, dx, dy = np.empty(most), np.empty(most), np.empty(most), np.empty(most)
     bd, bc = np.empty(most), np.empty(most)
     tests = 0
-    steps = ray_start.size - 1
-    for c0 in range(0, steps, CHUNK):
-        for p in range(passes):
-            for k in range(c0, min(c0 + CHUNK, steps)):
-                r0 = ray_start[k]
-                nr = ray_start[k + 1] - r0
+    for p in range(passes):
+        for k in range(ray_start.size - 1):
+            r0 = ray_start[k]
+            nr = ray_start[k + 1] - r0
+            for r in range(nr):
+                ox[r] = rays[0, r0 + r]
+                oy[r] = rays[1, r0 + r]
+                dx[r] = rays[2, r0 + r]
+                dy[r] = rays[3, r0 + r]
+                bd[r] = math.inf
+                bc[r] = 0.0
+            for j in range(seg_start[k], seg_start[k + 1]):
+                ax, ay, ux, uy, L = seg[j, 0], seg[j, 1], seg[j, 2], seg[j, 3], seg[j, 4]
                 for r in range(nr):
-                    ox[r] = rays[0, r0 + r]
-                    oy[r] = rays[1, r0 + r]
-                    dx[r] = rays[2, r0 + r]
-                    dy[r] = rays[3, r0 + r]
-                    bd[r] = math.inf
-                    bc[r] = 0.0
-                for j in range(seg_start[k], seg_start[k + 1]):
-                    ax, ay, ux, uy, L = seg[j, 0], seg[j, 1], seg[j, 2], seg[j, 3], seg[j, 4]
-                    for r in range(nr):
-                        den = dx[r] * uy - dy[r] * ux
-                        inv = 1.0 / den
-                        wx = ax - ox[r]
-                        wy = ay - oy[r]
-                        sd = (wx * uy - wy * ux) * inv
-                        td = (wx * dy[r] - wy * dx[r]) * inv
-                        cs = abs(den)
-                        hit = (cs > _PARALLEL) & (sd >= 0.0) & (td >= 0.0) & (td <= L) & (sd < bd[r])
-                        bc[r] = cs if hit else bc[r]
-                        bd[r] = sd if hit else bd[r]
-                for j in range(circ_start[k], circ_start[k + 1]):
-                    cx, cy, cr = circ[j, 0], circ[j, 1], circ[j, 2]
-                    cr2 = cr * cr
-                    for r in range(nr):
-                        ex = ox[r] - cx
-                        ey = oy[r] - cy
-                        b = ex * dx[r] + ey * dy[r]
-                        disc = b * b - (ex * ex + ey * ey - cr2)
-                        root = math.sqrt(max(disc, 0.0))
-                        sd = -b - root
-                        hit = (disc >= 0.0) & (sd >= 0.0) & (sd < bd[r])
-                        bc[r] = root / cr if hit else bc[r]
-                        bd[r] = sd if hit else bd[r]
+                    den = dx[r] * uy - dy[r] * ux
+                    inv = 1.0 / den
+                    wx = ax - ox[r]
+                    wy = ay - oy[r]
+                    sd = (wx * uy - wy * ux) * inv
+                    td = (wx * dy[r] - wy * dx[r]) * inv
+                    cs = abs(den)
+                    hit = (cs > _PARALLEL) & (sd >= 0.0) & (td >= 0.0) & (td <= L) & (sd < bd[r])
+                    bc[r] = cs if hit else bc[r]
+                    bd[r] = sd if hit else bd[r]
+            for j in range(circ_start[k], circ_start[k + 1]):
+                cx, cy, cr = circ[j, 0], circ[j, 1], circ[j, 2]
+                cr2 = cr * cr
                 for r in range(nr):
-                    best_d[r0 + r] = bd[r]
-                    best_c[r0 + r] = bc[r]
-                if p == 0:
-                    tests += nr * (seg_start[k + 1] - seg_start[k] + circ_start[k + 1] - circ_start[k])
+                    ex = ox[r] - cx
+                    ey = oy[r] - cy
+                    b = ex * dx[r] + ey * dy[r]
+                    disc = b * b - (ex * ex + ey * ey - cr2)
+                    root = math.sqrt(max(disc, 0.0))
+                    sd = -b - root
+                    hit = (disc >= 0.0) & (sd >= 0.0) & (sd < bd[r])
+                    bc[r] = root / cr if hit else bc[r]
+                    bd[r] = sd if hit else bd[r]
+            for r in range(nr):
+                best_d[r0 + r] = bd[r]
+                best_c[r0 + r] = bc[r]
+            if p == 0:
+                tests += nr * (seg_start[k + 1] - seg_start[k] + circ_start[k + 1] - circ_start[k])
     return tests
 
 
@@ -175,9 +173,9 @@ def replay(dump: RayDump, best_d: np.ndarray | None = None, best_c: np.ndarray |
            passes: int = 1) -> int:
     """Run every ray test of *dump* in the bare compiled loop; return how many it ran (in one pass).
 
-    The robot-steps go by in chunks of :data:`CHUNK`, each chunk *passes* times over before the
-    next: every pass after the first finds the chunk's data in cache. Each ray's nearest hit distance (inf for none) and incidence
-    cosine go into *best_d* and *best_c* ([R] each; fresh arrays when not given)."""
+    The dump is gone through *passes* times over (on a piece of :func:`split`, every pass after
+    the first finds its data in cache). Each ray's nearest hit distance (inf for none) and
+    incidence cosine go into *best_d* and *best_c* ([R] each; fresh arrays when not given)."""
     R = dump.rays.shape[1]
     best_d = np.empty(R) if best_d is None else best_d
     best_c = np.empty(R) if best_c is None else best_c

@@ -42,7 +42,7 @@ def test_replay_hits_lie_on_the_dumped_surfaces():
         assert min(gaps) < 1e-9
 
 
-def test_warm_passes_repeat_each_chunk_to_the_same_bits():
+def test_repeated_passes_and_split_pieces_give_the_same_bits():
     n, steps = 6, CHUNK // 6 + 7  # more than one chunk, the last one short
     dump = dump_ray_tests(bench.avoider_batch("obstacle-avoidance", n), bench.avoider_policy(n), steps)
     R = dump.rays.shape[1]
