@@ -283,10 +283,9 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
     for i in range(lo, hi):
         px, py, r = x[i], y[i], radius[i]
         nq = n_ir[i]
-        # the heading's cosine and sine and the rays' nearest hits are set up for the first
-        # surface within reach; a robot with none reads 0 on every sensor (as its rays, all
+        # the heading's cosine and sine and the rays' nearest hits are set up once the lists show
+        # a surface within reach; a robot with none reads 0 on every sensor (as its rays, all
         # missing, would give)
-        seen = False
         c = 0.0
         s = 0.0
         close = False
@@ -329,8 +328,8 @@ def sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_can
             close |= inside & (d - r <= margin)
             keep_circ[nc] = j
             nc += inside & (d <= lim)
-        if ns + nc > 0:
-            seen = True
+        seen = ns + nc > 0
+        if seen:
             c = math.cos(th[i])
             s = math.sin(th[i])
             for lane in range(K * mi):
