@@ -8,6 +8,7 @@ missing toolchain can never pass silently.
 
 from __future__ import annotations
 
+import importlib
 import os
 import shutil
 import subprocess
@@ -21,6 +22,30 @@ def require_tool(name: str) -> str:
     if path:
         return path
     message = f"{name} is not installed"
+    if os.environ.get("CIRCUITC_REQUIRE_TOOLS") == "1":
+        pytest.fail(f"{message} (CIRCUITC_REQUIRE_TOOLS=1)")
+    pytest.skip(message)
+
+
+def require_module(name: str):
+    """Return the imported module *name*, or skip (fail in CI) when it cannot be imported: one
+    that comes with the system, not with pip (``tkinter``: Debian's ``python3-tk``)."""
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        message = f"the Python module {name} is not installed"
+    if os.environ.get("CIRCUITC_REQUIRE_TOOLS") == "1":
+        pytest.fail(f"{message} (CIRCUITC_REQUIRE_TOOLS=1)")
+    pytest.skip(message)
+
+
+def require_enki() -> None:
+    """Skip (fail in CI) when g++ or libenki-dev, which the Enki stage builds against, is missing."""
+    from circuitc.transfer import enki
+
+    if enki.enki_available():
+        return
+    message = f"{enki.ENKI_PACKAGE} or g++ is not installed"
     if os.environ.get("CIRCUITC_REQUIRE_TOOLS") == "1":
         pytest.fail(f"{message} (CIRCUITC_REQUIRE_TOOLS=1)")
     pytest.skip(message)

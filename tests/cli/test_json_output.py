@@ -65,7 +65,7 @@ def test_top_level_usage_errors_have_one_prefix(capsys, argv):
 
 
 def test_dask_cluster_without_workers_is_the_one_line_error_with_the_resume_command(tmp_path, capsys):
-    distributed = pytest.importorskip("distributed")
+    import distributed
     out = tmp_path / "run"
     with distributed.LocalCluster(n_workers=0, processes=False, dashboard_address=None) as cluster:
         error = _json_error(capsys, "evolve", "obstacle-avoidance", *SMALL, "--out", out, "--scheduler",
@@ -85,7 +85,7 @@ def test_lost_scheduler_is_the_one_line_error_and_the_checkpoint_is_kept(tmp_pat
     import threading
     import time
 
-    distributed = pytest.importorskip("distributed")
+    import distributed
     out = tmp_path / "run"
     cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
 

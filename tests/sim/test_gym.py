@@ -176,10 +176,10 @@ def test_human_mode_opens_a_window_where_a_display_exists(tmp_path):
     import subprocess
     import sys
 
-    from tests.toolchain import require_tool
+    from tests.toolchain import require_module, require_tool
 
     xvfb = require_tool("xvfb-run")
-    pytest.importorskip("tkinter")  # matplotlib's window backend
+    require_module("tkinter")  # matplotlib's window backend
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path), MPLBACKEND="TkAgg")
     done = subprocess.run([xvfb, "-a", sys.executable, "-c", HUMAN], capture_output=True, text=True, timeout=120,
                           env=env, cwd=tmp_path)
