@@ -25,12 +25,19 @@ from tests.toolchain import require_tool
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
-EVOLVE = ["--generations", "12", "--pop", "6", "--islands", "2", "--trials", "1", "--steps", "20", "--seed", "5",
+GENERATIONS = 60  # long enough that a kill at generation 20 at the latest, plus 0.3 s, lands mid-run
+EVOLVE = ["--generations", str(GENERATIONS), "--pop", "6", "--islands", "2", "--trials", "1", "--steps", "20", "--seed", "5",
           "--quiet"]
 RUN = ["--generations", "3", "--pop", "6", "--trials", "1", "--steps", "40", "--verify-trials", "2", "--seed", "2",
        "--quiet"]
-#: the random points of the kills (fixed, so a failure can be replayed)
-POINTS = random.Random(2026)
+STAGES = ("evolve", "circuit", "trajectory", "verify", "firmware")
+
+
+@pytest.fixture
+def points(request) -> random.Random:
+    """The random points of a test's kills: seeded by the test's own id, so a failure can be replayed
+    whatever else runs, in whatever order."""
+    return random.Random(f"2026 {request.node.nodeid}")
 
 
 def _env() -> dict:
@@ -44,15 +51,16 @@ def _generation(folder: Path) -> int:
         return 0
 
 
-def _interrupt(argv: list[str], cwd: Path, ready, sig: int) -> subprocess.CompletedProcess:
-    """Start ``circuitc ARGV``, send *sig* once ``ready()`` holds (plus a random instant), and wait."""
+def _interrupt(argv: list[str], cwd: Path, ready, sig: int, points: random.Random) -> subprocess.CompletedProcess:
+    """Start ``circuitc ARGV``, send *sig* once ``ready()`` holds (plus a random instant drawn from
+    *points*), and wait."""
     proc = subprocess.Popen([sys.executable, "-m", "circuitc", *argv], cwd=cwd, env=_env(), text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=default_sigint)
     deadline = time.monotonic() + 240
     while not ready() and proc.poll() is None:
         assert time.monotonic() < deadline, "the run never reached the point to interrupt"
         time.sleep(0.01)
-    time.sleep(POINTS.uniform(0.0, 0.3))
+    time.sleep(points.uniform(0.0, 0.3))
     if proc.poll() is None:
         proc.send_signal(sig)
     out, err = proc.communicate(timeout=240)
@@ -78,13 +86,15 @@ def whole_evolution(tmp_path_factory) -> Path:
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["SIGINT", "SIGKILL"])
-def test_evolve_interrupted_at_a_random_point_resumes_to_the_same_run(whole_evolution, tmp_path, sig):
+def test_evolve_interrupted_at_a_random_point_resumes_to_the_same_run(whole_evolution, tmp_path, sig, points):
     out = tmp_path / "oa"
-    stop_after = POINTS.randint(1, 10)
+    stop_after = points.randint(1, 20)
     done = _interrupt(["evolve", "obstacle-avoidance", "--out", "oa", *EVOLVE], tmp_path,
-                      lambda: _generation(out) >= stop_after, sig)
-    if sig == signal.SIGINT and done.returncode != 0:  # it may have finished first
-        assert done.returncode == 130, done.stderr
+                      lambda: _generation(out) >= stop_after, sig, points)
+    # it stopped mid-run: what follows tests a resume, not a rerun of a finished run
+    assert done.returncode == (130 if sig == signal.SIGINT else -signal.SIGKILL), done.stderr[-2000:]
+    assert 1 <= _generation(out) < GENERATIONS and not (out / "best.json").exists()
+    if sig == signal.SIGINT:
         lines = done.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("circuitc: error: interrupted; resume with: circuitc evolve")
         resume = lines[0].split("resume with: circuitc ", 1)[1].split()
@@ -97,29 +107,32 @@ def test_evolve_interrupted_at_a_random_point_resumes_to_the_same_run(whole_evol
     _no_temporaries(out)
 
 
-@pytest.mark.slow
-def test_run_killed_in_a_random_stage_resumes_to_the_same_files(tmp_path):
+@pytest.fixture(scope="module")
+def whole_run(tmp_path_factory) -> Path:
+    """The uninterrupted ``circuitc run`` the killed ones must end equal to."""
     require_tool("gcc")
-    whole = tmp_path / "whole"
-    whole.mkdir()
+    whole = tmp_path_factory.mktemp("whole-run")
     done = _circuitc(["run", "coevolve-obstacle-avoidance", "--out", "run", *RUN], whole)
     assert done.returncode == 0, done.stderr
-    stage = POINTS.choice(["evolve", "circuit", "trajectory", "verify", "firmware"])
-    cut = tmp_path / "cut"
-    cut.mkdir()
-    folder = cut / "run"
+    return whole / "run"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("stage", STAGES)
+def test_run_killed_in_each_stage_resumes_to_the_same_files(whole_run, tmp_path, stage, points):
+    folder = tmp_path / "run"
     if stage == "evolve":
         ready = lambda: _generation(folder / "evolve") >= 1  # noqa: E731
     else:
         ready = lambda: (folder / stage).is_dir()  # noqa: E731
-    _interrupt(["run", "coevolve-obstacle-avoidance", "--out", "run", *RUN], cut, ready, signal.SIGKILL)
-    again = _circuitc(["run", "coevolve-obstacle-avoidance", "--out", "run", *RUN, "--resume"], cut)
+    _interrupt(["run", "coevolve-obstacle-avoidance", "--out", "run", *RUN], tmp_path, ready, signal.SIGKILL, points)
+    again = _circuitc(["run", "coevolve-obstacle-avoidance", "--out", "run", *RUN, "--resume"], tmp_path)
     assert again.returncode == 0, (stage, again.stderr)
     for name in ("evolve/best.json", "evolve/log.csv", "circuit/circuit.v", "circuit/circuit.blif",
                  "firmware/host/circuit.c", "build/bom.csv", "build/model.ldr"):
-        assert (folder / name).read_bytes() == (whole / "run" / name).read_bytes(), (stage, name)
+        assert (folder / name).read_bytes() == (whole_run / name).read_bytes(), (stage, name)
     verify = json.loads((folder / "verify" / "verify.json").read_text())
-    assert verify == json.loads((whole / "run" / "verify" / "verify.json").read_text())
+    assert verify == json.loads((whole_run / "verify" / "verify.json").read_text())
     _no_temporaries(folder)
 
 
@@ -166,8 +179,8 @@ def test_a_damaged_best_json_is_one_line(tmp_path, capsys, content):
     ["compile", str(EXAMPLES / "paper-robot.json"), "-t", "host", "-o", "/proc/circuitc-fw"],
     ["export", str(EXAMPLES / "paper-robot.json"), "--format", "blif", "-o", "/proc/x.blif"],
     ["export", str(EXAMPLES / "paper-robot.json"), "--format", "blif", "-o", "/dev/full"],
-    ["build-sheet", str(EXAMPLES / "paper-robot.json"), "--kit", "nxt", "--multiplexer", "--no-resim", "-o",
-     "/proc/circuitc-sheet"],
+    ["build-sheet", str(EXAMPLES / "paper-robot.json"), "--kit", "nxt", "--multiplexer", "--no-resim",
+     "--no-pictures", "-o", "/proc/circuitc-sheet"],
 ], ids=["evolve", "compile", "export", "export-full", "build-sheet"])
 def test_unwritable_outputs_are_one_line(capsys, argv):
     _one_line(capsys, main(argv), "/")
@@ -296,11 +309,11 @@ def test_a_long_sim_or_verify_shows_progress_with_the_time_left(capsys, monkeypa
                                                                                     f"{total}/{total} (100%)")
 
 
-def test_run_interrupted_says_how_to_resume(tmp_path):
+def test_run_interrupted_says_how_to_resume(tmp_path, points):
     folder = tmp_path / "run"
     argv = ["run", "obstacle-avoidance", "--out", "run", "--generations", "30", "--pop", "6", "--islands", "1",
             "--trials", "1", "--steps", "20", "--quiet"]
-    done = _interrupt(argv, tmp_path, lambda: _generation(folder / "evolve") >= 1, signal.SIGINT)
+    done = _interrupt(argv, tmp_path, lambda: _generation(folder / "evolve") >= 1, signal.SIGINT, points)
     assert done.returncode == 130, done.stderr[-2000:]
     assert done.stderr.splitlines() == ["circuitc: error: interrupted; resume with: " + " ".join(["circuitc", *argv])
                                         + " --resume"]
