@@ -10,7 +10,7 @@ import pytest
 from circuitc.cli.main import main
 from circuitc.errors import CircuitcError
 from circuitc.pipeline import run as pipeline
-from tests.toolchain import chromium, require_tool
+from tests.toolchain import chromium, require_enki, require_tool
 
 #: the number of stages, as the run log counts them ("[2/N] circuit ...")
 N = len(pipeline.STAGES)
@@ -45,14 +45,23 @@ def test_every_stage_leaves_its_summary_and_files(run_dir):
             assert (run_dir / "firmware" / t["target"] / "circuit.c").exists()
     assert (run_dir / "build" / "sheet.html").exists() and (run_dir / "build" / "model.ldr").exists()
     assert (run_dir / "report.html").exists()
+
+
+def test_the_transfer_stage_ran_the_robot_in_enki(run_dir):
+    require_enki()  # (without it the stage says it was skipped: tests/cli/test_faults.py)
     transfer = json.loads((run_dir / "transfer" / "stage.json").read_text())
-    from circuitc.transfer.enki import enki_available
-    if enki_available():
-        assert transfer["trials"] == 2 and set(transfer["enki"]) >= {"bump_free", "mean_distance"}
-        assert (run_dir / "transfer" / "trajectories.png").exists()
-        assert json.loads((run_dir / "transfer" / "transfer.json").read_text())["enki"] == transfer["enki"]
-    else:
-        assert "libenki-dev" in transfer["skipped"]
+    assert transfer["trials"] == 2 and set(transfer["enki"]) >= {"bump_free", "mean_distance"}
+    assert (run_dir / "transfer" / "trajectories.png").exists()
+    assert json.loads((run_dir / "transfer" / "transfer.json").read_text())["enki"] == transfer["enki"]
+
+
+def test_the_transfer_stage_is_skipped_not_failed_without_enki(monkeypatch):
+    from circuitc.pipeline import stages
+
+    monkeypatch.setattr(stages, "enki_available", lambda: False)
+    summary = stages.stage_transfer(None)  # type: ignore[arg-type]  (it looks at nothing else)
+    assert summary == {"skipped": "libenki-dev or g++ is not installed",
+                       "line": "skipped: libenki-dev or g++ is not installed"}
 
 
 def test_report_in_chromium_shows_every_part(run_dir, tmp_path):
@@ -71,9 +80,10 @@ def test_report_in_chromium_shows_every_part(run_dir, tmp_path):
     assert len(re.findall(r"<tr>", firmware)) == 7 and "circuit.c" in firmware
     assert re.search(r'id="drawing"><svg', html) and 'href="build/sheet.html"' in html
     assert "proven equivalent" in html
-    transfer = re.search(r'<table id="transfer-table">(.*?)</table>', html, re.S)
-    assert transfer is None or len(re.findall(r"<tr>", transfer.group(1))) == 3
     assert 'id="transfer"' in html
+    require_enki()
+    transfer = re.search(r'<table id="transfer-table">(.*?)</table>', html, re.S)
+    assert transfer is not None and len(re.findall(r"<tr>", transfer.group(1))) == 3
 
 
 def test_report_screenshot_is_not_blank(run_dir, tmp_path):

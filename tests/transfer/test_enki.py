@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 
 import numpy as np
 import pytest
@@ -17,6 +16,7 @@ from circuitc.tasks.config import load_task
 from circuitc.transfer import enki, scenario
 from circuitc.transfer.compare import transfer
 from circuitc.tree.parser import parse
+from tests.toolchain import require_enki
 import dataclasses
 
 from sim.bodies import khepera
@@ -24,16 +24,6 @@ from sim.core import Batch
 from sim.world import load_world
 
 AVOIDER = "examples/evolved-obstacle-avoidance.json"
-
-
-def require_enki():
-    """Skip (fail in CI) when g++ or libenki-dev is missing."""
-    if enki.enki_available():
-        return
-    message = f"{enki.ENKI_PACKAGE} or g++ is not installed"
-    if os.environ.get("CIRCUITC_REQUIRE_TOOLS") == "1":
-        pytest.fail(f"{message} (CIRCUITC_REQUIRE_TOOLS=1)")
-    pytest.skip(message)
 
 
 @pytest.fixture(scope="module")
