@@ -30,6 +30,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+import pytest
 
 from tests.toolchain import require_tool
 
@@ -209,6 +210,7 @@ def _run(words: list[str], work: Path, env: dict, capsys) -> tuple[int, str, str
     return done.returncode, done.stdout, done.stderr
 
 
+@pytest.mark.slow  # about a minute: every command of the README and docs/ on a fresh checkout
 def test_every_documented_command_runs_as_written(tmp_path, capsys, monkeypatch):
     for tool in TOOLS:
         require_tool(tool)

@@ -58,6 +58,7 @@ def test_step_pictures_show_the_model_growing(sheet_dir):
         grey = np.asarray(Image.open(sheet_dir / "pictures" / f"step{k:02d}.png").convert("L"), dtype=int)
         drawn.append(int((abs(grey - grey[0, 0]) > 8).sum()))      # pixels of the model
     assert drawn[0] > 1000 and drawn[-1] > drawn[0]              # something drawn, more at the end
+    assert len(list((sheet_dir / "pictures").iterdir())) == 7 + 4  # the steps and four views
 
 
 def test_chromium_screenshot_is_not_blank(sheet_dir, tmp_path):

@@ -12,7 +12,6 @@ import pytest
 
 from circuitc.body import PAPER_BODY
 from circuitc.lego.ldraw import parse_type1
-from circuitc.lego.render import renderer
 from circuitc.lego.sheet import OUTPUT_FILES, make_sheet, write_sheet
 from circuitc.cli.main import main
 from circuitc.errors import CircuitcError
@@ -128,12 +127,10 @@ def test_cli_writes_every_file(tmp_path, capsys):
     kept = load_individual(out / "built-body.json")
     assert kept.extra["note"] == "kept" and kept.task == "coevolve-obstacle-avoidance"
     # again into the same folder: files replaced, nothing else left behind
-    assert main(["build-sheet", str(src), "--kit", "nxt", "-o", str(out), "--multiplexer"]) == 0
-    pictures = ["pictures"] if renderer() is not None else []
+    # (the pictures, LeoCAD's, are tested in tests/lego/test_chromium.py)
+    assert main(["build-sheet", str(src), "--kit", "nxt", "-o", str(out), "--multiplexer", "--no-pictures"]) == 0
     listed = sorted(p.name for p in out.iterdir() if not p.name.startswith(".circuitc."))
-    assert listed == sorted(list(OUTPUT_FILES) + pictures)
-    if pictures:
-        assert len(list((out / "pictures").iterdir())) == 7 + 4   # the steps and four views
+    assert listed == sorted(OUTPUT_FILES)
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".sheet.")]
 
 
