@@ -98,8 +98,6 @@ def test_mcnemar_exact_matches_the_binomial_tails(b, c, p):
 def test_paired_difference_counts_the_trials_only_one_body_got_through(evolved_failed, failed):
     d = paired_difference(sorted(evolved_failed), sorted(failed), 50)
     assert d["evolved_only"] == len(failed - evolved_failed) and d["this_only"] == len(evolved_failed - failed)
-    # the two success counts differ by exactly the difference of the discordant trials
-    assert (50 - len(evolved_failed)) - (50 - len(failed)) == d["evolved_only"] - d["this_only"]
     # a split of n discordant trials no more uneven than n/2 either way is as likely as can be
     assert 0.0 < d["p"] <= 1.0 and (d["p"] == 1.0) == (abs(d["evolved_only"] - d["this_only"]) <= 1)
 

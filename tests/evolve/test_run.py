@@ -137,7 +137,8 @@ def _cli(*args):
 
 
 def test_kill_and_resume_from_the_command_line(tmp_path):
-    opts = ["obstacle-avoidance", "--pop", "8", "--generations", "6", "--trials", "2", "--steps", "60",
+    # killed at generation 2 of 10: the eight left take far longer than the 20 ms between looks
+    opts = ["obstacle-avoidance", "--pop", "8", "--generations", "10", "--trials", "2", "--steps", "60",
             "--seed", "11", "--quiet"]
     full = _cli("evolve", *opts, "--out", tmp_path / "full")
     assert full.wait(timeout=300) == 0, full.stderr.read()
@@ -152,8 +153,7 @@ def test_kill_and_resume_from_the_command_line(tmp_path):
         time.sleep(0.02)
     cut.send_signal(signal.SIGKILL)
     cut.wait(timeout=60)
-    if (tmp_path / "cut" / "best.json").exists():
-        pytest.skip("the run finished before it could be killed")
+    assert not (tmp_path / "cut" / "best.json").exists(), "the run finished before it was killed"
     resumed = _cli("evolve", *opts, "--out", tmp_path / "cut", "--resume")
     assert resumed.wait(timeout=300) == 0, resumed.stderr.read()
     assert _files(tmp_path / "cut") == _files(tmp_path / "full")

@@ -37,7 +37,10 @@ def test_env_wheel_actions_and_default_seeds():
     env = RobotEnv(parametric_robot(1.0, 2.0, 12.0, 10.0, ir_positions=[0.0, 0.5]), "coevolve-obstacle-avoidance")
     a, _ = env.reset()
     b, _ = env.reset()
-    assert env.seed == 1
+    assert env.seed == 1  # without a seed, resets count up from 0
+    fresh = RobotEnv(parametric_robot(1.0, 2.0, 12.0, 10.0, ir_positions=[0.0, 0.5]), "coevolve-obstacle-avoidance")
+    assert np.array_equal(a, fresh.reset(seed=0)[0]) and np.array_equal(b, fresh.reset(seed=1)[0])
+    assert not np.array_equal(fresh.reset(seed=0)[1]["pose"], fresh.reset(seed=1)[1]["pose"])
     obs, reward, *_ = env.step([0.5, -0.5])
     assert obs.shape == (2,) and reward == 0.0
     with pytest.raises(RuntimeError):
