@@ -3,9 +3,10 @@
 :func:`dump_ray_tests` steps a batch under a table policy, exactly as the compiled rollout
 would (observe, policy, step: the same trajectory to the last bit), and writes down, for every
 robot-step, what the IR sensing had to test: each ray's origin and direction in the world
-frame, and the surfaces the broad phase gave that robot at that step (segments and circles,
-copied out as they stood). :func:`replay` then runs only those ray tests, every ray of a
-robot-step against every one of its surfaces, keeping each ray's nearest hit and its incidence
+frame, and the surfaces it cast them at (:func:`cast_at`: of the surfaces the broad phase gave
+that robot, those within its reach and not a closed shape's edge seen from behind; segments and
+circles, copied out as they stood). :func:`replay` then runs only those ray tests, every ray of
+a robot-step against every one of its surfaces, keeping each ray's nearest hit and its incidence
 cosine, in a loop laid out for the machine (flat arrays, one robot-step after another, the
 surface outer and the rays inner, branch-free). Its time per robot-step, with the data in
 cache as the rollout's are (a chunk of :data:`CHUNK` robot-steps replayed more than once: the
@@ -27,6 +28,7 @@ from sim.core import Batch
 from sim.policy import TablePolicy
 
 _PARALLEL = 1e-12  # as in sim.kernels: |den| at or below this, the ray runs parallel
+_SIDE = 1.0 + 1e-6  # as in sim.kernels: the back-face slack, in body radii
 
 
 @dataclass(frozen=True)
@@ -67,6 +69,29 @@ def _policy_step(batch: Batch, policy: TablePolicy, index: np.ndarray, value: np
                           P.gate_state, value, index)
 
 
+def cast_at(batch: Batch) -> tuple[np.ndarray, np.ndarray]:
+    """Return the masks ``[n, candidates]`` of the broad phase's segments and circles that
+    :func:`sim.kernels.sense_ir` casts its rays at in the batch's present state: those whose
+    distance from the robot's centre is at most its reach and, for a closed shape's edge, that
+    do not lie more than a body radius behind it (the same arithmetic, so the same choice)."""
+    px, py = batch.x[:, None], batch.y[:, None]
+    lim, r = batch.reach[:, None], batch.radius[:, None]
+    seg = np.take_along_axis(batch._seg, batch._cand_seg[:, :, None], axis=1)
+    ax, ay, ux, uy, L, one = (seg[:, :, c] for c in range(6))
+    t = np.minimum(np.maximum((px - ax) * ux + (py - ay) * uy, 0.0), L)
+    ex = px - (ax + t * ux)
+    ey = py - (ay + t * uy)
+    facing = (one == 0.0) | ((px - ax) * uy - (py - ay) * ux >= -r * _SIDE)
+    listed = np.arange(batch._cand_seg.shape[1])[None, :] < batch._n_cand_seg[:, None]
+    seg_mask = listed & (np.sqrt(ex * ex + ey * ey) <= lim) & facing
+    circ = np.take_along_axis(batch._circ, batch._cand_circ[:, :, None], axis=1)
+    ex = px - circ[:, :, 0]
+    ey = py - circ[:, :, 1]
+    listed = np.arange(batch._cand_circ.shape[1])[None, :] < batch._n_cand_circ[:, None]
+    circ_mask = listed & (np.sqrt(ex * ex + ey * ey) - circ[:, :, 2] <= lim)
+    return seg_mask, circ_mask
+
+
 def dump_ray_tests(batch: Batch, policy: TablePolicy, steps: int) -> RayDump:
     """Step *batch* *steps* control steps under *policy* (as :meth:`Batch.rollout_tables` does)
     and return the :class:`RayDump` of every robot-step's IR ray tests."""
@@ -92,14 +117,13 @@ def dump_ray_tests(batch: Batch, policy: TablePolicy, steps: int) -> RayDump:
         dy = s * batch._ray_x + c * batch._ray_y
         rays.append(np.stack([ox[ray_mask], oy[ray_mask], dx[ray_mask], dy[ray_mask]]))
         n_rays.append(ray_mask.sum(axis=1))
-        seg_mask = np.arange(batch._cand_seg.shape[1])[None, :] < batch._n_cand_seg[:, None]
+        seg_mask, circ_mask = cast_at(batch)
         rows = np.take_along_axis(batch._seg[:, :, :5], batch._cand_seg[:, :, None], axis=1)
         segs.append(rows[seg_mask])
-        n_segs.append(batch._n_cand_seg.copy())
-        circ_mask = np.arange(batch._cand_circ.shape[1])[None, :] < batch._n_cand_circ[:, None]
+        n_segs.append(seg_mask.sum(axis=1))
         rows = np.take_along_axis(batch._circ[:, :, :3], batch._cand_circ[:, :, None], axis=1)
         circs.append(rows[circ_mask])
-        n_circs.append(batch._n_cand_circ.copy())
+        n_circs.append(circ_mask.sum(axis=1))
         batch.step(index.copy())
 
     def starts(counts):

@@ -1,10 +1,33 @@
 """The simulator benchmark's bound: the ray tests dumped from a real rollout and replayed."""
 
+import math
+
 import numpy as np
 
 from sim import bench
 from sim.bound import CHUNK, dump_ray_tests, replay, split, warm_time
+from sim.reference import _point_segment
 from sim.sensors import RAYS_PER_SENSOR
+
+
+def _casts(batch, x, y) -> tuple[int, int]:
+    """The rollout's own count, worked out by the reference loop's distance: its rays times the
+    surfaces it casts them at (those within reach, not a closed shape's edge seen from behind),
+    and its rays times every surface the broad phase gave."""
+    cast = every = 0
+    for i in range(batch.n):
+        rays = RAYS_PER_SENSOR * int(batch.n_ir[i])
+        near = 0
+        for k in range(batch._n_cand_seg[i]):
+            ax, ay, ux, uy, L, one = batch._seg[i, batch._cand_seg[i, k]]
+            behind = one != 0.0 and (x[i] - ax) * uy - (y[i] - ay) * ux < -batch.radius[i] * (1.0 + 1e-6)
+            near += _point_segment(x[i], y[i], (ax, ay, ux, uy, L))[0] <= batch.reach[i] and not behind
+        for k in range(batch._n_cand_circ[i]):
+            cx, cy, cr = batch._circ[i, batch._cand_circ[i, k]]
+            near += math.hypot(x[i] - cx, y[i] - cy) - cr <= batch.reach[i]
+        cast += rays * near
+        every += rays * int(batch._n_cand_seg[i] + batch._n_cand_circ[i])
+    return cast, every
 
 
 def test_replay_runs_every_ray_test_the_rollout_casts():
@@ -12,12 +35,15 @@ def test_replay_runs_every_ray_test_the_rollout_casts():
     dumped, rolled = bench.avoider_batch("obstacle-avoidance", n), bench.avoider_batch("obstacle-avoidance", n)
     pd, pr = bench.avoider_policy(n), bench.avoider_policy(n)
     dump = dump_ray_tests(dumped, pd, steps)
-    cast = 0  # the rollout's own count: each step's rays times the surfaces its broad phase gave
+    cast = every = 0
     for _ in range(steps):
+        x, y = rolled.x.copy(), rolled.y.copy()  # where it senses; the step's broad phase runs first
         rolled.rollout_tables(pr, 1)
-        cast += int((RAYS_PER_SENSOR * rolled.n_ir * (rolled._n_cand_seg + rolled._n_cand_circ)).sum())
+        c, e = _casts(rolled, x, y)
+        cast, every = cast + c, every + e
     assert dump.robot_steps == n * steps
     assert replay(dump) == dump.tests == cast > 0
+    assert cast < every  # the surfaces out of reach are not cast at, and not replayed
     # the dump followed the rollout's trajectory exactly
     np.testing.assert_array_equal(np.c_[dumped.x, dumped.y, dumped.th], np.c_[rolled.x, rolled.y, rolled.th])
 
