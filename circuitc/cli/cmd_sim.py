@@ -63,6 +63,10 @@ def parse_body(text: str, option: str = "--body"):
         data = parse_json_text(path.read_text(encoding="utf-8"), text)
     except FileNotFoundError:
         raise CircuitcError(option, f"{text}: no such file (or give khepera, paper, or inline JSON)") from None
+    except UnicodeDecodeError:
+        raise CircuitcError(option, f"{text}: not UTF-8 text (give a JSON file, khepera, paper, or inline JSON)") from None
+    except OSError as err:
+        raise CircuitcError(option, f"{text}: cannot read: {err.strerror or err}") from None
     if isinstance(data, dict) and "body" in data:
         data = data["body"]
     return body_from_json(data, where=f"{text}: body")

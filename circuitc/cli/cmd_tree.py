@@ -124,7 +124,8 @@ def run_check(args) -> int:
         print(json.dumps(info))
         return 0
     print(f"{ctl.source}: ok ({info['kind']})")
-    print(f"  outputs      {info['outputs']} (motor table of {2 ** info['outputs']} commands)")
+    commands = 2 ** info["outputs"] if info["outputs"] <= 64 else f"2**{info['outputs']}"
+    print(f"  outputs      {info['outputs']} (motor table of {commands} commands)")
     print(f"  depth        {info['depth']}")
     print(f"  size         {info['size']} nodes: {info['comparators']} comparators, {info['gates']} gates, "
           f"{info['delays']} delays, {info['thresholds']} thresholds")

@@ -102,6 +102,8 @@ def load_table(spec: str, n_outputs: int) -> Table:
             text = path.read_text(encoding="utf-8")
         except OSError as err:
             raise CircuitcError(spec, f"cannot read the motor table: {err.strerror or err}") from None
+        except UnicodeDecodeError:
+            raise CircuitcError(spec, "cannot read the motor table: not UTF-8 text") from None
         where = spec
     try:
         value = json.loads(text, parse_float=str)

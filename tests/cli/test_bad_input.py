@@ -72,6 +72,9 @@ CASES = [
     (["evolve", "{mars_toml}", "--out", "{run}", *TINY], "mars.toml: test world: unknown world 'mars'"),
     (["experiment", "{nan_toml}", "--runs", "1", "--out", "{run}", *TINY], "arena[0]"),
     (["run", "{nan_toml}", "--out", "{run}", "--generations", "1"], "arena[0]"),
+    (["sim", BOX, "--trials", "1", "--steps", "5", "--body", "{binary_toml}"], "--body: "),
+    (["sim", BOX, "--trials", "1", "--steps", "5", "--body", "{dir}"], "cannot read"),
+    (["compile", BOX, "-t", "host", "-o", "{run}", "--motor-table", "{binary_toml}"], "not UTF-8 text"),
 ]
 
 
@@ -85,6 +88,13 @@ def test_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, argv, expect
     assert err.count("\n") == 1 and err.startswith("circuitc: error: "), err
     assert expected in err, err
     assert sorted(p.name for p in tmp_path.iterdir()) == before  # no run folder, no partial file
+
+
+def test_check_summarises_a_tree_of_very_many_outputs(tmp_path, capsys):
+    tree = tmp_path / "wide.txt"
+    tree.write_text("(PROG " + "(> IR0 0.5) " * 14300 + ")")  # 2**14300 has more digits than int() prints
+    assert main(["check", str(tree)]) == 0
+    assert "  outputs      14300 (motor table of 2**14300 commands)" in capsys.readouterr().out.splitlines()
 
 
 def test_deep_trees_print_as_json(tmp_path, capsys):
