@@ -19,6 +19,10 @@ from circuitc.lego.library import Ref, normal_name
 
 #: the comment that marks a part's role: ``0 // circuitc role KIND [key=value ...]``
 ROLE_PREFIX = "0 // circuitc role "
+#: submodels may nest this deep (a robot's model nests two or three)
+MAX_NESTING = 64
+#: no coordinate of a part lies farther than this from the model's origin, in LDU (400 m)
+MAX_COORDINATE = 1e6
 
 
 @dataclass(frozen=True)
@@ -76,8 +80,9 @@ def _parse_role(raw: str) -> tuple[str, tuple[tuple[str, str], ...]]:
 def parse_model(text: str, where: str = "model.ldr") -> list[PlacedPart]:
     """Return every library part of the model *text* placed in world coordinates.
 
-    Raises :class:`CircuitcError` naming *where* and the line for a malformed type-1 line or
-    a submodel that refers to itself.
+    Raises :class:`CircuitcError` naming *where* and the line for a malformed type-1 line (a
+    coordinate beyond :data:`MAX_COORDINATE`, a singular matrix), a submodel that refers to
+    itself, or submodels nested more than :data:`MAX_NESTING` deep.
     """
     sections = _sections(text)
     if not sections:
@@ -108,12 +113,20 @@ def parse_model(text: str, where: str = "model.ldr") -> list[PlacedPart]:
                     raise ValueError
             except (ValueError, IndexError):
                 raise CircuitcError(f"{where}:{number}", f"malformed type-1 line {raw.strip()[:60]!r}") from None
+            if max(abs(v) for v in vals[:3]) > MAX_COORDINATE:
+                raise CircuitcError(f"{where}:{number}", f"a coordinate beyond {MAX_COORDINATE:g} LDU (400 m) in "
+                                    f"{raw.strip()[:60]!r}")
+            if abs(np.linalg.det(np.array(vals[3:]).reshape(3, 3))) < 1e-9:
+                raise CircuitcError(f"{where}:{number}", f"a singular matrix (the part squashed flat) in "
+                                    f"{raw.strip()[:60]!r}")
             t = world @ Ref(colour, tuple(vals[:3]), tuple(vals[3:]), name).transform()  # type: ignore[arg-type]
             key = normal_name(name)
             this_role = role or inherited_role
             if key in by_name:
                 if key in stack:
                     raise CircuitcError(f"{where}:{number}", f"submodel {name!r} places itself")
+                if len(stack) > MAX_NESTING:
+                    raise CircuitcError(f"{where}:{number}", f"submodels nested more than {MAX_NESTING} deep")
                 place(by_name[key], t, stack + (key,), this_role)
             else:
                 r, attrs = this_role or ("", ())

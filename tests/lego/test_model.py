@@ -32,6 +32,28 @@ def test_a_submodel_that_places_itself_is_an_error():
         parse_model(text)
 
 
+@pytest.mark.parametrize("line, message", [
+    ("1 16 0 0 0 0 0 0 0 0 0 0 0 0 4459.dat", "a singular matrix"),
+    ("1 16 0 0 0 1 0 0 0 0 0 0 0 1 4459.dat", "a singular matrix"),  # a row of zeros: flattened
+    ("1 16 1e308 0 0 1 0 0 0 1 0 0 0 1 4459.dat", "a coordinate beyond"),
+])
+def test_a_part_that_cannot_be_placed_is_a_one_line_error(line, message):
+    with pytest.raises(CircuitcError, match=message) as err:
+        parse_model(line + "\n", "m.ldr")
+    assert err.value.where == "m.ldr:1"
+
+
+def test_a_mirrored_part_is_placed():
+    (part,) = parse_model("1 16 0 0 0 -1 0 0 0 1 0 0 0 1 4459.dat\n")
+    assert np.isclose(np.linalg.det(part.transform[:3, :3]), -1.0)
+
+
+def test_submodels_nested_too_deep_are_an_error_not_a_crash():
+    text = "".join(f"0 FILE s{i}.ldr\n1 16 0 0 0 1 0 0 0 1 0 0 0 1 s{i + 1}.ldr\n0 NOFILE\n" for i in range(3000))
+    with pytest.raises(CircuitcError, match="nested more than 64 deep"):
+        parse_model(text + "0 FILE s3000.ldr\n" + PIN + "\n0 NOFILE\n")
+
+
 @settings(max_examples=200, deadline=None)
 @given(st.lists(st.text(alphabet="0123456789 .-eE1abc/\\", max_size=40), max_size=6))
 def test_any_type1_line_parses_or_is_a_one_line_error(words):
