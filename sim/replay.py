@@ -139,12 +139,12 @@ def write_replay(replay: Replay, path, *, fps: float | None = None, size: tuple[
         return drawer.draw(replay.poses[t], replay.readings[t], box=box, caption=replay.caption(t),
                            trail=replay.poses[:t + 1, :2])
 
-    anim = animation.FuncAnimation(drawer.fig, frame, frames=range(replay.steps + 1), blit=False, repeat=False)
-
     def save(tmp: Path) -> None:
         # the writers pick the format from the name, so the frames go to a name that keeps the
-        # real extension, which then replaces the temporary file
+        # real extension, which then replaces the temporary file; the animation is made here, once
+        # the temporary file could be made (one made and never saved warns as it is dropped)
         staged = tmp.with_name(tmp.name.removesuffix(".tmp"))
+        anim = animation.FuncAnimation(drawer.fig, frame, frames=range(replay.steps + 1), blit=False, repeat=False)
         try:
             anim.save(str(staged), writer=writer, dpi=drawer.fig.dpi)
             os.replace(staged, tmp)

@@ -186,6 +186,16 @@ def test_unwritable_outputs_are_one_line(capsys, argv):
     _one_line(capsys, main(argv), "/")
 
 
+def test_an_unwritable_animation_is_one_line_and_warns_nothing(capsys, recwarn):
+    import gc
+
+    status = main(["sim", str(EXAMPLES / "paper-robot.json"), "--trials", "1", "--steps", "5", "--animate",
+                   "/proc/circuitc.gif"])
+    gc.collect()  # (an animation made and never saved warns when it is dropped)
+    _one_line(capsys, status, "/proc/circuitc.gif")
+    assert [str(w.message) for w in recwarn if "Animation" in str(w.message)] == []
+
+
 def test_a_full_standard_output_leaves_no_folder(tmp_path):
     with open("/dev/full", "w") as full:
         done = subprocess.run([sys.executable, "-m", "circuitc", "compile", str(EXAMPLES / "paper-robot.json"),
