@@ -22,6 +22,7 @@ from circuitc.codegen.ports import Mode, Port, PortRequest, Wire, assign, sensor
 from circuitc.codegen.render import render
 from circuitc.codegen.targets import Target
 from circuitc.errors import CircuitcError
+from circuitc.outputs import check_replaceable
 
 
 @dataclass(frozen=True)
@@ -192,10 +193,14 @@ def _template_context(ir: CircuitIR, target: Target, title: str, wires: Sequence
 
 
 def write_firmware(fw: Firmware, out_dir: str | Path) -> list[Path]:
-    """Write every file of *fw* into *out_dir* (created if needed), each atomically."""
+    """Write every file of *fw* into *out_dir* (created if needed), each atomically; return their
+    paths. Raises :class:`CircuitcError`, before writing any, when one of them cannot be replaced
+    (a folder, a link, a device of that name)."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise CircuitcError(str(out), "exists and is not a folder")
+    for name in fw.files:  # all checked first: none written if one cannot be replaced
+        check_replaceable(out / name)
     written = []
     for name in sorted(fw.files):
         path = out / name

@@ -263,6 +263,12 @@ def write_sheet(sheet: BuildSheet, out_dir: str | os.PathLike) -> list[Path]:
     target = Path(out_dir)
     if target.exists() and not target.is_dir():
         raise CircuitcError(str(target), "exists and is not a folder")
+    if target.is_dir():  # every file it will replace checked first: none replaced if one cannot be
+        for name in OUTPUT_FILES:
+            outputs.check_replaceable(target / name)
+        pictures = target / PICTURES
+        if pictures.is_symlink() or (pictures.exists() and not pictures.is_dir()):
+            raise CircuitcError(str(pictures), "is not a folder: circuitc replaces the pictures folder only")
     parent = target.parent if str(target.parent) else Path(".")
     try:
         parent.mkdir(parents=True, exist_ok=True)

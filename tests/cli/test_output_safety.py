@@ -147,6 +147,27 @@ def test_force_writes_into_a_foreign_folder_and_a_folder_of_the_same_command_is_
     _one_line_error(capsys, "circuitc compile")
 
 
+@pytest.mark.parametrize("argv, blocked", [
+    (["compile", PAPER, "-t", "host"], "main.c"),
+    (["build-sheet", str(ROOT / "examples" / "evolved-coevolve-obstacle-avoidance.json"), "--kit", "nxt",
+      "--no-pictures", "--no-resim"], "sheet.md"),
+], ids=["compile", "build-sheet"])
+def test_a_set_of_files_is_written_whole_or_not_at_all(tmp_path, capsys, argv, blocked):
+    out = tmp_path / "out"
+    assert main([*argv, "-o", str(out)]) == 0
+    made = sorted(p.name for p in out.iterdir() if not p.name.startswith(".circuitc."))  # (its own marks)
+    (out / blocked).unlink()
+    (out / blocked).mkdir()  # one file of the set cannot be replaced
+    for name in made:
+        if name != blocked:
+            (out / name).write_text("the last output\n")
+    capsys.readouterr()
+    assert main([*argv, "-o", str(out), "--force"]) == 2
+    _one_line_error(capsys, f"{blocked}: is a folder, not a regular file")
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".circuitc.")) == made
+    assert [n for n in made if n != blocked and (out / n).read_text() != "the last output\n"] == []
+
+
 def test_a_second_writer_is_refused(tmp_path, capsys):
     """A separate process holds the folder's lock; a command writing the same folder is refused."""
     folder = tmp_path / "run"
