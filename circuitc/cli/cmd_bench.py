@@ -8,13 +8,14 @@ import platform
 import sys
 
 from circuitc import bench
+from circuitc.cli import options
 from circuitc.errors import CircuitcError
 
 
 def register(subparsers) -> None:
     """Add the ``bench`` command to *subparsers*."""
     p = subparsers.add_parser("bench", help="measure speed against baselines run side by side")
-    p.add_argument("name", nargs="?", help=f"one of: {', '.join(bench.BENCHMARKS)} (default: all)")
+    p.add_argument("name", nargs="?", type=options.nonempty, help=f"one of: {', '.join(bench.BENCHMARKS)} (default: all)")
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
     p.add_argument("--quick", action="store_true", help="small problem sizes (a smoke run)")
     p.set_defaults(func=run)

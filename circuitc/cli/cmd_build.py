@@ -31,12 +31,12 @@ def register(subparsers) -> None:
     p.add_argument("--multiplexer", action="store_true",
                    help="allow a sensor port multiplexer (a named third-party part) when the brain reads more "
                         "sensors than the brick has ports")
-    p.add_argument("--task", help="task to re-simulate both bodies on (default: the individual's)")
+    p.add_argument("--task", type=options.nonempty, help="task to re-simulate both bodies on (default: the individual's)")
     p.add_argument("--trials", type=int, default=DEFAULT_TRIALS, metavar="N",
                    help=f"re-simulation trials on each body (default {DEFAULT_TRIALS})")
     p.add_argument("--seed", type=options.seed, metavar="S", help="re-simulation seed (default: the individual's, else 0)")
     p.add_argument("--no-resim", action="store_true", help="skip the re-simulation of the built body")
-    p.add_argument("--ldraw", metavar="DIR", help="LDraw parts library to design and check the model with "
+    p.add_argument("--ldraw", metavar="DIR", type=options.nonempty, help="LDraw parts library to design and check the model with "
                                                   "(default: $LDRAWDIR, else the subset beside the project)")
     p.add_argument("--no-pictures", action="store_true",
                    help="do not draw the build steps with LeoCAD (drawn when leocad and xvfb-run are installed)")
@@ -88,7 +88,7 @@ def register_check(subparsers) -> None:
                     "overlapping solids, the ground contact, footprint, wheel base and sensor bearings. Exit status "
                     "0 when the model passes, 1 when it has problems, 2 for bad input.")
     p.add_argument("model", help="LDraw model (.ldr or .mpd)")
-    p.add_argument("--ldraw", metavar="DIR", help="LDraw parts library (default: $LDRAWDIR)")
+    p.add_argument("--ldraw", metavar="DIR", type=options.nonempty, help="LDraw parts library (default: $LDRAWDIR)")
     p.set_defaults(func=run_build_check)
 
 

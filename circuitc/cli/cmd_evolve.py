@@ -53,7 +53,7 @@ def register(subparsers) -> None:
                     "parameters at a time and adds the paper's cases a-e, whose trajectories --out draws (Fig. 10); "
                     "the grid layout (or any of --sizes, --bases, --radii) runs every combination of levels.")
     p.add_argument("file", help="an individual .json with an evolved body")
-    p.add_argument("--task", help="the task (default: the individual's)")
+    p.add_argument("--task", type=options.nonempty, help="the task (default: the individual's)")
     p.add_argument("--trials", type=int, metavar="N", help="trials per body (default: the task's test.trials, 100)")
     p.add_argument("--steps", type=int, metavar="N", help="time steps per trial (default: the task's)")
     p.add_argument("--seed", type=options.seed, default=0, metavar="S", help="seed of the test trials (default: 0)")

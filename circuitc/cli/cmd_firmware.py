@@ -41,10 +41,10 @@ def register(subparsers) -> None:
                    help="the target SDK's root folder as unpacked (brickOS tree, nxtOSEK root, ev3dev-c root, built "
                         "libkhepera root, KOS folder), for checking main.c too; the include folders are derived from it")
     p.add_argument("--json", action="store_true", help="print a JSON report, with object sizes per section")
-    p.add_argument("--task", metavar="TASK",
+    p.add_argument("--task", metavar="TASK", type=options.nonempty,
                    help="the task whose motor table and control period to use (default: the individual's task, "
                         "else obstacle avoidance for its body)")
-    p.add_argument("--motor-table", metavar="JSON|FILE",
+    p.add_argument("--motor-table", metavar="JSON|FILE", type=options.nonempty,
                    help="normalized motor table: 2^K [left, right] rows in [-1, 1] (default: the task's)")
     p.add_argument("--period-ms", type=int, metavar="MS",
                    help="control period in milliseconds (default: the task's time step, else 100)")
@@ -64,8 +64,8 @@ def register(subparsers) -> None:
                     "and the compiled host C (built with gcc, loaded with ctypes), same seeds, and report whether "
                     "their motor-command sequences and trajectories are identical. Exit status 1 if not.")
     p.add_argument("file", help="tree file, individual .json, or - for standard input")
-    p.add_argument("--task", metavar="TASK", help="built-in task or task TOML (default: the individual's task, "
-                                                  "else obstacle avoidance for its body)")
+    p.add_argument("--task", metavar="TASK", type=options.nonempty,
+                   help="built-in task or task TOML (default: the individual's task, else obstacle avoidance for its body)")
     p.add_argument("--trials", type=int, default=5, metavar="N", help="trials per controller (default 5)")
     p.add_argument("--seed", type=options.seed, default=0, metavar="S", help="seed of the trials (default 0)")
     p.add_argument("--steps", type=int, metavar="T", help="steps per trial (default: the task's)")

@@ -30,10 +30,12 @@ def register(subparsers) -> None:
                     "for --trials trials of the task and print, per trial, the penalty, bumps, distance and "
                     "coverage. Trial j of seed S always starts from the same pose, in the same world and noise.")
     p.add_argument("file", help="tree file, individual .json, or - for standard input")
-    p.add_argument("--task", help=f"the task ({', '.join(builtin_tasks())}, or a TOML file; default: the individual's). "
-                                  "An individual's own motor_table, when it has one, replaces the task's")
-    p.add_argument("--body", help="the body: 'khepera', 'paper' (the paper's evolved body), an individual or body "
-                                  ".json file, or inline JSON {\"motor_time_constant\": ...} (default: the file's)")
+    p.add_argument("--task", type=options.nonempty,
+                   help=f"the task ({', '.join(builtin_tasks())}, or a TOML file; default: the individual's). "
+                        "An individual's own motor_table, when it has one, replaces the task's")
+    p.add_argument("--body", type=options.nonempty,
+                   help="the body: 'khepera', 'paper' (the paper's evolved body), an individual or body "
+                        ".json file, or inline JSON {\"motor_time_constant\": ...} (default: the file's)")
     p.add_argument("--trials", type=int, default=10, metavar="N", help="trials (default: 10)")
     p.add_argument("--steps", type=int, metavar="N", help="time steps per trial (default: the task's)")
     p.add_argument("--seed", type=options.seed, default=0, metavar="S", help="seed of the trials (default: 0)")

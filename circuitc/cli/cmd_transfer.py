@@ -20,7 +20,7 @@ def register(subparsers) -> None:
                     "simulators on the same starts.")
     p.add_argument("file", help="an individual .json (its task and body), or a tree file")
     p.add_argument("--sim", choices=("enki",), default="enki", help="the other simulator (default: enki)")
-    p.add_argument("--task", help="the task (default: the individual's)")
+    p.add_argument("--task", type=options.nonempty, help="the task (default: the individual's)")
     p.add_argument("--trials", type=int, default=100, metavar="N", help="trials (default: 100)")
     p.add_argument("--steps", type=int, metavar="N", help="steps per trial (default: the task's)")
     p.add_argument("--seed", type=options.seed, default=1, metavar="S", help="seed of the trials (default: 1)")

@@ -29,7 +29,7 @@ OPTION_OF = {
 def add_task_options(p, generations_help: str = "generations (default: the task's)") -> None:
     """Add TASK, --config, the evolution overrides, --seed, --workers / --scheduler and the shared flags to *p*."""
     p.add_argument("task", help=f"a built-in task ({', '.join(builtin_tasks())}) or a task TOML file")
-    p.add_argument("--config", metavar="F", help="a task TOML whose keys are laid over TASK's")
+    p.add_argument("--config", metavar="F", type=options.nonempty, help="a task TOML whose keys are laid over TASK's")
     p.add_argument("--islands", type=int, metavar="N", help="islands, a power of two (default: the task's, 2)")
     p.add_argument("--pop", type=int, metavar="N", help="individuals per island (default: the task's, 50)")
     p.add_argument("--generations", type=int, metavar="N", help=generations_help)

@@ -107,8 +107,15 @@ def replay_file(text: str) -> str:
     return output_file(text)
 
 
+def nonempty(text: str) -> str:
+    """An option's value that may not be empty (``--task ''`` would otherwise read as no --task)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("is empty")
+    return text
+
+
 def input_folder(text: str) -> str:
     """A folder that exists."""
-    if not Path(text).is_dir():
+    if not text.strip() or not Path(text).is_dir():
         raise argparse.ArgumentTypeError(f"{text!r} is not an existing folder")
     return text

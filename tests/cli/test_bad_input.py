@@ -75,6 +75,18 @@ CASES = [
     (["sim", BOX, "--trials", "1", "--steps", "5", "--body", "{binary_toml}"], "--body: "),
     (["sim", BOX, "--trials", "1", "--steps", "5", "--body", "{dir}"], "cannot read"),
     (["compile", BOX, "-t", "host", "-o", "{run}", "--motor-table", "{binary_toml}"], "not UTF-8 text"),
+    # an empty value is an error, not the option's default
+    (["check", ""], "file: the file name is empty"),
+    (["sim", BOX, "--task", "", "--trials", "1"], "argument --task: is empty"),
+    (["sim", BOX, "--body", "", "--trials", "1"], "argument --body: is empty"),
+    (["transfer", BOX, "--task", ""], "argument --task: is empty"),
+    (["verify", BOX, "--task", ""], "argument --task: is empty"),
+    (["compile", BOX, "-t", "host", "-o", "{run}", "--motor-table", ""], "argument --motor-table: is empty"),
+    (["compile", BOX, "-t", "nxt", "-o", "{run}", "--sdk", "", "--check"], "argument --sdk: '' is not an existing"),
+    (["build-check", "{brain}", "--ldraw", ""], "argument --ldraw: is empty"),
+    (["build-sheet", COEVOLVED, "--kit", "nxt", "-o", "{run}", "--task", ""], "argument --task: is empty"),
+    (["evolve", "obstacle-avoidance", "--config", "", "--out", "{run}", *TINY], "argument --config: is empty"),
+    (["bench", ""], "argument name: is empty"),
 ]
 
 
