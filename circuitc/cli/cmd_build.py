@@ -9,7 +9,8 @@ from circuitc.lego.model import read_model
 from circuitc.lego.render import renderer
 from circuitc.lego.resim import DEFAULT_TRIALS, run_resim
 from circuitc.lego.sheet import OUTPUT_FILES, make_sheet, plan_build, write_sheet
-from circuitc import outputs
+from circuitc.tasks.config import load_task
+from circuitc import bounds, outputs
 from circuitc.cli.inputs import load_controller
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
@@ -40,6 +41,7 @@ def register(subparsers) -> None:
                                                   "(default: $LDRAWDIR, else the subset beside the project)")
     p.add_argument("--no-pictures", action="store_true",
                    help="do not draw the build steps with LeoCAD (drawn when leocad and xvfb-run are installed)")
+    bounds.add_options(p)
     p.set_defaults(func=run_build_sheet)
     register_check(subparsers)
 
@@ -53,6 +55,11 @@ def run_build_sheet(args) -> int:
     if ctl.individual is None:
         raise CircuitcError(ctl.source, "a build sheet needs an individual file (brain and body), not a bare tree")
     options.positive_int(args.trials, "--trials")
+    name = args.task or ctl.individual.task
+    if not args.no_resim and name:  # (without a task run_resim says so)
+        steps = load_task(name).steps
+        bounds.check(bounds.estimate(2 * args.trials, steps, sizes=f"2 bodies x {args.trials} trials x {steps} steps"),
+                     "build-sheet", args.max_memory, args.max_hours)
     plan = plan_build(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer, ldraw=args.ldraw)
     resim = None
     if not args.no_resim:

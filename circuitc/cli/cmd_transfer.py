@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+from circuitc import bounds
 from circuitc.cli import options
 from circuitc.cli.inputs import load_controller
 from circuitc.transfer.compare import plot_transfer, transfer
@@ -29,6 +30,7 @@ def register(subparsers) -> None:
     p.add_argument("--plot", metavar="OUT.png", type=options.picture_file,
                    help="draw the first four trials in both simulators (PNG or SVG)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
+    bounds.add_options(p)
     p.set_defaults(func=run)
 
 
@@ -39,6 +41,11 @@ def run(args) -> int:
     options.positive_int(args.steps, "--steps")
     ctl = load_controller(args.file)
     task = ctl.task(args.task)
+    steps = args.steps or task.steps
+    # circuitc's trials and Enki's, every step kept for the comparison
+    bounds.check(bounds.estimate(args.trials, steps, batches=2, record=True,
+                                 sizes=f"{args.trials} trials x {steps} steps in each simulator"),
+                 "transfer", args.max_memory, args.max_hours)
     report = transfer(ctl.tree, ctl.body, task, source=ctl.source, trials=args.trials, seed=args.seed, steps=args.steps,
                       poses=bool(args.plot),
                       world=task.test_world if args.test else None)

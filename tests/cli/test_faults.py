@@ -216,7 +216,12 @@ def test_a_full_standard_output_leaves_no_folder(tmp_path):
     (["run", "obstacle-avoidance", "--out", "{tmp}/run", "--generations", "100000", "--steps", "100000"], "time limit"),
     (["sim", str(EXAMPLES / "evolved-obstacle-avoidance.json"), "--trials", "1000", "--max-memory", "0.1"],
      "memory limit of 102 MiB"),
-], ids=["sim-trials", "sim-steps", "verify", "coupling", "evolve", "experiment", "run", "max-memory"])
+    (["transfer", str(EXAMPLES / "evolved-coevolve-obstacle-avoidance.json"), "--trials", "100000000", "--steps", "5"],
+     "memory limit"),
+    (["build-sheet", str(EXAMPLES / "evolved-coevolve-obstacle-avoidance.json"), "--kit", "nxt", "--no-pictures",
+      "-o", "{tmp}/sheet", "--trials", "100000000"], "memory limit"),
+], ids=["sim-trials", "sim-steps", "verify", "coupling", "evolve", "experiment", "run", "max-memory", "transfer",
+        "build-sheet"])
 def test_oversized_requests_are_refused_with_the_estimate(tmp_path, capsys, argv, what):
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
     err = _one_line(capsys, main(argv), "this run needs about ", what, "ask for fewer")
