@@ -179,7 +179,7 @@ def _checked_state(data: dict, where: str) -> RunState:
                            f"{generation * islands}")
         hall = _checked_hall(data, generation, generations, islands, coevolve)
     except _Damaged as err:
-        raise CircuitcError(where, f"damaged checkpoint: {err}; {_what_to_do(where)}") from None
+        raise CircuitcError(where, f"damaged checkpoint: {err}; {what_to_do(where)}") from None
     return RunState(seed=seed, config=config, generation=generation, populations=populations, log=list(log),
                     hall=hall, evaluations=evaluations, done=done)
 
@@ -224,7 +224,9 @@ def _checked_hall(data: dict, generation: int, generations: int, islands: int, c
     return hall
 
 
-def _what_to_do(where: str) -> str:
+def what_to_do(where: str) -> str:
+    """Return what to do about the damaged checkpoint *where*: copy the one before over it, where
+    it is kept, else start again."""
     path = Path(where)
     previous = path.with_name(PREVIOUS)
     if path.name == NAME and previous.is_file():
@@ -261,10 +263,10 @@ def load(folder: str | Path, name: str = NAME) -> RunState:
     try:
         data = json.loads(raw.decode("utf-8"))
     except UnicodeDecodeError:
-        raise CircuitcError(str(path), f"damaged checkpoint: not UTF-8 text; {_what_to_do(str(path))}") from None
+        raise CircuitcError(str(path), f"damaged checkpoint: not UTF-8 text; {what_to_do(str(path))}") from None
     except json.JSONDecodeError as err:
         raise CircuitcError(str(path), f"damaged checkpoint: {err.msg} at line {err.lineno} column {err.colno}; "
-                                       f"{_what_to_do(str(path))}") from None
+                                       f"{what_to_do(str(path))}") from None
     except RecursionError:
-        raise CircuitcError(str(path), f"damaged checkpoint: nested too deeply; {_what_to_do(str(path))}") from None
+        raise CircuitcError(str(path), f"damaged checkpoint: nested too deeply; {what_to_do(str(path))}") from None
     return RunState.from_json(data, str(path))

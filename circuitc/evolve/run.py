@@ -44,7 +44,7 @@ import numpy as np
 from tqdm import tqdm
 
 from circuitc import atomic
-from circuitc.body import KHEPERA
+from circuitc.body import FIXED_BODIES, KHEPERA
 from circuitc.errors import CircuitcError
 from circuitc.evolve import caches, checkpoint as ckpt, ga, gp, islands, seeds
 from circuitc.evolve.checkpoint import Genome, HallEntry, RunState
@@ -55,6 +55,8 @@ from circuitc.individual import Individual, save_individual
 from circuitc.tasks.config import Task, task_from_dict
 from circuitc.tasks.tomlout import dumps
 from circuitc.tasks.worlds import check_worlds
+from circuitc.tree.ast import Prog
+from circuitc.tree.validate import EVOLVED_BODY_RULES, validate
 
 #: hall-of-fame entries evaluated again to choose best.json
 FINAL_CANDIDATES = 10
@@ -327,6 +329,7 @@ def _open_folder(folder: Path, task: Task, seed: int, resume: bool) -> RunState:
             raise CircuitcError("--resume", f"the run in {folder} was started with a different config ({key}); "
                                             "resume with the same task and options")
         task_from_dict(state.config, where=str(folder / ckpt.NAME))
+        _check_resumed(state, task, str(folder / ckpt.NAME))
         if state.done:
             state.done = False  # the best is chosen (again) below; nothing else is redone
         return state
@@ -337,6 +340,30 @@ def _open_folder(folder: Path, task: Task, seed: int, resume: bool) -> RunState:
     state = initial_state(task, seed)
     ckpt.save(state, folder)
     return state
+
+
+def _check_resumed(state: RunState, task: Task, where: str) -> None:
+    """Refuse (CircuitcError naming *where*) a checkpoint whose brains the task could not have
+    bred (a sensor its robot lacks, another number of outputs, deeper than its limit) or whose
+    log rows lack a figure: what the checkpoint's own checks cannot know without the task."""
+    rules = EVOLVED_BODY_RULES if task.coevolve else FIXED_BODIES[task.body].sensor_rules
+    genomes = [(f"populations[{i}][{j}]", g) for i, pop in enumerate(state.populations) for j, g in enumerate(pop)]
+    genomes += [(f"hall[{k}]", h.genome) for k, h in enumerate(state.hall)]
+    for key, genome in genomes:
+        brain = genome.brain
+        outputs = len(brain.outputs) if isinstance(brain, Prog) else 1
+        try:
+            if outputs != task.rules.outputs:
+                raise CircuitcError(f"{key}.brain", f"has {outputs} outputs, the task {task.rules.outputs}")
+            validate(brain, rules, where=f"{key}.brain", max_depth=task.rules.max_depth)
+        except CircuitcError as err:
+            raise CircuitcError(where, f"damaged checkpoint: {err.one_line()}; {ckpt.what_to_do(where)}") from None
+    for k, row in enumerate(state.log):
+        bad = [f for f in LOG_FIELDS if not isinstance(row.get(f), (int, float)) or isinstance(row.get(f), bool)
+               or row.get(f) != row.get(f)]
+        if bad:
+            raise CircuitcError(where, f"damaged checkpoint: log[{k}].{bad[0]} must be a number; "
+                                       f"{ckpt.what_to_do(where)}")
 
 
 def _first_difference(a, b, path: str = "") -> str:

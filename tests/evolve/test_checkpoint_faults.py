@@ -116,6 +116,27 @@ def test_each_field_is_checked(finished_runs, capsys, damage):
     _what_to_do(err)
 
 
+DEEP = "(PROG " + "(NOT " * 14 + "(> IR0 0.5)" + ")" * 14 + " (> IR1 0.5) (> IR2 0.5))"
+
+
+@pytest.mark.parametrize("kind, path, value, phrase", [
+    ("fixed", ("populations", 0, 1, "brain"), "(PROG (> IR9 0.5) (> IR0 0.5) (> IR0 0.5))", "IR9 does not exist"),
+    ("fixed", ("populations", 1, 0, "brain"), "(PROG (> IR1 0.5))", "has 1 outputs, the task 3"),
+    ("fixed", ("hall", 0, "brain"), DEEP, "tree depth 16 exceeds the limit of 13"),
+    ("coevolved", ("populations", 0, 0, "brain"), "(PROG (> IR0 0.5) (> IR1 0.5) (> IR2 0.5))",
+     "names a fixed sensor"),
+    ("fixed", ("log", 0, "best"), "x", "log[0].best must be a number"),
+    ("fixed", ("log", 1), {"generation": 0}, "log[1].island must be a number"),
+], ids=["sensor", "outputs", "depth", "fixed-on-evolved", "log-figure", "log-row"])
+def test_what_the_task_could_not_have_bred_is_refused(finished_runs, capsys, kind, path, value, phrase):
+    """Damage that parses but that the task rules out: checked against the task on resume, before
+    anything is written (the log, for one, was rewritten before the crash)."""
+    data = json.loads((finished_runs[kind] / ckpt.NAME).read_text())
+    err = _resume_is_refused(finished_runs[kind], kind, json.dumps(_replace(data, path, value)).encode(), capsys)
+    assert "damaged checkpoint" in err and phrase in err, err
+    _what_to_do(err)
+
+
 def test_a_population_of_the_wrong_size(finished_runs, capsys):
     data = json.loads((finished_runs["fixed"] / ckpt.NAME).read_text())
     data["populations"][1].pop()
