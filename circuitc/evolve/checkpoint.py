@@ -32,6 +32,9 @@ FORMAT = "circuitc.checkpoint/1"
 NAME = "checkpoint.json"
 #: the checkpoint before the current one
 PREVIOUS = "checkpoint.prev.json"
+#: the figures of a log row (one island, one generation), as log.csv has them
+LOG_FIELDS = ("generation", "island", "size", "best", "mean", "median", "worst", "best_tree_size",
+              "mean_tree_size", "best_depth", "unique", "migrated")
 
 
 @dataclass(frozen=True)
@@ -174,6 +177,9 @@ def _checked_state(data: dict, where: str) -> RunState:
         log = _list(data.get("log"), "log")
         if not all(isinstance(r, dict) for r in log):
             raise _Damaged("log must be a list of objects (one per island and generation)")
+        for k, row in enumerate(log):
+            for f in LOG_FIELDS:
+                _number(row.get(f), f"log[{k}].{f}")
         if len(log) != generation * islands:
             raise _Damaged(f"log has {len(log)} rows, but {generation} generations x {islands} islands need "
                            f"{generation * islands}")

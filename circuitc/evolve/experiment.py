@@ -37,7 +37,7 @@ from circuitc.evolve.checkpoint import Genome
 from circuitc.evolve.evaluate import evaluate_controllers
 from circuitc.evolve.executors import SerialExecutor
 from circuitc.evolve.plots import experiment_curve, per_generation
-from circuitc.evolve.run import evaluate_genomes, evolve, read_log
+from circuitc.evolve.run import evaluate_genomes, evolve
 from circuitc.individual import Individual, load_individual, save_individual
 from circuitc.tasks.config import Task
 from circuitc.tasks.worlds import check_worlds
@@ -67,15 +67,31 @@ def _fitness(ind: Individual) -> float:
 
 def _one_run(task: Task, folder: Path, seed: int, executor, progress: bool
              ) -> tuple[list[dict], Individual, float | None]:
-    """Run (or resume, or just read) one run; return its log, best individual and seconds."""
-    done = (folder / "best.json").exists() and (folder / ckpt.NAME).exists() and ckpt.load(folder).done
-    if done:
-        timing = folder / "run.json"
-        seconds = json.loads(timing.read_text())["seconds"] if timing.exists() else None
-        return read_log(folder / "log.csv"), load_individual(folder / "best.json"), seconds
-    resume = (folder / ckpt.NAME).exists()
+    """Run (or resume, or just read) one run; return its log, best individual and seconds.
+
+    A finished run is read from its checkpoint (whose log is checked, the same rows as its
+    log.csv), its best.json and run.json; raises :class:`CircuitcError` naming a damaged one.
+    """
+    state = ckpt.load(folder) if (folder / ckpt.NAME).exists() else None
+    if state is not None and state.done and (folder / "best.json").exists():
+        return state.log, load_individual(folder / "best.json"), _seconds(folder / "run.json")
+    resume = state is not None
     result = evolve(task, seed=seed, out=folder, executor=executor, resume=resume, progress=progress)
     return result.log, result.best, result.seconds
+
+
+def _seconds(timing: Path) -> float | None:
+    """The seconds a finished run took, from its run.json (None where there is none)."""
+    if not timing.exists():
+        return None
+    try:
+        seconds = json.loads(timing.read_text(encoding="utf-8"))["seconds"]
+    except (OSError, UnicodeDecodeError, ValueError, TypeError, KeyError, IndexError):
+        seconds = None
+    if not isinstance(seconds, (int, float)) or isinstance(seconds, bool) or not seconds >= 0:
+        raise CircuitcError(str(timing), "damaged run.json: no number of seconds in it; delete it (only the "
+                                         "experiment's timing is lost) or the whole run folder, and run again")
+    return float(seconds)
 
 
 def run_experiment(task: Task, runs: int, out: str | Path, seed: int = 0, executor=None, progress: bool = False,

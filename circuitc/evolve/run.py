@@ -61,8 +61,7 @@ from circuitc.tree.validate import EVOLVED_BODY_RULES, validate
 #: hall-of-fame entries evaluated again to choose best.json
 FINAL_CANDIDATES = 10
 
-LOG_FIELDS = ("generation", "island", "size", "best", "mean", "median", "worst", "best_tree_size",
-              "mean_tree_size", "best_depth", "unique", "migrated")
+LOG_FIELDS = ckpt.LOG_FIELDS
 
 
 @dataclass
@@ -344,8 +343,8 @@ def _open_folder(folder: Path, task: Task, seed: int, resume: bool) -> RunState:
 
 def _check_resumed(state: RunState, task: Task, where: str) -> None:
     """Refuse (CircuitcError naming *where*) a checkpoint whose brains the task could not have
-    bred (a sensor its robot lacks, another number of outputs, deeper than its limit) or whose
-    log rows lack a figure: what the checkpoint's own checks cannot know without the task."""
+    bred (a sensor its robot lacks, another number of outputs, deeper than its limit): what the
+    checkpoint's own checks cannot know without the task."""
     rules = EVOLVED_BODY_RULES if task.coevolve else FIXED_BODIES[task.body].sensor_rules
     genomes = [(f"populations[{i}][{j}]", g) for i, pop in enumerate(state.populations) for j, g in enumerate(pop)]
     genomes += [(f"hall[{k}]", h.genome) for k, h in enumerate(state.hall)]
@@ -358,12 +357,6 @@ def _check_resumed(state: RunState, task: Task, where: str) -> None:
             validate(brain, rules, where=f"{key}.brain", max_depth=task.rules.max_depth)
         except CircuitcError as err:
             raise CircuitcError(where, f"damaged checkpoint: {err.one_line()}; {ckpt.what_to_do(where)}") from None
-    for k, row in enumerate(state.log):
-        bad = [f for f in LOG_FIELDS if not isinstance(row.get(f), (int, float)) or isinstance(row.get(f), bool)
-               or row.get(f) != row.get(f)]
-        if bad:
-            raise CircuitcError(where, f"damaged checkpoint: log[{k}].{bad[0]} must be a number; "
-                                       f"{ckpt.what_to_do(where)}")
 
 
 def _first_difference(a, b, path: str = "") -> str:

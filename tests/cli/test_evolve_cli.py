@@ -131,6 +131,25 @@ def test_experiment_and_coupling(tmp_path, capsys):
     assert main(argv) == 0
     assert (out / "curves.csv").read_text() == curves
     capsys.readouterr()
+    # a finished run is read from its checkpoint: a damaged log.csv changes nothing
+    (out / "run-00" / "log.csv").write_text("garbage\n")
+    assert main(argv) == 0
+    assert (out / "curves.csv").read_text() == curves
+    capsys.readouterr()
+    # damage in what is read is one line, and nothing is written
+    timing = (out / "run-01" / "run.json").read_text()
+    for damaged in ("[", '{"seconds": "x"}', "[1]"):
+        (out / "run-01" / "run.json").write_text(damaged)
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "run-01/run.json: damaged run.json: no number of seconds" in err, err
+    (out / "run-01" / "run.json").write_text(timing)
+    checkpoint = json.loads((out / "run-00" / "checkpoint.json").read_text())
+    checkpoint["log"][0]["best"] = "abc"
+    (out / "run-00" / "checkpoint.json").write_text(json.dumps(checkpoint))
+    assert main(argv) == 2
+    assert "damaged checkpoint: log[0].best must be a number" in capsys.readouterr().err
+    assert (out / "curves.csv").read_text() == curves
 
     assert main(["coupling", str(out / "best.json"), "--trials", "3", "--steps", "30", "--sizes", "evolved,20",
                  "--bases", "evolved", "--radii", "1,evolved", "--out", str(tmp_path / "cp")]) == 0
