@@ -11,10 +11,11 @@ Stages, in order (each writes into its own folder of the run folder):
     report      report.html   everything above on one self-contained page
 
 A finished stage records its summary as ``<folder>/stage.json``, with the SHA-256 of every
-file it wrote. A stage that fails stops the run with the one-line error; what earlier stages
+file it wrote and of the summary itself. A stage that fails stops the run with the one-line error; what earlier stages
 wrote stays, and ``--resume`` carries on from the first unfinished stage (evolution itself
-resumes from its checkpoint). A finished stage is kept only when each of its recorded files is
-still there, unchanged and readable; otherwise it runs again, and so does every stage after it.
+resumes from its checkpoint). A finished stage is kept only when its summary and each of its
+recorded files are still there, unchanged and readable; otherwise it runs again, and so does
+every stage after it.
 """
 
 from __future__ import annotations
@@ -49,6 +50,15 @@ STAGES: list[tuple[str, str, Callable[[RunContext], dict]]] = [
 EXTRA_FILES = {"report": ("report.html",)}
 #: the key of stage.json that records the stage's files and their digests
 FILES_KEY = "stage_files"
+#: the key of stage.json that records the digest of the rest of it (the report reads it all)
+SUMMARY_KEY = "summary_sha256"
+
+
+def summary_digest(summary: dict) -> str:
+    """Return the SHA-256 of a stage summary as its stage.json holds it (keys sorted, without
+    :data:`SUMMARY_KEY`)."""
+    plain = json.loads(json.dumps({k: v for k, v in summary.items() if k != SUMMARY_KEY}, default=str))
+    return hashlib.sha256(json.dumps(plain, sort_keys=True).encode()).hexdigest()
 
 
 def _digest(path: Path) -> str:
@@ -75,11 +85,14 @@ def stage_files(out: Path, name: str, folder: str) -> dict[str, str]:
 def damaged_file(out: Path, summary: dict) -> str | None:
     """Return why a finished stage's files cannot be kept (``"PATH: missing"``), or None when all are sound.
 
-    Each file recorded in *summary* must be present, hash as recorded and, for JSON, parse.
+    The summary must hash as recorded, and each file recorded in it be present, hash as recorded
+    and, for JSON, parse.
     """
     files = summary.get(FILES_KEY) if isinstance(summary, dict) else None
     if not isinstance(files, dict):
         return "stage.json records no files"
+    if summary.get(SUMMARY_KEY) != summary_digest(summary):
+        return "stage.json: changed since the stage wrote it"
     for rel, digest in files.items():
         path = out / rel
         if not path.is_file():
@@ -150,6 +163,7 @@ def run_pipeline(ctx: RunContext, resume_hint: str = "") -> dict[str, dict]:
             raise CircuitcError(f"run: {name}", _without_stage_prefix(err.one_line(), name) + hint) from None
         (ctx.out / folder).mkdir(parents=True, exist_ok=True)
         summary = {**summary, FILES_KEY: stage_files(ctx.out, name, folder)}
+        summary[SUMMARY_KEY] = summary_digest(summary)
         ctx.summaries[name] = summary
         atomic.write_text(marker, json.dumps(summary, indent=2, default=str) + "\n")
         line = summary.get("line") if isinstance(summary, dict) else None

@@ -192,17 +192,31 @@ def test_resume_reruns_a_stage_whose_files_are_missing_changed_or_unreadable(run
     assert f"[3/{N}] trajectory: finished earlier, but trajectory/trajectory.png: changed since the stage wrote it" in log
     assert json.loads((out / "verify" / "verify.json").read_text())["identical"]
 
+    # a stage.json whose figures were changed is not trusted (the report reads them): it reruns
+    build = json.loads((out / "build" / "stage.json").read_text())
+    (out / "build" / "stage.json").write_text(json.dumps({**build, "deviations": "x"}))
+    assert main(["run", "coevolve-obstacle-avoidance", "--out", str(out), *TINY[:-1], "--resume"]) == 0
+    log = capsys.readouterr().err
+    assert f"[7/{N}] build: finished earlier, but stage.json: changed since the stage wrote it: running it again" in log
+    assert json.loads((out / "build" / "stage.json").read_text()) == build
+
 
 def test_a_damaged_stage_record_or_json_file_is_not_trusted(tmp_path):
     (tmp_path / "evolve").mkdir()
     (tmp_path / "evolve" / "best.json").write_text("{ half")
     import hashlib
 
+    def sealed(summary: dict) -> dict:
+        return {**summary, pipeline.SUMMARY_KEY: pipeline.summary_digest(summary)}
+
     digest = hashlib.sha256(b"{ half").hexdigest()
-    assert pipeline.damaged_file(tmp_path, {pipeline.FILES_KEY: {"evolve/best.json": digest}}).startswith(
+    assert pipeline.damaged_file(tmp_path, sealed({pipeline.FILES_KEY: {"evolve/best.json": digest}})).startswith(
         "evolve/best.json: unreadable")
     assert pipeline.damaged_file(tmp_path, {"line": "no record"}) == "stage.json records no files"
-    assert pipeline.damaged_file(tmp_path, {pipeline.FILES_KEY: {}}) is None
+    assert pipeline.damaged_file(tmp_path, sealed({pipeline.FILES_KEY: {}})) is None
+    changed = {**sealed({pipeline.FILES_KEY: {}, "line": "x"}), "line": "y"}
+    assert pipeline.damaged_file(tmp_path, changed) == "stage.json: changed since the stage wrote it"
+    assert pipeline.damaged_file(tmp_path, {pipeline.FILES_KEY: {}}) == "stage.json: changed since the stage wrote it"
 
 
 def test_report_gives_bearings_in_degrees_like_the_sheet_and_no_float_noise(run_dir):
