@@ -6,6 +6,7 @@ import shlex
 import sys
 from pathlib import Path
 
+from circuitc.errors import CircuitcError
 from circuitc import notices, outputs
 from circuitc.cli.evolving import (add_task_options, check_run_size, executor_from_args, load_task_from_args, print_json,
                                    progress_lines, show_progress)
@@ -36,6 +37,8 @@ def run(args) -> int:
     task = load_task_from_args(args)
     executor_from_args(args).close()  # check --workers / --scheduler before hours of work
     out = Path(args.out)
+    if args.resume and not out.exists():
+        raise CircuitcError("--resume", f"{out}: no run to resume (no such folder); leave out --resume to start one")
     folder = outputs.OutputFolder(out, "run", force=args.force, known=("evolve/stage.json", "evolve/checkpoint.json"))
     folder.check()
     notices.task_light_without_lights(task)

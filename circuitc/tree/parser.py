@@ -22,6 +22,7 @@ import re
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
+import stat
 import sys
 
 from circuitc.errors import CircuitcError
@@ -296,6 +297,8 @@ def read_text_file(path: str | Path) -> str:
         raise CircuitcError("file", "the file name is empty (give a file, or - for standard input)")
     p = Path(path)
     try:
+        if stat.S_ISCHR(p.stat().st_mode) or stat.S_ISBLK(p.stat().st_mode):  # /dev/zero would never end
+            raise CircuitcError(name, "is a device, not a file")
         data = p.read_bytes()
     except FileNotFoundError:
         raise CircuitcError(name, "no such file") from None

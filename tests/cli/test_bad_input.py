@@ -87,6 +87,8 @@ CASES = [
     (["build-sheet", COEVOLVED, "--kit", "nxt", "-o", "{run}", "--task", ""], "argument --task: is empty"),
     (["evolve", "obstacle-avoidance", "--config", "", "--out", "{run}", *TINY], "argument --config: is empty"),
     (["bench", ""], "argument name: is empty"),
+    (["check", "/dev/zero"], "/dev/zero: is a device, not a file"),
+    (["run", "obstacle-avoidance", "--out", "{run}", "--resume", "--generations", "1"], "no run to resume"),
 ]
 
 
