@@ -29,10 +29,18 @@ class ControllerInput:
         """Return the :class:`~circuitc.tasks.config.Task` to run this controller on: *name*
         (a task name or file), else the individual's own task, else *default*, set up for the
         individual's evolved settings; raises the one-line error when none names a task."""
-        name = name or (self.individual.task if self.individual is not None else None) or default
+        where = "--task" if name else None
+        if not name and self.individual is not None and self.individual.task:
+            name, where = self.individual.task, f"{self.source}: task"
+        name = name or default
         if name is None:
             raise CircuitcError("--task", "give the task to run (the file names none)")
-        task = load_task(name)
+        try:
+            task = load_task(name)
+        except CircuitcError as err:
+            if where is None or not err.where.startswith("task"):
+                raise
+            raise CircuitcError(where, err.one_line().removeprefix("task: ")) from None
         if self.individual is not None:
             task = task.for_individual(self.individual.extra, where=self.source)
         return task

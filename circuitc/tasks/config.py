@@ -499,7 +499,12 @@ def raw_config(source: str | Path, _seen: tuple[str, ...] = ()) -> tuple[dict, s
         if not isinstance(base, str) or not base:
             raise CircuitcError(f"{where}: base", "must name a built-in task or a task TOML file")
         base_source = base if not (base.endswith(".toml") or "/" in base) else str(path.parent / base)
-        base_cfg, _ = raw_config(base_source, _seen + (key,))
+        try:
+            base_cfg, _ = raw_config(base_source, _seen + (key,))
+        except CircuitcError as err:
+            if err.where != "task":  # an unknown built-in name: say which file names it
+                raise
+            raise CircuitcError(f"{where}: base", err.what) from None
         base_cfg.pop("base", None)
         data = merge(base_cfg, data)
         data.pop("base", None)

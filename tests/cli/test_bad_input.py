@@ -30,6 +30,7 @@ def _files(tmp: Path) -> dict[str, str]:
         "crowded.toml": 'base = "obstacle-avoidance"\nname = "x"\n[world.inline]\narena = [1.0, 1.0]\n'
                         '[[world.inline.obstacles]]\nshape = "circle"\ncenter = [0.5, 0.5]\nradius = 5.0\n',
         "mars.toml": 'base = "obstacle-avoidance"\nname = "x"\n[world]\ntest = "mars"\n',
+        "nobase.toml": 'base = "nope"\nname = "x"\n',
     }
     out = {}
     for name, text in made.items():
@@ -42,6 +43,8 @@ def _files(tmp: Path) -> dict[str, str]:
     out["bigfit"] = str(tmp / "bigfit.json")
     (tmp / "table.json").write_text(json.dumps({**ind, "motor_table": [[5, 5]] * 8}))
     out["table"] = str(tmp / "table.json")
+    (tmp / "notask.json").write_text(json.dumps({**ind, "task": "nope"}))
+    out["notask"] = str(tmp / "notask.json")
     out["dir"] = str(tmp)
     out["run"] = str(tmp / "run")
     return out
@@ -88,6 +91,10 @@ CASES = [
     (["evolve", "obstacle-avoidance", "--config", "", "--out", "{run}", *TINY], "argument --config: is empty"),
     (["bench", ""], "argument name: is empty"),
     (["check", "/dev/zero"], "/dev/zero: is a device, not a file"),
+    # an unknown task names where it was named
+    (["sim", "{notask}", "--trials", "1"], "notask.json: task: unknown task 'nope'"),
+    (["sim", BOX, "--trials", "1", "--task", "nope"], "--task: unknown task 'nope'"),
+    (["evolve", "{nobase_toml}", "--out", "{run}", *TINY], "nobase.toml: base: unknown task 'nope'"),
     (["run", "obstacle-avoidance", "--out", "{run}", "--resume", "--generations", "1"], "no run to resume"),
 ]
 
