@@ -10,7 +10,7 @@ from circuitc.lego.render import renderer
 from circuitc.lego.resim import DEFAULT_TRIALS, run_resim
 from circuitc.lego.sheet import OUTPUT_FILES, make_sheet, plan_build, write_sheet
 from circuitc.tasks.config import load_task
-from circuitc import bounds, outputs
+from circuitc import bounds, notices, outputs
 from circuitc.cli.inputs import load_controller
 from circuitc.errors import CircuitcError
 from circuitc.cli import options
@@ -57,7 +57,10 @@ def run_build_sheet(args) -> int:
     options.positive_int(args.trials, "--trials")
     name = args.task or ctl.individual.task
     if not args.no_resim and name:  # (without a task run_resim says so)
-        steps = load_task(name).steps
+        resim_task = load_task(name)
+        if args.task:
+            notices.other_task(ctl.individual, resim_task.name)
+        steps = resim_task.steps
         bounds.check(bounds.estimate(2 * args.trials, steps, sizes=f"2 bodies x {args.trials} trials x {steps} steps"),
                      "build-sheet", args.max_memory, args.max_hours)
     plan = plan_build(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer, ldraw=args.ldraw)

@@ -193,6 +193,8 @@ def run_coupling(args) -> int:
     if name is None:
         raise CircuitcError("--task", f"{args.file} names no task; give --task")
     task = load_task(name).for_individual(ind.extra, where=args.file)
+    if args.task:
+        notices.other_task(ind, task.name)
     if args.steps is not None:
         task = task.with_overrides(evaluation__steps=args.steps)
     trials = task.test_trials if args.trials is None else options.positive_int(args.trials, "--trials")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from circuitc import bounds
+from circuitc import bounds, notices
 from circuitc.cli import options
 from circuitc.cli.inputs import load_controller
 from circuitc.transfer.compare import plot_transfer, transfer
@@ -41,6 +41,8 @@ def run(args) -> int:
     options.positive_int(args.steps, "--steps")
     ctl = load_controller(args.file)
     task = ctl.task(args.task)
+    if args.task:
+        notices.other_task(ctl.individual, task.name)
     steps = args.steps or task.steps
     # circuitc's trials and Enki's, every step kept for the comparison
     bounds.check(bounds.estimate(args.trials, steps, batches=2, record=True,

@@ -229,6 +229,22 @@ def test_oversized_requests_are_refused_with_the_estimate(tmp_path, capsys, argv
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.parametrize("command", ["coupling", "build-sheet", "transfer"])
+def test_a_robot_run_on_another_task_is_warned_of(tmp_path, capsys, command):
+    if command == "transfer":
+        from tests.toolchain import require_enki
+
+        require_enki()
+    robot = str(EXAMPLES / "evolved-coevolve-obstacle-avoidance.json")
+    rest = {"coupling": ["--trials", "1", "--out", str(tmp_path / "cp")],
+            "build-sheet": ["--kit", "nxt", "--no-pictures", "-o", str(tmp_path / "sheet"), "--trials", "1"],
+            "transfer": ["--trials", "1"]}[command]
+    argv = ["--warnings-as-errors", command, robot, "--task", "coevolve-obstacle-avoidance-paper", *rest]
+    _one_line(capsys, main(argv), "--task: the robot was evolved for coevolve-obstacle-avoidance, not "
+                                  "coevolve-obstacle-avoidance-paper (a warning")
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_warnings_and_warnings_as_errors(tmp_path, capsys):
     light = tmp_path / "light.txt"
     light.write_text("(PROG (> LIGHT0 0.5) (> IR2 0.3))\n")
