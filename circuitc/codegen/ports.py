@@ -134,9 +134,9 @@ def parse_port_option(text: str) -> PortRequest:
     if "=" not in text:
         raise CircuitcError("--port", f"expected SENSOR=PORT or SENSOR=PORT:MODE (like \"IR 0.97=S2\"), got {text!r}")
     sensor, _, rest = text.rpartition("=")
-    port, _, mode = rest.partition(":")
+    port, colon, mode = rest.partition(":")
     sensor, port, mode_name = " ".join(sensor.split()), port.strip(), mode.strip() or None
-    if not sensor or not port:
+    if not sensor or not port or (colon and mode_name is None):
         raise CircuitcError("--port", f"expected SENSOR=PORT or SENSOR=PORT:MODE, got {text!r}")
     return PortRequest(sensor, port, mode_name)
 

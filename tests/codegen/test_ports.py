@@ -65,8 +65,10 @@ def test_pins_and_modes():
         wire("nxt", ["IR 0.1", "IR 0.5"], read=[0], requests=["IR 0.5=S1"])
     with pytest.raises(CircuitcError, match="given to two sensors"):
         wire("nxt", ["IR 0.1", "IR 0.5"], requests=["IR 0.1=S1", "IR 0.5=s1"])
-    with pytest.raises(CircuitcError, match="SENSOR=PORT"):
-        parse_port_option("IR3")
+    for text in ("IR3", "IR 0.9=S1:", "=S1", "IR 0.9="):
+        with pytest.raises(CircuitcError, match="SENSOR=PORT"):
+            parse_port_option(text)
+    assert parse_port_option("IR 0.9 = S1 : sonar").mode == "sonar"
 
 
 def test_light_sensors_only_where_wired():
