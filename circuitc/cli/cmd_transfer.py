@@ -43,7 +43,9 @@ def run(args) -> int:
     task = ctl.task(args.task)
     if args.task:
         notices.other_task(ctl.individual, task.name)
-    steps = args.steps or task.steps
+    if args.steps is not None:  # (checked as the task's own steps are: at most 100 000)
+        task = task.with_overrides(evaluation__steps=args.steps)
+    steps = task.steps
     # circuitc's trials and Enki's, every step kept for the comparison
     bounds.check(bounds.estimate(args.trials, steps, batches=2, record=True,
                                  sizes=f"{args.trials} trials x {steps} steps in each simulator"),

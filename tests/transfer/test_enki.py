@@ -136,6 +136,14 @@ def test_transfer_cli_json_and_plot(tmp_path, capsys):
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_transfer_steps_are_bounded_as_a_tasks_are(capsys):
+    require_enki()
+    argv = ["transfer", "examples/evolved-coevolve-obstacle-avoidance.json", "--trials", "1", "--steps", "100001"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "evaluation.steps: must be a whole number from 1 to 100000" in err, err
+
+
 def test_parametric_sensors_scale_the_khepera_response_to_their_range():
     from sim.bodies import parametric_robot
 
