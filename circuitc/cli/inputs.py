@@ -38,9 +38,9 @@ class ControllerInput:
         try:
             task = load_task(name)
         except CircuitcError as err:
-            if where is None or not err.where.startswith("task"):
+            if where is None or err.where != "task":  # (an unknown name: say who named it)
                 raise
-            raise CircuitcError(where, err.one_line().removeprefix("task: ")) from None
+            raise CircuitcError(where, err.what) from None
         if self.individual is not None:
             task = task.for_individual(self.individual.extra, where=self.source)
         return task
