@@ -56,6 +56,7 @@ def run_build_sheet(args) -> int:
         raise CircuitcError(ctl.source, "a build sheet needs an individual file (brain and body), not a bare tree")
     options.positive_int(args.trials, "--trials")
     name = args.task or ctl.individual.task
+    resim_task = None
     if not args.no_resim and name:  # (without a task run_resim says so)
         resim_task = load_task(name)
         if args.task:
@@ -66,7 +67,7 @@ def run_build_sheet(args) -> int:
     plan = plan_build(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer, ldraw=args.ldraw)
     resim = None
     if not args.no_resim:
-        resim = run_resim(ctl.individual, plan.built, task=args.task, trials=args.trials, seed=args.seed,
+        resim = run_resim(ctl.individual, plan.built, task=resim_task, trials=args.trials, seed=args.seed,
                           where=ctl.source)
     sheet = make_sheet(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer, resim=resim,
                        plan=plan, pictures=not args.no_pictures and renderer() is not None)
