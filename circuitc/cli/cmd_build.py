@@ -65,6 +65,8 @@ def run_build_sheet(args) -> int:
         bounds.check(bounds.estimate(2 * args.trials, steps, sizes=f"2 bodies x {args.trials} trials x {steps} steps"),
                      "build-sheet", args.max_memory, args.max_hours)
     plan = plan_build(ctl.individual, args.kit, source=ctl.source, multiplexer=args.multiplexer, ldraw=args.ldraw)
+    for w in plan.warnings:  # on stderr, before any work (an error with --warnings-as-errors)
+        notices.warn("build-sheet", w)
     resim = None
     if not args.no_resim:
         resim = run_resim(ctl.individual, plan.built, task=resim_task, trials=args.trials, seed=args.seed,
@@ -79,8 +81,6 @@ def run_build_sheet(args) -> int:
     print(f"{args.output}: {len(paths)} files for {plan.kit.name}: wheel {plan.wheel.lego_size or plan.wheel.id}, "
           f"{base}, {len(plan.sensors)} sensors"
           + (f" ({plan.multiplexers} multiplexer{'s' if plan.multiplexers > 1 else ''})" if plan.multiplexers else ""))
-    for w in plan.warnings:
-        print(f"  warning: {w}")
     if plan.model and not sheet.images:
         print(f"  note: build steps not drawn ({'--no-pictures' if args.no_pictures else 'needs leocad and xvfb-run'})")
     if resim is not None:

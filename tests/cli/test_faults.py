@@ -183,7 +183,10 @@ def test_a_damaged_best_json_is_one_line(tmp_path, capsys, content):
      "--no-pictures", "-o", "/proc/circuitc-sheet"],
 ], ids=["evolve", "compile", "export", "export-full", "build-sheet"])
 def test_unwritable_outputs_are_one_line(capsys, argv):
-    _one_line(capsys, main(argv), "/")
+    status = main(argv)
+    # (the build sheet warns of its body's deviations first, as it does before any sheet it writes)
+    lines = [line for line in capsys.readouterr().err.splitlines() if not line.startswith("circuitc: warning: ")]
+    assert status == 2 and len(lines) == 1 and lines[0].startswith("circuitc: error: ") and "/" in lines[0], lines
 
 
 def test_an_unwritable_animation_is_one_line_and_warns_nothing(capsys, recwarn):
