@@ -163,7 +163,9 @@ def test_a_set_of_files_is_written_whole_or_not_at_all(tmp_path, capsys, argv, b
             (out / name).write_text("the last output\n")
     capsys.readouterr()
     assert main([*argv, "-o", str(out), "--force"]) == 2
-    _one_line_error(capsys, f"{blocked}: is a folder, not a regular file")
+    # (the build sheet warns of its body's deviations before it writes, on lines of their own)
+    errors = [line for line in capsys.readouterr().err.splitlines() if not line.startswith("circuitc: warning: ")]
+    assert len(errors) == 1 and f"{blocked}: is a folder, not a regular file" in errors[0], errors
     assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".circuitc.")) == made
     assert [n for n in made if n != blocked and (out / n).read_text() != "the last output\n"] == []
 
