@@ -61,8 +61,6 @@ from circuitc.tree.validate import EVOLVED_BODY_RULES, validate
 #: hall-of-fame entries evaluated again to choose best.json
 FINAL_CANDIDATES = 10
 
-LOG_FIELDS = ckpt.LOG_FIELDS
-
 
 @dataclass
 class RunResult:
@@ -153,7 +151,7 @@ def evaluate_genomes(task: Task, executor, genomes: list[Genome], base: np.rando
 def log_csv(rows: list[dict]) -> str:
     """Return the log rows as CSV text (floats in repr form, so they read back exactly)."""
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=LOG_FIELDS, lineterminator="\n")
+    w = csv.DictWriter(buf, fieldnames=ckpt.LOG_FIELDS, lineterminator="\n")
     w.writeheader()
     for r in rows:
         w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})

@@ -11,9 +11,9 @@ Stages, in order (each writes into its own folder of the run folder):
     report      report.html   everything above on one self-contained page
 
 A finished stage records its summary as ``<folder>/stage.json``, with the SHA-256 of every
-file it wrote and of the summary itself. A stage that fails stops the run with the one-line error; what earlier stages
-wrote stays, and ``--resume`` carries on from the first unfinished stage (evolution itself
-resumes from its checkpoint). A finished stage is kept only when its summary and each of its
+file it wrote and of the summary itself. A stage that fails stops the run with the one-line
+error; what earlier stages wrote stays, and ``--resume`` carries on from the first unfinished
+stage (evolution itself resumes from its checkpoint). A finished stage is kept only when its summary and each of its
 recorded files are still there, unchanged and readable; otherwise it runs again, and so does
 every stage after it.
 """

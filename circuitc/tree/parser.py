@@ -297,7 +297,8 @@ def read_text_file(path: str | Path) -> str:
         raise CircuitcError("file", "the file name is empty (give a file, or - for standard input)")
     p = Path(path)
     try:
-        if stat.S_ISCHR(p.stat().st_mode) or stat.S_ISBLK(p.stat().st_mode):  # /dev/zero would never end
+        mode = p.stat().st_mode
+        if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):  # /dev/zero would never end
             raise CircuitcError(name, "is a device, not a file")
         data = p.read_bytes()
     except FileNotFoundError:
