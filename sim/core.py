@@ -37,6 +37,9 @@ DEFAULT_FRONT = (2, 3)
 #: the broad phase (which surfaces may be near which robot) is refreshed every this many steps,
 #: with its margins grown by the farthest a robot can move meanwhile, so it never misses a surface
 BROADPHASE_EVERY = 4
+#: robots a tile of the compiled rollout, at most: a tile runs all its steps before the next
+#: starts, so that its robots' arrays stay in the core's cache from step to step
+ROLLOUT_TILE = 256
 
 _FAR = 1.0e6  # where inert padding geometry lives
 _EPS = 1e-9
@@ -62,6 +65,20 @@ def _groups(items: Sequence[_T]) -> list[tuple[_T, np.ndarray]]:
             entry = at[id(item)] = (item, [])
         entry[1].append(i)
     return [(item, np.array(idx, dtype=np.intp)) for item, idx in at.values()]
+
+
+def rollout_tiles(n: int, threads: int) -> np.ndarray:
+    """Return the bounds [k + 1] of the compiled rollout's tiles of *n* robots for *threads*
+    threads: k tiles of at most :data:`ROLLOUT_TILE` robots (sizes differing by at most one),
+    k a multiple of the threads used, so that each thread gets as many tiles as the others.
+
+    Robots do not interact, so the tiling changes no robot's result, only how long it takes:
+    stepping all n robots at once streams their arrays from memory at every step once they
+    outgrow the cache (at n = 10 000 the rollout took 2.5 times as long a robot-step as at
+    n = 1 000 before it ran in tiles)."""
+    used = max(1, min(threads, n))
+    k = used * -(-n // (used * ROLLOUT_TILE))
+    return np.linspace(0, n, min(k, n) + 1).astype(np.int64)
 
 
 def segment_arrays(layouts: Sequence[Layout], groups=None):
@@ -597,8 +614,7 @@ class Batch:
         if self.table is None:
             raise ValueError("a table policy needs the batch's motor table")
         n = self.n
-        threads = numba.get_num_threads()
-        blocks = np.linspace(0, n, min(threads, n) + 1).astype(np.int64)
+        blocks = rollout_tiles(n, numba.get_num_threads())
         bad = np.full(len(blocks) - 1, -1, dtype=np.int64)
         cmd = np.empty((n, 2))
         n_terms, term_row, term_weight, term_complement = terms

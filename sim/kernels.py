@@ -15,8 +15,8 @@ bits, whatever SIMD code its numpy picked.
 
 Every stage loops over a range of robots ``lo ... hi - 1``: :class:`sim.core.Batch` calls each
 once per control step for all robots, and :func:`rollout_tables` runs whole trials of table
-policies (:mod:`sim.policy`) by calling the same stages, step after step, on one block of
-robots per thread.
+policies (:mod:`sim.policy`) by calling the same stages, step after step, on tiles of
+robots shared out among the threads.
 
 Geometry conventions: segments are ``(ax, ay, ux, uy, L, one_sided)`` rows (start point, unit
 direction, length, and 1.0 for an edge of a closed counter-clockwise shape, seen from outside
@@ -972,16 +972,17 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
                    iterations, bump_depth, motion, is_ir, n_virtual, front_idx, front_count, dt, max_turn, box_start,
                    grid, grid_n, visited, n_visited, rec, bump, touched, index, bad, n_terms, term_row, term_weight,
                    term_complement, v_row, sums):
-    """Run *steps* control steps of every robot under its table policy, a block of robots
-    ``blocks[b] ... blocks[b + 1] - 1`` per thread.
+    """Run *steps* control steps of every robot under its table policy, tile by tile: all steps
+    of the robots ``blocks[b] ... blocks[b + 1] - 1`` (:func:`sim.core.rollout_tiles`) before
+    the next tile's, the tiles shared out among the threads.
 
-    A step of a block is what :class:`sim.core.Batch` does with ``observe()``, the policy and
+    A step of a tile is what :class:`sim.core.Batch` does with ``observe()``, the policy and
     ``step()``, by the same stages in the same order: the broad phase when the step reaches
     *broadphase_until* (then every *broadphase_every* steps), the IR rays, the lights (when
     *any_light*), noise and quantisation, the policies (:func:`table_indices`), the motor
     table, the motors and contacts, and the records. Step s (absolute step ``step0 + s``)
     writes ``rec[s]`` [9, n] (rows :data:`RECORD_ROWS`), ``bump[s]``, ``touched[s]`` and
-    ``index[s]``. A block where an index falls outside a robot's motor table stops there,
+    ``index[s]``. A tile where an index falls outside a robot's motor table stops there,
     with ``bad[b]`` = that robot (else -1).
 
     With *sums* [n, 3] (0 rows: no sums), the arrays hold one step (``rec`` [1, 9, n] and so

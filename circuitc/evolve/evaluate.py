@@ -299,10 +299,11 @@ def _check_outputs(task: Task, controllers: list, n_commands: int) -> None:
 def _batch_order(n: int, trials: int, blocks: int) -> list[int]:
     """The robot row at each batch place. Robot r = controller r // trials, trial r % trials.
 
-    Evolution's whole-trial rollout splits the batch into one block of robots per thread: there
-    the batch holds the robots interleaved (controllers 0, B, 2B, ..., then 1, B + 1, ...), so
-    that every block gets a like share of the population; a robot's result does not depend on
-    its place in a batch.
+    Evolution's whole-trial rollout gives each thread one contiguous range of the batch (its
+    tiles, :func:`sim.core.rollout_tiles`): there the batch holds the robots interleaved
+    (controllers 0, B, 2B, ..., then 1, B + 1, ..., B the *blocks*, one a thread), so that every
+    thread gets a like share of the population; a robot's result does not depend on its place
+    in a batch.
     """
     return sorted(range(n * trials), key=lambda r: ((r // trials) % blocks, r))
 

@@ -4,9 +4,11 @@ last bit as stepping the batch one control step at a time, whatever the number o
 import numba
 import numpy as np
 import pytest
+from hypothesis import given, strategies as st
 
+import sim.core
 from sim import kernels
-from sim.core import Batch
+from sim.core import Batch, rollout_tiles
 from sim.policy import TablePolicy
 from tests.sim.test_sim_determinism import MIX
 
@@ -92,6 +94,32 @@ def test_rollout_does_not_depend_on_threads():
         numba.set_num_threads(before)
     for k in runs[0]:
         np.testing.assert_array_equal(runs[0][k], runs[1][k], err_msg=k)
+
+
+@given(st.integers(1, 20_000), st.integers(1, 64))
+def test_rollout_tiles_share_the_robots_out_evenly(n, threads):
+    bounds = rollout_tiles(n, threads)
+    sizes = np.diff(bounds)
+    assert bounds[0] == 0 and bounds[-1] == n
+    assert sizes.min() >= 1 and sizes.max() <= sim.core.ROLLOUT_TILE
+    assert sizes.max() - sizes.min() <= 1
+    # every thread in use gets as many tiles as the others (one robot a tile when n is small)
+    assert len(sizes) % min(threads, n) == 0 or len(sizes) == n
+
+
+@pytest.mark.parametrize("tile", [1, 3])
+def test_rollout_in_many_tiles_equals_stepping(monkeypatch, tile):
+    monkeypatch.setattr(sim.core, "ROLLOUT_TILE", tile)
+    assert len(rollout_tiles(len(MIX), numba.get_num_threads())) - 1 >= len(MIX) // tile
+    a, b = batch(), batch()
+    pa, pb = random_policy(a, 3), random_policy(b, 3)
+    a.step(np.zeros(a.n, np.int64))  # mid-run: each tile takes up the broad phase's schedule
+    b.step(np.zeros(b.n, np.int64))
+    got = a.rollout_tables(pa, 60)
+    want = step_by_step(b, pb, 60)
+    for k, v in got.items():
+        np.testing.assert_array_equal(v, want[k], err_msg=k)
+    np.testing.assert_array_equal(final_state(a), final_state(b))
 
 
 def test_index_outside_the_motor_table_is_an_error():
