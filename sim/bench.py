@@ -260,6 +260,7 @@ def stage_times(world, n: int, steps: int, warmup: int = 20) -> dict[str, float]
     bump = np.zeros(n, bool)
     touched = np.zeros(n, bool)
     rec = np.empty((len(kernels.RECORD_ROWS), n))
+    G = b._grids
     spent = dict.fromkeys(STAGES, 0.0)
     clock = time.process_time  # CPU time: the machine may be shared
 
@@ -267,7 +268,8 @@ def stage_times(world, n: int, steps: int, warmup: int = 20) -> dict[str, float]
         t0 = clock()
         if due:
             kernels.broadphase(0, hi, b.x, b.y, b._seg, b._seg_lo, b._seg_hi, b._circ, b._n_circ, b._broad_reach,
-                               b._cand_seg, b._n_cand_seg, b._cand_circ, b._n_cand_circ)
+                               b.nbox, G.grid_of, G.frame, G.shape, G.cell_base, G.seg_start, G.seg_rows,
+                               G.circ_start, G.circ_rows, b._cand_seg, b._n_cand_seg, b._cand_circ, b._n_cand_circ)
         kernels.sense_ir(0, hi, b.x, b.y, b.th, b._seg, b._cand_seg, b._n_cand_seg, b._circ, b._cand_circ,
                          b._n_cand_circ, b.radius, b.reach, b._near_margin, b.n_ir, b.ir_mount, b.ir_rays, b.ir_lut,
                          b.ir_weights, b._near, b._resp, table, nd, na, scale, bounds, b._mount_x, b._mount_y,

@@ -21,6 +21,7 @@ import numpy as np
 
 from sim import kernels, physics
 from sim.bodies import RobotSpec
+from sim.broadgrid import build_grids
 from sim.errors import SimConfigError
 from sim.geometry import rect_edges, segment_params
 from sim.lut import load_table
@@ -419,6 +420,8 @@ class Batch:
         # (margins: 2 D a step, the body's own motion plus push-outs no larger)
         self._broad_reach = (np.maximum(self.reach, self.radius + 2.0 * self.step_reach)
                              + 2.0 * BROADPHASE_EVERY * self.step_reach + _EPS)
+        self._grids = build_grids(self._seg, self._seg_hi, self._circ, self._n_circ, groups, self._broad_reach,
+                                  self.nbox)
 
     def _pack_motor_table(self, table):
         self.table = None
@@ -481,8 +484,11 @@ class Batch:
         Margins grow by the farthest a robot can move in that time (2 D a step: its own motion
         plus push-outs no larger), so the lists hold every surface that can matter.
         """
+        G = self._grids
         kernels.broadphase(0, self.n, self.x, self.y, self._seg, self._seg_lo, self._seg_hi, self._circ, self._n_circ,
-                           self._broad_reach, self._cand_seg, self._n_cand_seg, self._cand_circ, self._n_cand_circ)
+                           self._broad_reach, self.nbox, G.grid_of, G.frame, G.shape, G.cell_base, G.seg_start,
+                           G.seg_rows, G.circ_start, G.circ_rows, self._cand_seg, self._n_cand_seg, self._cand_circ,
+                           self._n_cand_circ)
         self._broadphase_until = self.steps + BROADPHASE_EVERY
 
     def virtual_readings(self) -> np.ndarray:
@@ -624,10 +630,12 @@ class Batch:
             self._virtual = np.empty((n, self.mv), dtype=np.int32)
         lut, nd, na, scale, bounds = self._lut_arguments()
         P = policy
+        G = self._grids
         kernels.rollout_tables(
             blocks, steps, self.steps, self._broadphase_until, BROADPHASE_EVERY, self._any_light,
             self.x, self.y, self.th, self.wl, self.wr, self._seg, self._seg_lo, self._seg_hi, self._circ,
-            self._n_circ, self._broad_reach, self._cand_seg, self._n_cand_seg, self._cand_circ, self._n_cand_circ,
+            self._n_circ, self._broad_reach, G.grid_of, G.frame, G.shape, G.cell_base, G.seg_start, G.seg_rows,
+            G.circ_start, G.circ_rows, self._cand_seg, self._n_cand_seg, self._cand_circ, self._n_cand_circ,
             self.radius, self.reach, self._near_margin, self.n_ir, self.ir_mount, self.ir_rays, self.ir_lut,
             self.ir_weights, self._near, self._resp, lut, nd, na, scale, bounds, self._mount_x, self._mount_y, self._mount_r2,
             self._ray_x, self._ray_y, self.ir_slot, self._values, self._light_on, self.n_light, self.light_body,

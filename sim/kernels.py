@@ -195,28 +195,65 @@ def lut_ir_array(values, nd, na, x, cos_incidence, angle_scale, out):
 # ----------------------------------------------------------------------------- broad phase
 
 @_jit
-def broadphase(lo, hi, x, y, seg, seg_lo, seg_hi, circ, n_circ, reach, cand_seg, n_cand_seg, cand_circ, n_cand_circ):
+def broadphase(lo, hi, x, y, seg, seg_lo, seg_hi, circ, n_circ, reach, nbox, grid_of, grid_frame, grid_shape,
+               cell_base, seg_start, seg_rows, circ_start, circ_rows, cand_seg, n_cand_seg, cand_circ, n_cand_circ):
     """List, per robot, the segments and circles whose distance from its centre is at most
     reach[i], in their row order: ``cand_seg[i, :n_cand_seg[i]]`` and the same for circles.
 
-    Robot i's segments are rows ``seg_lo[i] ... seg_hi[i] - 1`` of ``seg[i]``, its circles
-    rows ``0 ... n_circ[i] - 1`` of ``circ[i]``.
+    Robot i's segments are rows ``seg_lo[i] ... seg_hi[i] - 1`` of ``seg[i]``: the box's
+    (``seg_lo[i] ... nbox - 1``, moving) and the static ones; its circles rows
+    ``0 ... n_circ[i] - 1`` of ``circ[i]``. Where its layout has a grid
+    (:class:`sim.broadgrid.BroadGrids`: *grid_of*, *grid_frame*, ... *circ_rows*), static rows
+    are tested only where the grid lists them for the cell under the robot (off the grid, its
+    layout's off-grid cell); every row the grid leaves out lies beyond the reach, so the lists
+    are those of testing every row.
     """
     for i in range(lo, hi):
         px, py, lim = x[i], y[i], reach[i]
+        g = grid_of[i]
+        nx, ny = grid_shape[g, 0], grid_shape[g, 1]
         k = 0
-        for j in range(seg_lo[i], seg_hi[i]):
-            d = point_segment(px, py, seg[i, j, 0], seg[i, j, 1], seg[i, j, 2], seg[i, j, 3], seg[i, j, 4])[0]
-            cand_seg[i, k] = j  # written always, kept when within reach (k <= j - seg_lo: in bounds)
-            k += d <= lim
+        if nx == 0:  # a layout without a grid: every row, in order
+            for j in range(seg_lo[i], seg_hi[i]):
+                k = _list_segment(i, j, k, px, py, lim, seg, cand_seg)
+            n_cand_seg[i] = k
+            k = 0
+            for j in range(n_circ[i]):
+                k = _list_circle(i, j, k, px, py, lim, circ, cand_circ)
+            n_cand_circ[i] = k
+            continue
+        fx = (px - grid_frame[g, 0]) / grid_frame[g, 2]
+        fy = (py - grid_frame[g, 1]) / grid_frame[g, 2]
+        cell = cell_base[g] + nx * ny  # off the grid
+        if fx >= 0.0 and fx < nx and fy >= 0.0 and fy < ny:
+            cell = cell_base[g] + int(fy) * nx + int(fx)
+        for j in range(seg_lo[i], nbox):  # the box's rows first, then the cell's (all above nbox)
+            k = _list_segment(i, j, k, px, py, lim, seg, cand_seg)
+        for p in range(seg_start[cell], seg_start[cell + 1]):
+            k = _list_segment(i, seg_rows[p], k, px, py, lim, seg, cand_seg)
         n_cand_seg[i] = k
         k = 0
-        for j in range(n_circ[i]):
-            ex = px - circ[i, j, 0]
-            ey = py - circ[i, j, 1]
-            cand_circ[i, k] = j
-            k += math.sqrt(ex * ex + ey * ey) - circ[i, j, 2] <= lim
+        for p in range(circ_start[cell], circ_start[cell + 1]):
+            k = _list_circle(i, circ_rows[p], k, px, py, lim, circ, cand_circ)
         n_cand_circ[i] = k
+
+
+@_inline
+def _list_segment(i, j, k, px, py, lim, seg, cand_seg):
+    """Write segment row j at ``cand_seg[i, k]``; return k + 1 when it lies within *lim* of
+    (px, py), else k (the row is written always and kept so: no branch on the distance)."""
+    d = point_segment(px, py, seg[i, j, 0], seg[i, j, 1], seg[i, j, 2], seg[i, j, 3], seg[i, j, 4])[0]
+    cand_seg[i, k] = j
+    return k + (d <= lim)
+
+
+@_inline
+def _list_circle(i, j, k, px, py, lim, circ, cand_circ):
+    """Write circle row j at ``cand_circ[i, k]``; return k + 1 when it lies within *lim*, else k."""
+    ex = px - circ[i, j, 0]
+    ey = py - circ[i, j, 1]
+    cand_circ[i, k] = j
+    return k + (math.sqrt(ex * ex + ey * ey) - circ[i, j, 2] <= lim)
 
 
 # ----------------------------------------------------------------------------- IR sensing
@@ -960,7 +997,8 @@ def add_sums(lo, hi, rec, bump, n_terms, term_row, term_weight, term_complement,
 
 @njit(cache=True, nogil=True, parallel=True)
 def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any_light,
-                   x, y, th, wl, wr, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg, n_cand_seg,
+                   x, y, th, wl, wr, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, grid_of, grid_frame,
+                   grid_shape, cell_base, seg_start, seg_rows, circ_start, circ_rows, cand_seg, n_cand_seg,
                    cand_circ, n_cand_circ, radius, reach, near_margin, n_ir, mount, rays, is_lut, weights, near,
                    resp, lut, nd, na, angle_scale, cell_bound, mount_x, mount_y, mount_r2, ray_x, ray_y, ir_slot, values,
                    light_on, n_light, light_body, light_slot, lights, n_lights, keys, channels, level, floor, obs,
@@ -1000,7 +1038,8 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
             st = step0 + s
             k = 0 if summing else s  # where this step's records go
             if st >= until:
-                broadphase(lo, hi, x, y, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg, n_cand_seg,
+                broadphase(lo, hi, x, y, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, nbox, grid_of, grid_frame,
+                           grid_shape, cell_base, seg_start, seg_rows, circ_start, circ_rows, cand_seg, n_cand_seg,
                            cand_circ, n_cand_circ)
                 until = st + broadphase_every
             sense_ir(lo, hi, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, radius, reach,

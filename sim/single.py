@@ -51,6 +51,9 @@ _SLOTS = (
     ("ipar", "i", 1),  # own: LUT rows, LUT columns, box edges, contact iterations, any light
     ("fpar", "f", 1),  # own: (unused), LUT angle scale, noise level, bump depth, dt
     ("_near_margin", "f", 1), ("floor", "f", 2), ("wheel_gain", "f", 2),
+    # own: the broad phase's grid (sim.broadgrid.BroadGrids, in its order)
+    ("grid_of", "i", 1), ("grid_frame", "f", 2), ("grid_shape", "i", 2), ("cell_base", "i", 1),
+    ("seg_start", "i", 1), ("seg_rows", "i", 1), ("circ_start", "i", 1), ("circ_rows", "i", 1),
 )
 _DTYPES = {"f": np.float64, "i": np.int64, "b": np.bool_, "u": np.uint64, "o": np.int32}
 _K = {name: k for k, (name, _, _) in enumerate(_SLOTS)}
@@ -61,7 +64,8 @@ _K = {name: k for k, (name, _, _) in enumerate(_SLOTS)}
  VIRTUAL, TABLE, TABLE_LEN, CMD, INDEX, WHEEL_CHANNELS, MAX_WHEEL_SPEED, SUBSTEPS, H, LAG_END, LAG_MEAN,
  WHEEL_RADIUS, WHEEL_BASE, HAS_BOX, BCX, BCY, BCOS, BSIN, BHX, BHY, BOX_OFF, FRACTIONS, MOTION, FLAGS, IS_IR,
  N_VIRTUAL, FRONT_IDX, FRONT_COUNT, MAX_TURN, BOX_START, GRID, GRID_N, VISITED, N_VISITED, REC, CTL, IPAR,
- FPAR, NEAR_MARGIN, FLOOR, WHEEL_GAIN) = range(len(_SLOTS))
+ FPAR, NEAR_MARGIN, FLOOR, WHEEL_GAIN, GRID_OF, GRID_FRAME, GRID_SHAPE, CELL_BASE, SEG_START, SEG_ROWS, CIRC_START,
+ CIRC_ROWS) = range(len(_SLOTS))
 
 #: what :func:`step_one` returns: done, an index outside the motor table, a non-finite command
 OK, BAD_INDEX, NOT_FINITE = 0, -1, -2
@@ -139,14 +143,16 @@ def _o2(base, lay, k):
 
 # ----------------------------------------------------------------------------- the step
 @_jit
-def _observe(step, ctl, ipar, fpar, x, y, th, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg, n_cand_seg,
-             cand_circ, n_cand_circ, radius, reach, near_margin, n_ir, ir_mount, ir_rays, ir_lut, weights, near, resp,
+def _observe(A, lay, step, ctl, ipar, fpar, x, y, th, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg,
+             n_cand_seg, cand_circ, n_cand_circ, radius, reach, near_margin, n_ir, ir_mount, ir_rays, ir_lut, weights, near, resp,
              lut, bounds, mount_x, mount_y, mount_r2, ray_x, ray_y, ir_slot, values, light_on, n_light, light_body,
              light_slot, lights, n_lights, keys, channels, floor, obs, virtual):
     """Read the sensors at *step* (the broad phase first when it is due), as Batch.observe does."""
     if step >= ctl[1]:
-        kernels.broadphase(0, 1, x, y, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg, n_cand_seg,
-                           cand_circ, n_cand_circ)
+        kernels.broadphase(0, 1, x, y, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, ipar[2], _i1(A, lay, GRID_OF),
+                           _f2(A, lay, GRID_FRAME), _i2(A, lay, GRID_SHAPE), _i1(A, lay, CELL_BASE),
+                           _i1(A, lay, SEG_START), _i1(A, lay, SEG_ROWS), _i1(A, lay, CIRC_START),
+                           _i1(A, lay, CIRC_ROWS), cand_seg, n_cand_seg, cand_circ, n_cand_circ)
         ctl[1] = step + BROADPHASE_EVERY
     kernels.sense_ir(0, 1, x, y, th, seg, cand_seg, n_cand_seg, circ, cand_circ, n_cand_circ, radius, reach,
                      near_margin, n_ir, ir_mount, ir_rays, ir_lut, weights, near, resp, lut, ipar[0], ipar[1], fpar[1],
@@ -185,7 +191,7 @@ def step_one(buf, lay, left, right, index):
     floor = _f2(A, lay, FLOOR)
     step = ctl[0]
     if ctl[2] != step:
-        _observe(step, ctl, ipar, fpar, x, y, th, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg,
+        _observe(A, lay, step, ctl, ipar, fpar, x, y, th, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg,
                  n_cand_seg, cand_circ, n_cand_circ, radius, reach, near_margin, n_ir, ir_mount, ir_rays, ir_lut,
                  weights, near, resp, lut, bounds, mount_x, mount_y, mount_r2, ray_x, ray_y, ir_slot, values,
                  light_on, n_light, light_body, light_slot, lights, n_lights, keys, channels, floor, obs, virtual)
@@ -217,7 +223,7 @@ def step_one(buf, lay, left, right, index):
                     _f2(A, lay, BOX_START), has_box, x, y, _f2(A, lay, GRID), _i2(A, lay, GRID_N),
                     _b2(A, lay, VISITED), _i1(A, lay, N_VISITED), _f2(A, lay, REC))
     ctl[0] = step + 1
-    _observe(step + 1, ctl, ipar, fpar, x, y, th, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg,
+    _observe(A, lay, step + 1, ctl, ipar, fpar, x, y, th, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, cand_seg,
              n_cand_seg, cand_circ, n_cand_circ, radius, reach, near_margin, n_ir, ir_mount, ir_rays, ir_lut,
              weights, near, resp, lut, bounds, mount_x, mount_y, mount_r2, ray_x, ray_y, ir_slot, values,
              light_on, n_light, light_body, light_slot, lights, n_lights, keys, channels, floor, obs, virtual)
@@ -254,6 +260,9 @@ class SingleRobot:
             "ipar": np.array([nd, na, b.nbox, physics.CONTACT_ITERATIONS, int(b._any_light)], dtype=np.int64),
             "fpar": np.array([0.0, scale, b.noise, physics.BUMP_DEPTH, b.dt]),
         }
+        G = b._grids
+        own.update(grid_of=G.grid_of, grid_frame=G.frame, grid_shape=G.shape, cell_base=G.cell_base,
+                   seg_start=G.seg_start, seg_rows=G.seg_rows, circ_start=G.circ_start, circ_rows=G.circ_rows)
         arrays = []
         for name, code, ndim in _SLOTS:
             a = own[name] if name in own else getattr(b, name)
