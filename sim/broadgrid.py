@@ -2,7 +2,7 @@
 
 The broad phase (:func:`sim.kernels.broadphase`) lists, every few steps, the surfaces within a
 robot's broad reach. Testing every wall of a large world costs each robot time in proportion to
-the walls (256 walls: about 330 ns a robot-step on an AMD EPYC). Instead, each world layout of
+the walls (256 walls: 820-1500 ns a robot on an AMD EPYC, every 4 steps). Instead, each layout of
 a batch gets a grid of square cells, and each cell the rows of the static surfaces (walls,
 obstacle edges, circles; not the box, which moves) that can lie within the reach of a point in
 the cell. The broad phase then tests only the rows of the robot's cell, with the same test in
@@ -46,9 +46,9 @@ class BroadGrids:
     ``grid_of[i]`` is robot i's layout grid g; ``frame[g]`` its ``(x0, y0, cell)`` (the corner
     and the cell's width) and ``shape[g]`` its ``(nx, ny)``; its cells are
     ``cell_base[g] ... cell_base[g] + nx * ny - 1`` (cell ``(cx, cy)`` at ``cy * nx + cx``), and
-    cell ``cell_base[g] + nx * ny`` is the off-grid cell (see the module's text). Cell c's segment rows are
-    ``seg_rows[seg_start[c] ... seg_start[c + 1] - 1]`` (ascending), its circles the same in
-    ``circ_start`` and ``circ_rows``.
+    cell ``cell_base[g] + nx * ny`` is the off-grid cell (see the module's text). Cell c's
+    segment rows are ``seg_rows[seg_start[c] ... seg_start[c + 1] - 1]`` (ascending), its
+    circles the same in ``circ_start`` and ``circ_rows``.
     """
 
     grid_of: np.ndarray
@@ -87,8 +87,8 @@ def layout_grid(seg: np.ndarray, seg_rows: np.ndarray, circ: np.ndarray, reach: 
 
     *seg* [S, 5+] and *circ* [C, 3] are the layout's rows, *seg_rows* the static segment rows
     to grid, *reach* the largest broad reach of its robots. A layout of fewer than
-    :data:`GRID_MIN_SURFACES` static surfaces, or with an unusable reach, gets no grid: 0 x 0
-    cells and the (empty) off-grid cell.
+    :data:`GRID_MIN_SURFACES` static surfaces, with an unusable reach, or too large for float
+    arithmetic over its area, gets no grid: 0 x 0 cells and the (empty) off-grid cell.
     """
     seg_rows = np.asarray(seg_rows, dtype=np.int64)
     static = seg[seg_rows, :5]
@@ -97,14 +97,15 @@ def layout_grid(seg: np.ndarray, seg_rows: np.ndarray, circ: np.ndarray, reach: 
     no_grid = ((0.0, 0.0, 1.0), (0, 0), empty, empty)
     if len(static) + len(circ) < max(1, GRID_MIN_SURFACES) or not (math.isfinite(reach) and reach > 0.0):
         return no_grid
-    ends = np.concatenate([static[:, :2], static[:, :2] + static[:, 2:4] * static[:, 4:5]])
-    lo = np.concatenate([ends, circ[:, :2] - circ[:, 2:3]]).min(axis=0)
-    hi = np.concatenate([ends, circ[:, :2] + circ[:, 2:3]]).max(axis=0)
-    if not np.all(np.isfinite(lo) & np.isfinite(hi)):
+    with np.errstate(over="ignore", invalid="ignore"):  # too large for a grid: no grid, below
+        ends = np.concatenate([static[:, :2], static[:, :2] + static[:, 2:4] * static[:, 4:5]])
+        lo = np.concatenate([ends, circ[:, :2] - circ[:, 2:3]]).min(axis=0)
+        hi = np.concatenate([ends, circ[:, :2] + circ[:, 2:3]]).max(axis=0)
+        grow = reach * (1.0 + _SLACK) + _SLACK * (abs(lo).max() + abs(hi).max() + 1.0)
+        lo, hi = lo - grow, hi + grow
+        width, height = float(hi[0] - lo[0]), float(hi[1] - lo[1])
+    if not (np.all(np.isfinite(lo) & np.isfinite(hi)) and math.isfinite(width * height)):
         return no_grid
-    grow = reach * (1.0 + _SLACK) + _SLACK * (abs(lo).max() + abs(hi).max() + 1.0)
-    lo, hi = lo - grow, hi + grow
-    width, height = hi - lo
     max_cells = max(64, CELLS_PER_SURFACE * (len(static) + len(circ)))
     cell = max(MIN_CELL_OF_REACH * reach, math.sqrt(width * height / max_cells))
     nx, ny = max(1, math.ceil(width / cell)), max(1, math.ceil(height / cell))

@@ -92,3 +92,17 @@ def test_no_grid_for_a_small_layout():
     circ = np.zeros((0, 3))
     assert layout_grid(seg[1:], np.arange(GRID_MIN_SURFACES - 1), circ, 0.1)[1] == (0, 0)
     assert layout_grid(seg, np.arange(GRID_MIN_SURFACES), circ, 0.1)[1] != (0, 0)
+
+
+def test_no_grid_for_a_layout_too_large_for_its_area():
+    rng = np.random.default_rng(4)
+    seg, seg_lo, seg_hi, circ, n_circ = packed(rng, GRID_MIN_SURFACES, 0, 8)
+    seg[:, -2, :2] = (1e200, -1e200)  # one far wall: the area overflows
+    seg[:, -1, :2] = (1.7e308, 0.0)  # and one whose end point does
+    x, y = seg[:, NBOX, 0] + 0.01, seg[:, NBOX, 1]  # beside a wall
+    r = np.full(8, 0.2)
+    grids = build_grids(seg, seg_hi, circ, n_circ, [(None, np.arange(8))], r, NBOX)
+    assert grids.shape.tolist() == [[0, 0]]
+    got = lists(x, y, seg, seg_lo, seg_hi, circ, n_circ, r, grids)
+    assert got == every_row(x, y, seg, seg_lo, seg_hi, circ, n_circ, r)
+    assert all(NBOX in rows for rows in got[0])
