@@ -31,8 +31,8 @@ import numpy as np
 #: grid; 64 walls 171 against 35 ns; the obstacle arena's 15 surfaces the same either way, while
 #: its rollout ran about 2 % slower with the grid's code path
 GRID_MIN_SURFACES = 24
-#: at most this many cells a layout's grid holds per static surface (and at least 64 in all):
-#: finer cells would list fewer rows each, but the lists' memory grows with the cells
+#: a layout's grid holds at most max(64, this many times its static surfaces) cells: finer
+#: cells would list fewer rows each, but the lists' memory grows with the cells
 CELLS_PER_SURFACE = 4
 #: cells are at least this fraction of the layout's largest broad reach wide
 MIN_CELL_OF_REACH = 0.5
@@ -61,23 +61,28 @@ class BroadGrids:
     circ_rows: np.ndarray
 
 
-def _segment_distances(px: np.ndarray, py: np.ndarray, seg: np.ndarray) -> np.ndarray:
-    """Distances [points, segments] from points (px, py) to segment rows ``(ax, ay, ux, uy, L)``."""
-    ax, ay, ux, uy, L = (seg[:, k][None, :] for k in range(5))
-    t = np.clip((px[:, None] - ax) * ux + (py[:, None] - ay) * uy, 0.0, L)
-    return np.hypot(px[:, None] - (ax + t * ux), py[:, None] - (ay + t * uy))
+def _pairs(box_lo: np.ndarray, box_hi: np.ndarray, x0: float, y0: float, cell: float, nx: int,
+           ny: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every (item, cell) pair of the cells that items' boxes [k, 2] (corners *box_lo*,
+    *box_hi*) overlap on the grid: item indices, the cells' columns and rows."""
+    ix0 = np.clip(np.floor((box_lo[:, 0] - x0) / cell), 0, nx - 1).astype(np.int64)
+    ix1 = np.clip(np.floor((box_hi[:, 0] - x0) / cell), 0, nx - 1).astype(np.int64)
+    iy0 = np.clip(np.floor((box_lo[:, 1] - y0) / cell), 0, ny - 1).astype(np.int64)
+    iy1 = np.clip(np.floor((box_hi[:, 1] - y0) / cell), 0, ny - 1).astype(np.int64)
+    wide = ix1 - ix0 + 1
+    count = wide * (iy1 - iy0 + 1)
+    item = np.repeat(np.arange(len(count)), count)
+    local = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+    return item, ix0[item] + local % wide[item], iy0[item] + local // wide[item]
 
 
-def _circle_distances(px: np.ndarray, py: np.ndarray, circ: np.ndarray) -> np.ndarray:
-    """Distances [points, circles] from points to circle rows ``(cx, cy, r)`` (negative inside)."""
-    return np.hypot(px[:, None] - circ[:, 0][None, :], py[:, None] - circ[:, 1][None, :]) - circ[:, 2][None, :]
-
-
-def _cell_lists(near: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per cell (a row of the boolean matrix *near* [cells, items]) its count, and every cell's
-    *rows* that are near it, cell after cell, each cell's in ascending order."""
-    _, items = np.nonzero(near)  # row-major: by cell, then by item
-    return near.sum(axis=1), rows[items]
+def _cell_lists(item: np.ndarray, cell_id: np.ndarray, near: np.ndarray, rows: np.ndarray,
+                cells: int) -> tuple[np.ndarray, np.ndarray]:
+    """The count of each of *cells* cells and their rows, cell after cell, ascending in each:
+    of the (item, cell) pairs that are *near*, item i being row ``rows[i]``."""
+    item, cell_id = item[near], cell_id[near]
+    order = np.lexsort((item, cell_id))
+    return np.bincount(cell_id, minlength=cells), rows[item[order]]
 
 
 def layout_grid(seg: np.ndarray, seg_rows: np.ndarray, circ: np.ndarray, reach: float):
@@ -108,15 +113,27 @@ def layout_grid(seg: np.ndarray, seg_rows: np.ndarray, circ: np.ndarray, reach: 
         return no_grid
     max_cells = max(64, CELLS_PER_SURFACE * (len(static) + len(circ)))
     cell = max(MIN_CELL_OF_REACH * reach, math.sqrt(width * height / max_cells))
+    while math.ceil(width / cell) * math.ceil(height / cell) > max_cells:  # a long, thin layout
+        cell *= 1.25
     nx, ny = max(1, math.ceil(width / cell)), max(1, math.ceil(height / cell))
-    cx = lo[0] + (np.arange(nx * ny + 1) % nx + 0.5) * cell
-    cy = lo[1] + (np.arange(nx * ny + 1) // nx + 0.5) * cell
+    x0, y0 = float(lo[0]), float(lo[1])
     radius = (reach + cell * math.sqrt(0.5)) * (1.0 + _SLACK) + _SLACK * (abs(lo).max() + abs(hi).max())
-    near_seg = _segment_distances(cx, cy, static) <= radius
-    near_circ = _circle_distances(cx, cy, circ) <= radius
-    near_seg[-1] = near_circ[-1] = False  # the off-grid cell: nothing is within reach
-    return ((float(lo[0]), float(lo[1]), float(cell)), (nx, ny), _cell_lists(near_seg, seg_rows),
-            _cell_lists(near_circ, circ_rows))
+    # each surface is tested against the cells its bounding box grown by the radius overlaps
+    # (no other cell's centre can be within the radius): memory and time go with the pairs
+    a, b = static[:, :2], static[:, :2] + static[:, 2:4] * static[:, 4:5]
+    item, ix, iy = _pairs(np.minimum(a, b) - radius, np.maximum(a, b) + radius, x0, y0, cell, nx, ny)
+    px, py = x0 + (ix + 0.5) * cell, y0 + (iy + 0.5) * cell
+    ax, ay, ux, uy, L = (static[item, k] for k in range(5))
+    t = np.clip((px - ax) * ux + (py - ay) * uy, 0.0, L)
+    near = np.hypot(px - (ax + t * ux), py - (ay + t * uy)) <= radius
+    seg_lists = _cell_lists(item, iy * nx + ix, near, seg_rows, nx * ny + 1)
+    r = circ[:, 2:3]
+    item, ix, iy = _pairs(circ[:, :2] - r - radius, circ[:, :2] + r + radius, x0, y0, cell, nx, ny)
+    px, py = x0 + (ix + 0.5) * cell, y0 + (iy + 0.5) * cell
+    near = np.hypot(px - circ[item, 0], py - circ[item, 1]) - circ[item, 2] <= radius
+    circ_lists = _cell_lists(item, iy * nx + ix, near, circ_rows, nx * ny + 1)
+    # (the last cell, off the grid, is in no pair: empty)
+    return (x0, y0, float(cell)), (nx, ny), seg_lists, circ_lists
 
 
 def build_grids(seg: np.ndarray, seg_hi: np.ndarray, circ: np.ndarray, n_circ: np.ndarray, groups,

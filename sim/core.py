@@ -68,18 +68,20 @@ def _groups(items: Sequence[_T]) -> list[tuple[_T, np.ndarray]]:
     return [(item, np.array(idx, dtype=np.intp)) for item, idx in at.values()]
 
 
-def rollout_tiles(n: int, threads: int) -> np.ndarray:
+def rollout_tiles(n: int, threads: int, tile: int | None = None) -> np.ndarray:
     """Return the bounds [k + 1] of the compiled rollout's tiles of *n* robots for *threads*
-    threads: k tiles of at most :data:`ROLLOUT_TILE` robots (sizes differing by at most one),
-    k a multiple of the threads used, so that each thread gets as many tiles as the others.
+    threads: k tiles of at most *tile* robots (default :data:`ROLLOUT_TILE`; sizes differing
+    by at most one), k a multiple of the threads used, so that each thread gets as many tiles
+    as the others; where that would take more tiles than robots (tiles of one robot), n tiles.
 
     Robots do not interact, so the tiling changes no robot's result, only how long it takes:
     stepping all n robots at once streams their arrays from memory at every step once they
     outgrow the cache (at n = 10 000 the rollout took 2.5 times as long a robot-step as at
     n = 1 000 before it ran in tiles)."""
+    size = ROLLOUT_TILE if tile is None else tile
     used = max(1, min(threads, n))
-    k = used * -(-n // (used * ROLLOUT_TILE))
-    return np.linspace(0, n, min(k, n) + 1).astype(np.int64)
+    k = min(n, used * -(-n // (used * size)))
+    return np.linspace(0, n, k + 1).astype(np.int64)
 
 
 def segment_arrays(layouts: Sequence[Layout], groups=None):
@@ -620,8 +622,8 @@ class Batch:
         if self.table is None:
             raise ValueError("a table policy needs the batch's motor table")
         n = self.n
-        blocks = rollout_tiles(n, numba.get_num_threads())
-        bad = np.full(len(blocks) - 1, -1, dtype=np.int64)
+        tiles = rollout_tiles(n, numba.get_num_threads())
+        bad = np.full(len(tiles) - 1, -1, dtype=np.int64)
         cmd = np.empty((n, 2))
         n_terms, term_row, term_weight, term_complement = terms
         v_row = kernels.RECORD_ROWS.index("v")
@@ -632,7 +634,7 @@ class Batch:
         P = policy
         G = self._grids
         kernels.rollout_tables(
-            blocks, steps, self.steps, self._broadphase_until, BROADPHASE_EVERY, self._any_light,
+            tiles, steps, self.steps, self._broadphase_until, BROADPHASE_EVERY, self._any_light,
             self.x, self.y, self.th, self.wl, self.wr, self._seg, self._seg_lo, self._seg_hi, self._circ,
             self._n_circ, self._broad_reach, G.grid_of, G.frame, G.shape, G.cell_base, G.seg_start, G.seg_rows,
             G.circ_start, G.circ_rows, self._cand_seg, self._n_cand_seg, self._cand_circ, self._n_cand_circ,

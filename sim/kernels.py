@@ -206,7 +206,9 @@ def broadphase(lo, hi, x, y, seg, seg_lo, seg_hi, circ, n_circ, reach, nbox, gri
     (:class:`sim.broadgrid.BroadGrids`: *grid_of*, *grid_frame*, ... *circ_rows*), static rows
     are tested only where the grid lists them for the cell under the robot (off the grid, its
     layout's off-grid cell); every row the grid leaves out lies beyond the reach, so the lists
-    are those of testing every row.
+    are those of testing every row. That holds for a ``reach[i]`` no larger than the reach the
+    grid was built for (:func:`sim.broadgrid.build_grids`), with ``seg_lo[i]`` 0 (a robot with
+    the box) or *nbox* (without) and the static rows from *nbox* on.
     """
     for i in range(lo, hi):
         px, py, lim = x[i], y[i], reach[i]
@@ -996,7 +998,7 @@ def add_sums(lo, hi, rec, bump, n_terms, term_row, term_weight, term_complement,
 # ----------------------------------------------------------------------------- whole trials
 
 @njit(cache=True, nogil=True, parallel=True)
-def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any_light,
+def rollout_tables(tiles, steps, step0, broadphase_until, broadphase_every, any_light,
                    x, y, th, wl, wr, seg, seg_lo, seg_hi, circ, n_circ, broad_reach, grid_of, grid_frame,
                    grid_shape, cell_base, seg_start, seg_rows, circ_start, circ_rows, cand_seg, n_cand_seg,
                    cand_circ, n_cand_circ, radius, reach, near_margin, n_ir, mount, rays, is_lut, weights, near,
@@ -1011,7 +1013,7 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
                    grid, grid_n, visited, n_visited, rec, bump, touched, index, bad, n_terms, term_row, term_weight,
                    term_complement, v_row, sums):
     """Run *steps* control steps of every robot under its table policy, tile by tile: all steps
-    of the robots ``blocks[b] ... blocks[b + 1] - 1`` (:func:`sim.core.rollout_tiles`) before
+    of the robots ``tiles[b] ... tiles[b + 1] - 1`` (:func:`sim.core.rollout_tiles`) before
     the next tile's, the tiles shared out among the threads.
 
     A step of a tile is what :class:`sim.core.Batch` does with ``observe()``, the policy and
@@ -1027,9 +1029,9 @@ def rollout_tables(blocks, steps, step0, broadphase_until, broadphase_every, any
     on, each step written over the last) and every step is added to ``sums[i]`` instead
     (:func:`add_sums`): the term of *n_terms* weighted record rows, the row *v_row*, the bump.
     """
-    for b in prange(blocks.size - 1):
-        lo = blocks[b]
-        hi = blocks[b + 1]
+    for b in prange(tiles.size - 1):
+        lo = tiles[b]
+        hi = tiles[b + 1]
         value = np.zeros(node_kind.size, np.int64)
         until = broadphase_until
         bad[b] = -1

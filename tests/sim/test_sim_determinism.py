@@ -8,11 +8,13 @@ from sim.core import Batch
 from sim.reference import ReferenceRobot
 from sim.rollout import RECORD_NAMES, run
 from sim.world import load_world
+from sim_testkit import gridded_world
 
 LEGO = parametric_robot(0.68, 1.56, 10.53, 10.53, ir_positions=[0.97, 0.52, 0.19, 0.21, 0.6, 0.23, 0.83, 0.71])
 LEGO_WIDE = parametric_robot(1.5, 2.5, 22.0, 8.0, ir_positions=[0.0, 0.1, 0.9, 0.25, 0.75])
 
-# (robot, world, seed): mixed bodies, worlds, sensor counts, boxes, grids, lights and random layouts
+# (robot, world, seed): mixed bodies, worlds, sensor counts, boxes, coverage grids, lights, random
+# layouts and worlds large enough for the broad phase's grid
 MIX = [
     (khepera(), "obstacle-avoidance", 11),
     (khepera(ir_model="analytic"), "box-pushing", 12),
@@ -22,6 +24,9 @@ MIX = [
     (khepera(light=False), "phototaxis", 16),
     (khepera(), "phototaxis", 17),
     (LEGO, "coevolve-obstacle-avoidance-changed", 18),
+    # worlds of many walls: the broad phase's grid, with a moving box and without
+    (khepera(), gridded_world(), 19),
+    (LEGO_WIDE, gridded_world(box=False), 20),
 ]
 
 
@@ -81,7 +86,8 @@ def test_batched_equals_alone_and_any_order():
         assert not together.sensors[:, i, m:].any()  # padded columns read 0
 
 
-@pytest.mark.parametrize("robot, world, seed", MIX, ids=[f"{r.name}-{w}" for r, w, _ in MIX])
+@pytest.mark.parametrize("robot, world, seed", MIX,
+                         ids=[f"{r.name}-{w if isinstance(w, str) else w['name']}" for r, w, _ in MIX])
 def test_core_equals_the_per_robot_reference_loop(robot, world, seed):
     batch = Batch(robot, world, [seed])
     ref = ReferenceRobot(batch.robots[0], batch.layouts[0], seed, start=(batch.x[0], batch.y[0], batch.th[0]))

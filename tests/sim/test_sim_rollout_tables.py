@@ -96,14 +96,14 @@ def test_rollout_does_not_depend_on_threads():
         np.testing.assert_array_equal(runs[0][k], runs[1][k], err_msg=k)
 
 
-@given(st.integers(1, 20_000), st.integers(1, 64))
-def test_rollout_tiles_share_the_robots_out_evenly(n, threads):
-    bounds = rollout_tiles(n, threads)
+@given(st.integers(1, 20_000), st.integers(1, 64), st.sampled_from([None, 1, 2, 3, 100]))
+def test_rollout_tiles_share_the_robots_out_evenly(n, threads, tile):
+    bounds = rollout_tiles(n, threads, tile)
     sizes = np.diff(bounds)
     assert bounds[0] == 0 and bounds[-1] == n
-    assert sizes.min() >= 1 and sizes.max() <= sim.core.ROLLOUT_TILE
+    assert sizes.min() >= 1 and sizes.max() <= (tile or sim.core.ROLLOUT_TILE)
     assert sizes.max() - sizes.min() <= 1
-    # every thread in use gets as many tiles as the others (one robot a tile when n is small)
+    # every thread in use gets as many tiles as the others, unless each robot is a tile
     assert len(sizes) % min(threads, n) == 0 or len(sizes) == n
 
 

@@ -6,6 +6,7 @@ import pytest
 from sim.bodies import khepera, parametric_robot
 from sim.core import Batch
 from sim.single import SingleRobot
+from sim_testkit import gridded_world
 
 TABLE = np.array([[1.0, 1.0], [-1.0, 1.0], [1.0, -1.0], [0.5, 0.5]])
 CASES = [
@@ -14,10 +15,11 @@ CASES = [
     ("box-pushing", khepera(light=False)),
     ("exploration", khepera(light=False)),
     ("coevolve-obstacle-avoidance", parametric_robot(0.68, 1.56, 10.53, 10.53, ir_positions=[0.125, 0.0, 0.875])),
+    (gridded_world(), khepera(light=False)),  # the broad phase's grid, and a box
 ]
 
 
-@pytest.mark.parametrize("world,robot", CASES, ids=[c[0] for c in CASES])
+@pytest.mark.parametrize("world,robot", CASES, ids=[c[0] if isinstance(c[0], str) else c[0]["name"] for c in CASES])
 def test_single_robot_steps_are_the_batch_steps(world, robot):
     seed = 6
     ref = Batch(robot, world, [seed], motor_table=TABLE)
