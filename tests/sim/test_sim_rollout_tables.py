@@ -65,8 +65,11 @@ def final_state(b: Batch) -> np.ndarray:
     return np.concatenate([b.x, b.y, b.th, b.wl, b.wr, b.bcx, b.bcy, b.visited.ravel()])
 
 
-@pytest.mark.parametrize("seed", [0, 1])
-def test_rollout_equals_stepping(seed):
+@pytest.mark.parametrize("seed, tile", [(0, None), (1, None), (3, 1), (3, 3)])
+def test_rollout_equals_stepping(monkeypatch, seed, tile):
+    if tile is not None:  # many tiles: each takes up the broad phase's schedule on its own
+        monkeypatch.setattr(sim.core, "ROLLOUT_TILE", tile)
+        assert len(rollout_tiles(len(MIX), numba.get_num_threads())) - 1 >= len(MIX) // tile
     a, b = batch(), batch()
     pa, pb = random_policy(a, seed), random_policy(b, seed)
     a.step(np.zeros(a.n, np.int64))  # start mid-run: the broad phase schedule carries over
@@ -105,21 +108,6 @@ def test_rollout_tiles_share_the_robots_out_evenly(n, threads, tile):
     assert sizes.max() - sizes.min() <= 1
     # every thread in use gets as many tiles as the others, unless each robot is a tile
     assert len(sizes) % min(threads, n) == 0 or len(sizes) == n
-
-
-@pytest.mark.parametrize("tile", [1, 3])
-def test_rollout_in_many_tiles_equals_stepping(monkeypatch, tile):
-    monkeypatch.setattr(sim.core, "ROLLOUT_TILE", tile)
-    assert len(rollout_tiles(len(MIX), numba.get_num_threads())) - 1 >= len(MIX) // tile
-    a, b = batch(), batch()
-    pa, pb = random_policy(a, 3), random_policy(b, 3)
-    a.step(np.zeros(a.n, np.int64))  # mid-run: each tile takes up the broad phase's schedule
-    b.step(np.zeros(b.n, np.int64))
-    got = a.rollout_tables(pa, 60)
-    want = step_by_step(b, pb, 60)
-    for k, v in got.items():
-        np.testing.assert_array_equal(v, want[k], err_msg=k)
-    np.testing.assert_array_equal(final_state(a), final_state(b))
 
 
 def test_index_outside_the_motor_table_is_an_error():
