@@ -96,22 +96,23 @@ def layout_grid(seg: np.ndarray, seg_rows: np.ndarray, circ: np.ndarray, reach: 
     arithmetic over its area, gets no grid: 0 x 0 cells and the (empty) off-grid cell.
     """
     seg_rows = np.asarray(seg_rows, dtype=np.int64)
-    static = seg[seg_rows, :5]
-    circ_rows = np.arange(len(circ), dtype=np.int64)
     empty = (np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int64))
     no_grid = ((0.0, 0.0, 1.0), (0, 0), empty, empty)
-    if len(static) + len(circ) < max(1, GRID_MIN_SURFACES) or not (math.isfinite(reach) and reach > 0.0):
+    surfaces = len(seg_rows) + len(circ)
+    if surfaces < max(1, GRID_MIN_SURFACES) or not (math.isfinite(reach) and reach > 0.0):
         return no_grid
+    static = seg[seg_rows, :5]
+    circ_rows = np.arange(len(circ), dtype=np.int64)
     with np.errstate(over="ignore", invalid="ignore"):  # too large for a grid: no grid, below
-        ends = np.concatenate([static[:, :2], static[:, :2] + static[:, 2:4] * static[:, 4:5]])
-        lo = np.concatenate([ends, circ[:, :2] - circ[:, 2:3]]).min(axis=0)
-        hi = np.concatenate([ends, circ[:, :2] + circ[:, 2:3]]).max(axis=0)
+        a, b = static[:, :2], static[:, :2] + static[:, 2:4] * static[:, 4:5]  # each segment's ends
+        lo = np.concatenate([a, b, circ[:, :2] - circ[:, 2:3]]).min(axis=0)
+        hi = np.concatenate([a, b, circ[:, :2] + circ[:, 2:3]]).max(axis=0)
         grow = reach * (1.0 + _SLACK) + _SLACK * (abs(lo).max() + abs(hi).max() + 1.0)
         lo, hi = lo - grow, hi + grow
         width, height = float(hi[0] - lo[0]), float(hi[1] - lo[1])
     if not (np.all(np.isfinite(lo) & np.isfinite(hi)) and math.isfinite(width * height)):
         return no_grid
-    max_cells = max(64, CELLS_PER_SURFACE * (len(static) + len(circ)))
+    max_cells = max(64, CELLS_PER_SURFACE * surfaces)
     cell = max(MIN_CELL_OF_REACH * reach, math.sqrt(width * height / max_cells))
     while math.ceil(width / cell) * math.ceil(height / cell) > max_cells:  # a long, thin layout
         cell *= 1.25
@@ -120,7 +121,6 @@ def layout_grid(seg: np.ndarray, seg_rows: np.ndarray, circ: np.ndarray, reach: 
     radius = (reach + cell * math.sqrt(0.5)) * (1.0 + _SLACK) + _SLACK * (abs(lo).max() + abs(hi).max())
     # each surface is tested against the cells its bounding box grown by the radius overlaps
     # (no other cell's centre can be within the radius): memory and time go with the pairs
-    a, b = static[:, :2], static[:, :2] + static[:, 2:4] * static[:, 4:5]
     item, ix, iy = _pairs(np.minimum(a, b) - radius, np.maximum(a, b) + radius, x0, y0, cell, nx, ny)
     px, py = x0 + (ix + 0.5) * cell, y0 + (iy + 0.5) * cell
     ax, ay, ux, uy, L = (static[item, k] for k in range(5))
