@@ -75,8 +75,9 @@ def test_a_grid_lists_fewer_rows_than_the_layout_holds():
     sizes = np.diff(G.seg_start)[:nx * ny]
     assert nx * ny > 1 and sizes.max() < 256 / 4  # a cell holds under a quarter of the walls
     assert np.diff(G.seg_start)[nx * ny] == 0  # off the grid every wall is beyond the reach
-    # the centre of the arena is farther than the reach from every wall: its cell lists none
-    cx, cy = ((0.0 - G.frame[0, 0]) // G.frame[0, 2], (0.0 - G.frame[0, 1]) // G.frame[0, 2])
+    # the centre of the arena (the polygon's, at (0.4, 0.4)) is 0.4 m from every wall, farther
+    # than the reach: its cell lists none
+    cx, cy = ((0.4 - G.frame[0, 0]) // G.frame[0, 2], (0.4 - G.frame[0, 1]) // G.frame[0, 2])
     assert sizes[int(cy) * nx + int(cx)] == 0
 
 
