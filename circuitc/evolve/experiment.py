@@ -15,7 +15,8 @@ folder ``run-NN``), then writes into the experiment folder:
   call's own time).
 
 A finished run folder is kept as it is; an interrupted one is resumed; so running the same
-command again after a kill finishes the experiment.
+command again after a kill finishes the experiment. A run folder that another task, seed or
+options made is refused, never reported as this experiment's.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from circuitc.evolve.checkpoint import Genome
 from circuitc.evolve.evaluate import evaluate_controllers
 from circuitc.evolve.executors import SerialExecutor
 from circuitc.evolve.plots import experiment_curve, per_generation
-from circuitc.evolve.run import evaluate_genomes, evolve
+from circuitc.evolve.run import evaluate_genomes, evolve, first_difference
 from circuitc.individual import Individual, load_individual, save_individual
 from circuitc.tasks.config import Task
 from circuitc.tasks.worlds import check_worlds
@@ -70,14 +71,30 @@ def _one_run(task: Task, folder: Path, seed: int, executor, progress: bool
     """Run (or resume, or just read) one run; return its log, best individual and seconds.
 
     A finished run is read from its checkpoint (whose log is checked, the same rows as its
-    log.csv), its best.json and run.json; raises :class:`CircuitcError` naming a damaged one.
+    log.csv), its best.json and run.json; raises :class:`CircuitcError` naming a damaged one, or
+    one that another seed, task or options made (its robots would be reported as this task's).
     """
     state = ckpt.load(folder) if (folder / ckpt.NAME).exists() else None
+    if state is not None:
+        _check_same_run(state, task, seed, folder)
     if state is not None and state.done and (folder / "best.json").exists():
         return state.log, load_individual(folder / "best.json"), _seconds(folder / "run.json")
     resume = state is not None
     result = evolve(task, seed=seed, out=folder, executor=executor, resume=resume, progress=progress)
     return result.log, result.best, result.seconds
+
+
+def _check_same_run(state, task: Task, seed: int, folder: Path) -> None:
+    """Refuse a run folder left by another seed or config (CircuitcError naming the folder)."""
+    again = "give another --out, or delete the folder to run it again"
+    if state.seed != seed:
+        raise CircuitcError(str(folder), f"holds a run of seed {state.seed}, not {seed} (another --seed); {again}")
+    earlier = state.config.get("name") if isinstance(state.config, dict) else None
+    if earlier != task.name:
+        raise CircuitcError(str(folder), f"holds a run of task {earlier}, not {task.name}; {again}")
+    if state.config != task.config:
+        key = first_difference(state.config, dict(task.config))
+        raise CircuitcError(str(folder), f"holds a run with another task or options ({key}); {again}")
 
 
 def _seconds(timing: Path) -> float | None:

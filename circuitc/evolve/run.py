@@ -322,7 +322,7 @@ def _open_folder(folder: Path, task: Task, seed: int, resume: bool) -> RunState:
         if state.seed != seed:
             raise CircuitcError("--resume", f"the run in {folder} has seed {state.seed}, not {seed}")
         if state.config != task.config:
-            key = _first_difference(state.config, dict(task.config))
+            key = first_difference(state.config, dict(task.config))
             raise CircuitcError("--resume", f"the run in {folder} was started with a different config ({key}); "
                                             "resume with the same task and options")
         task_from_dict(state.config, where=str(folder / ckpt.NAME))
@@ -357,9 +357,11 @@ def _check_resumed(state: RunState, task: Task, where: str) -> None:
             raise CircuitcError(where, f"damaged checkpoint: {err.one_line()}; {ckpt.what_to_do(where)}") from None
 
 
-def _first_difference(a, b, path: str = "") -> str:
+def first_difference(a, b, path: str = "") -> str:
+    """Return where two JSON-like configs first differ, as ``"key.path: OLD then, NEW now"``
+    (*a* the earlier, *b* the current; keys in sorted order)."""
     if isinstance(a, dict) and isinstance(b, dict):
         for k in sorted(set(a) | set(b)):
             if a.get(k) != b.get(k):
-                return _first_difference(a.get(k), b.get(k), f"{path}.{k}" if path else k)
-    return f"{path}: {json.dumps(a)} then, {json.dumps(b)} now"
+                return first_difference(a.get(k), b.get(k), f"{path}.{k}" if path else k)
+    return f"{path}: {json.dumps(a, default=str)} then, {json.dumps(b, default=str)} now"

@@ -131,6 +131,13 @@ def test_experiment_and_coupling(tmp_path, capsys):
     assert main(argv) == 0
     assert (out / "curves.csv").read_text() == curves
     capsys.readouterr()
+    # but runs that another task, options or seed made are refused, and nothing is rewritten
+    summary_text = (out / "summary.json").read_text()
+    other_task = ["experiment", "obstacle-avoidance", *argv[2:]]
+    assert "of task coevolve-obstacle-avoidance, not obstacle-avoidance" in _error(capsys, *other_task)
+    assert "(evolution.generations: 2 then, 3 now)" in _error(capsys, *argv, "--generations", "3")
+    assert "run-00: holds a run of seed 0, not 5" in _error(capsys, *argv, "--seed", "5")
+    assert (out / "summary.json").read_text() == summary_text and (out / "curves.csv").read_text() == curves
     # a finished run is read from its checkpoint: a damaged log.csv changes nothing
     (out / "run-00" / "log.csv").write_text("garbage\n")
     assert main(argv) == 0
