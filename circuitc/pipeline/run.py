@@ -15,7 +15,8 @@ file it wrote and of the summary itself. A stage that fails stops the run with t
 error; what earlier stages wrote stays, and ``--resume`` carries on from the first unfinished
 stage (evolution itself resumes from its checkpoint). A finished stage is kept only when its summary and each of its
 recorded files are still there, unchanged and readable; otherwise it runs again, and so does
-every stage after it.
+every stage after it. Each stage.json also records the run's options (the task's config, seed,
+kit, verify trials): ``--resume`` with other options is refused, nothing run.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from typing import Callable
 
 from circuitc import atomic
 from circuitc.errors import CircuitcError
+from circuitc.evolve.run import first_difference
 from circuitc.pipeline import stages
 from circuitc.pipeline.stages import RunContext
 from circuitc.pipeline.tools import check_tools
@@ -52,6 +54,8 @@ EXTRA_FILES = {"report": ("report.html",)}
 FILES_KEY = "stage_files"
 #: the key of stage.json that records the digest of the rest of it (the report reads it all)
 SUMMARY_KEY = "summary_sha256"
+#: the key of stage.json that records the run's options (:meth:`RunContext.options`)
+OPTIONS_KEY = "run_options"
 
 
 def summary_digest(summary: dict) -> str:
@@ -116,20 +120,34 @@ def _kept_stages(ctx: RunContext) -> tuple[dict[str, dict], dict[str, str]]:
     """Return (the summaries of the stages a resumed run keeps, why the first unsound one reruns).
 
     Stages are kept from the first on while their recorded files are sound; from the first one
-    that is not, every stage runs again.
+    that is not, every stage runs again. A stage finished with other options (another task,
+    seed, kit or number of verify trials) is refused: CircuitcError, nothing run.
     """
     kept: dict[str, dict] = {}
     if not ctx.resume:
         return kept, {}
+    now = ctx.options()
     for name, folder, _ in STAGES:
         earlier = stages.load_summary(ctx.out / folder / "stage.json")
         if earlier is None:
             return kept, {}
-        problem = damaged_file(ctx.out, earlier)
+        if isinstance(earlier, dict) and isinstance(earlier.get(OPTIONS_KEY), dict) and earlier[OPTIONS_KEY] != now:
+            then = earlier[OPTIONS_KEY].get("task")
+            was = then.get("name") if isinstance(then, dict) else None
+            key = (f"task {was}, not {now['task'].get('name')}" if was != now["task"].get("name")
+                   else first_difference(earlier[OPTIONS_KEY], now))
+            raise CircuitcError("--resume", f"the run in {ctx.out} was started with other options ({key}); resume "
+                                            "with the same task and options, or choose another --out")
+        problem = damaged_file(ctx.out, earlier) or _no_options(earlier)
         if problem is not None:
             return kept, {name: problem}
         kept[name] = earlier
     return kept, {}
+
+
+def _no_options(summary: dict) -> str | None:
+    """Why a stage that recorded no options is run again (it cannot be told to be this run's)."""
+    return None if isinstance(summary.get(OPTIONS_KEY), dict) else "stage.json records no options"
 
 
 def run_pipeline(ctx: RunContext, resume_hint: str = "") -> dict[str, dict]:
@@ -162,7 +180,7 @@ def run_pipeline(ctx: RunContext, resume_hint: str = "") -> dict[str, dict]:
             hint = f"; earlier stages are kept in {ctx.out}" + (f"; resume with: {resume_hint}" if resume_hint else "")
             raise CircuitcError(f"run: {name}", _without_stage_prefix(err.one_line(), name) + hint) from None
         (ctx.out / folder).mkdir(parents=True, exist_ok=True)
-        summary = {**summary, FILES_KEY: stage_files(ctx.out, name, folder)}
+        summary = {**summary, OPTIONS_KEY: ctx.options(), FILES_KEY: stage_files(ctx.out, name, folder)}
         summary[SUMMARY_KEY] = summary_digest(summary)
         ctx.summaries[name] = summary
         atomic.write_text(marker, json.dumps(summary, indent=2, default=str) + "\n")

@@ -73,6 +73,14 @@ class RunContext:
     _compiled: Any = field(default=None, init=False, repr=False, compare=False)
     _task: Any = field(default=None, init=False, repr=False, compare=False)
 
+    def options(self) -> dict:
+        """Return what decides the run's outputs, JSON-ready: the evolution task's config (its
+        command-line overrides applied), the seed, the kit and the verify trials. Workers and
+        schedulers are left out: they change no result."""
+        opts = {"task": dict(self.evolution_task.config), "seed": self.seed, "kit": self.kit,
+                "verify_trials": self.verify_trials}
+        return json.loads(json.dumps(opts, default=str))
+
     def stage_dir(self, stage: str) -> Path:
         """Return (creating it) the folder of *stage* inside the run folder."""
         path = self.out / stage
