@@ -22,3 +22,20 @@ class CircuitcError(Exception):
         """Return ``WHERE: WHAT`` folded onto a single line."""
         text = f"{self.where}: {self.what}" if self.where else self.what
         return " ".join(text.split())
+
+
+class ToolFailed(CircuitcError, RuntimeError):
+    """A program circuitc runs (a C compiler, a tool) failed: ``where`` names the program,
+    ``what`` its first error line; :attr:`details` keeps everything it printed. Also a
+    ``RuntimeError``, which is what it was before the command line reported it in one line."""
+
+    def __init__(self, where: str, what: str, details: str = ""):
+        self.details = details
+        super().__init__(where, what)
+
+
+def first_error_line(output: str) -> str:
+    """Return the line of a tool's *output* that most likely says what went wrong: the first
+    one naming an error, else the first non-empty one ("" for none)."""
+    lines = [line.strip() for line in output.splitlines() if line.strip()]
+    return next((line for line in lines if "error" in line.lower()), lines[0] if lines else "")

@@ -240,15 +240,22 @@ class OutputFolder:
             os.close(fd)
             raise CircuitcError(self.option, f"{str(self.path)!r} is being written by another circuitc (pid "
                                              f"{holder}); wait for it to finish or choose another folder") from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         self._fd = fd
-        clean_temporaries(self.path)
-        clean_stale_folders(self.path)
-        if folder_command(self.path) != self.command:
-            from circuitc.atomic import write_text  # atomic imports this module
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+            clean_temporaries(self.path)
+            clean_stale_folders(self.path)
+            if folder_command(self.path) != self.command:
+                from circuitc.atomic import write_text  # atomic imports this module
 
-            write_text(self.path / MARKER, json.dumps({"command": self.command}) + "\n")
+                write_text(self.path / MARKER, json.dumps({"command": self.command}) + "\n")
+        except BaseException as err:
+            # a full disk, say: undo what this entry made, as a failed command would
+            self.__exit__(type(err), err, None)
+            if isinstance(err, OSError):
+                raise CircuitcError(str(self.path), f"cannot write here: {err.strerror or err}") from None
+            raise
         return self
 
     def __exit__(self, kind, value, traceback) -> None:

@@ -32,7 +32,7 @@ def write_atomically(path: str | os.PathLike, write: Callable[[Path], object]) -
         os.replace(tmp, target)
     except BaseException as err:
         Path(tmp).unlink(missing_ok=True)
-        if isinstance(err, OSError) and err.filename == tmp:
+        if isinstance(err, OSError) and err.filename in (tmp, None):  # None: written through a file object
             raise OSError(err.errno, err.strerror, str(target)) from None
         raise
     return target

@@ -10,10 +10,13 @@ ffmpeg writer (when an ``ffmpeg`` program is installed). Files are written atomi
 
 from __future__ import annotations
 
+import errno
 import html
 import json
+import logging
 import math
 import os
+import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -145,13 +148,29 @@ def write_replay(replay: Replay, path, *, fps: float | None = None, size: tuple[
         # the temporary file could be made (one made and never saved warns as it is dropped)
         staged = tmp.with_name(tmp.name.removesuffix(".tmp"))
         anim = animation.FuncAnimation(drawer.fig, frame, frames=range(replay.steps + 1), blit=False, repeat=False)
+        quiet = logging.getLogger("matplotlib.animation")
+        level = quiet.level
+        quiet.setLevel(logging.ERROR)  # a failing ffmpeg's own output is logged over many lines
         try:
             anim.save(str(staged), writer=writer, dpi=drawer.fig.dpi)
             os.replace(staged, tmp)
+        except subprocess.CalledProcessError as err:
+            said = [line.strip() for line in _text(err.stderr).splitlines() if line.strip()]
+            why = f": {said[-1]}" if said else ""
+            raise OSError(errno.EIO, f"ffmpeg could not write the video (exit status {err.returncode}){why}",
+                          str(target)) from None
         finally:
+            quiet.setLevel(level)
             staged.unlink(missing_ok=True)
 
     return write_atomically(target, save)
+
+
+def _text(output) -> str:
+    """A subprocess's captured output as text (it may be bytes, text or None)."""
+    if isinstance(output, bytes):
+        return output.decode("utf-8", "replace")
+    return output or ""
 
 
 # ----------------------------------------------------------------------------- the HTML player

@@ -20,7 +20,7 @@ import numpy as np
 from circuitc import __version__
 from circuitc.codegen.cemit import CoreSources
 from circuitc.codegen.render import render
-from circuitc.errors import CircuitcError
+from circuitc.errors import CircuitcError, ToolFailed, first_error_line
 
 #: flags of the host build (the core is C89, the host glue C99)
 HOST_CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-fPIC", "-shared")
@@ -85,7 +85,7 @@ class HostCircuit:
         result = subprocess.run(cmd, cwd=folder, capture_output=True, text=True)
         if result.returncode != 0:
             work.cleanup()
-            raise RuntimeError(f"host build failed ({' '.join(cmd)}):\n{result.stderr}")
+            raise _build_failed(cmd, result.stderr)
         return cls(out, work, layout)
 
     @classmethod
@@ -117,7 +117,7 @@ class HostCircuit:
         result = subprocess.run(cmd, cwd=folder, capture_output=True, text=True)
         if result.returncode != 0:
             work.cleanup()
-            raise RuntimeError(f"host build failed ({' '.join(cmd)}):\n{result.stderr}")
+            raise _build_failed(cmd, result.stderr)
         lib = ctypes.CDLL(str(out))
         layouts = layouts or [None] * len(cores)
         return [cls(out, work, layouts[k], suffix=f"_{k}", lib=lib) for k in range(len(cores))]
@@ -171,3 +171,10 @@ def _count_sensors(header: str) -> int:
         if line.startswith("#define CIRCUIT_NUM_SENSORS "):
             return int(line.split()[2])
     raise ValueError("circuit.h has no CIRCUIT_NUM_SENSORS")
+
+
+def _build_failed(cmd: list[str], stderr: str) -> ToolFailed:
+    """The error of a host build that failed: the compiler's first error line (CC picks the compiler)."""
+    said = first_error_line(stderr) or "no message"
+    return ToolFailed(f"host compiler {cmd[0]}", f"could not build the host test library: {said} "
+                                                 f"(set CC to a working C compiler)", details=stderr)

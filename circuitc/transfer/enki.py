@@ -24,7 +24,7 @@ from circuitc.codegen.ir import CircuitIR
 from circuitc.codegen.motors import scale_table
 from circuitc.codegen.render import render
 from circuitc.codegen.targets import get_target
-from circuitc.errors import CircuitcError
+from circuitc.errors import CircuitcError, ToolFailed, first_error_line
 
 #: the Debian package holding Enki's headers and library
 ENKI_PACKAGE = "libenki-dev"
@@ -137,7 +137,8 @@ def build_program(ir: CircuitIR, wiring: list[Wiring], table, *, title: str = ""
         res = subprocess.run(cmd, cwd=folder, capture_output=True, text=True)
         if res.returncode != 0:
             work.cleanup()
-            raise RuntimeError(f"building the Enki program failed ({' '.join(cmd)}):\n{res.stderr}")
+            raise ToolFailed(cmd[0], f"building the Enki program failed: {first_error_line(res.stderr) or 'no message'}",
+                             details=res.stderr)
     return EnkiProgram(work, folder / "enki_transfer")
 
 

@@ -201,6 +201,39 @@ def test_a_failed_command_leaves_no_folder_behind(tmp_path, capsys):
     assert list(tmp_path.iterdir()) == []  # not even the parent folders
 
 
+def test_a_full_disk_when_the_folder_is_claimed_names_it_and_leaves_nothing(tmp_path, capsys, monkeypatch):
+    """No room to write the folder's lock (a full disk): one line naming the folder, and the
+    folder this command made is gone again."""
+    import errno
+
+    def full(fd, data, offset):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))  # as the system raises it: no file name
+
+    monkeypatch.setattr(outputs.os, "pwrite", full)
+    out = tmp_path / "new" / "run"
+    assert main(["evolve", "obstacle-avoidance", "--out", str(out), *TINY]) == 2
+    _one_line_error(capsys, f"{out}: cannot write here: No space left on device")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_picture_that_cannot_be_written_names_its_file(tmp_path):
+    """An error from writing through a file object carries no file name; it is raised as one
+    about the target, and no temporary file stays."""
+    import errno
+
+    from sim.files import write_atomically
+
+    def fail(tmp):
+        tmp.write_bytes(b"half")
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    target = tmp_path / "p.png"
+    with pytest.raises(OSError) as caught:
+        write_atomically(target, fail)
+    assert caught.value.filename == str(target) and caught.value.errno == errno.ENOSPC
+    assert list(tmp_path.iterdir()) == []
+
+
 # ---------------------------------------------------------------- kills and interrupts
 
 def _evolve_until_checkpointed(tmp_path: Path, sig: int) -> tuple[Path, subprocess.CompletedProcess]:

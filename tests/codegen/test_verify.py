@@ -69,3 +69,18 @@ def test_netlist_controller_matches_interpreter():
         w1, s1 = ctrl.step(raw, s1)
         w2, s2 = ref.step(raw, s2, raw=True)
         np.testing.assert_array_equal(w1, w2)
+
+
+def test_a_compiler_that_fails_is_one_line_naming_it(tmp_path, capsys, monkeypatch):
+    """CC set to a program that fails (here one that prints an error and exits 1): exit 2, one
+    line naming the compiler and its error, no traceback."""
+    cc = tmp_path / "badcc"
+    cc.write_text("#!/bin/sh\necho 'note: first' >&2\necho 'badcc: error: cannot compile today' >&2\nexit 1\n")
+    cc.chmod(0o755)
+    monkeypatch.setenv("CC", str(cc))
+    src = tmp_path / "k.txt"
+    src.write_text(KHEPERA_TREE)
+    assert main(["verify", str(src), "--trials", "1", "--steps", "5"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert f"host compiler {cc}: could not build the host test library: badcc: error: cannot compile today" in err

@@ -57,6 +57,29 @@ def test_mp4_when_ffmpeg_is_installed(tmp_path):
     assert path.read_bytes()[4:8] == b"ftyp"
 
 
+def test_an_ffmpeg_that_fails_is_one_error_about_the_video(tmp_path, monkeypatch):
+    """ffmpeg takes every frame, then fails (a full disk, say): an OSError naming the video and
+    ffmpeg's own last line, nothing left behind, and matplotlib's many lines of ffmpeg output
+    kept off the log."""
+    import errno
+    import logging
+    import os
+
+    fake = tmp_path / "bin" / "ffmpeg"
+    fake.parent.mkdir()
+    fake.write_text("#!/bin/sh\ncat > /dev/null\necho 'frame= 13 fps=0.0' >&2\necho 'Conversion failed!' >&2\nexit 1\n")
+    fake.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{fake.parent}{os.pathsep}{os.environ['PATH']}")
+    target = tmp_path / "out" / "r.mp4"
+    with pytest.raises(OSError) as caught:
+        write_replay(_replay(steps=6), target)
+    err = caught.value
+    assert err.filename == str(target) and err.errno == errno.EIO
+    assert err.strerror == "ffmpeg could not write the video (exit status 1): Conversion failed!"
+    assert not any(p.is_file() for p in (tmp_path / "out").rglob("*"))
+    assert logging.getLogger("matplotlib.animation").level == logging.NOTSET  # put back as it was
+
+
 def test_other_extensions_are_refused(tmp_path):
     with pytest.raises(ValueError, match=r"\.gif, \.mp4, \.html"):
         write_replay(_replay(steps=2), tmp_path / "r.avi")
