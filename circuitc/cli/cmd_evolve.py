@@ -13,7 +13,8 @@ from circuitc.cli import options
 from circuitc.cli.evolving import (add_task_options, check_run_size, executor_from_args, load_task_from_args, print_json,
                                    progress_lines, show_progress)
 from circuitc.errors import CircuitcError
-from circuitc.evolve.coupling import case_trajectories, coupling_table, paper_bodies, table_markdown, write_outputs
+from circuitc.evolve.coupling import (case_trajectories, coupling_table, paper_bodies, size_base_pairs,
+                                      table_markdown, write_outputs)
 from circuitc.evolve.executors import ClusterLost
 from circuitc.evolve.experiment import run_experiment as experiment
 from circuitc.evolve.run import evolve
@@ -163,22 +164,37 @@ def _levels(text: str | None, option: str):
     if text is None:
         return None
     lo, hi = BOUNDS[_LEVEL_GENE[option]]
+    words = ("evolved", "body") if option == "--bases" else ("evolved",)
     out: list[float | str] = []
     for item in text.split(","):
         item = item.strip()
-        if item in ("evolved", "body"):
+        if item in words:
             out.append(item)
             continue
         try:
             value = float(item)
         except ValueError:
-            raise CircuitcError(option, f"{item!r} is not a number (or 'evolved')") from None
+            named = " or ".join(repr(w) for w in words)
+            raise CircuitcError(option, f"{item!r} is not a number (or {named})") from None
         if not lo <= value <= hi:
             raise CircuitcError(option, f"{item} is outside the buildable range {lo:g} ... {hi:g} cm")
         out.append(value)
     if not out:
         raise CircuitcError(option, "give at least one level")
     return out
+
+
+def _say_too_wide(evolved: BodyPlan, sizes, bases) -> None:
+    """Warn of the grid's level pairs left out for a wheel base wider than the body; refuse a
+    grid that would hold no body but the evolved one for that reason."""
+    pairs = size_base_pairs(evolved, sizes, bases)
+    wide = [(size, base) for size, base in pairs if base > size]
+    if not wide:
+        return
+    what = f"a wheel base wider than the body (e.g. {wide[0][1]:g} cm on {wide[0][0]:g} cm)"
+    if len(wide) == len(pairs):
+        raise CircuitcError("--bases", f"every body of the grid would have {what}; give bases up to the body sizes")
+    notices.warn_line(f"coupling: {len(wide)} of the grid's {len(pairs)} size and base pairs left out: {what}")
 
 
 def run_coupling(args) -> int:
@@ -196,7 +212,7 @@ def run_coupling(args) -> int:
     if args.task:
         notices.other_task(ind, task.name)
     if args.steps is not None:
-        task = task.with_overrides(evaluation__steps=args.steps)
+        task = task.with_overrides(evaluation__steps=options.positive_int(args.steps, "--steps"))
     trials = task.test_trials if args.trials is None else options.positive_int(args.trials, "--trials")
     levels = [_levels(getattr(args, k), f"--{k}") for k in ("sizes", "bases", "radii")]
     given = any(x is not None for x in levels)
@@ -213,6 +229,8 @@ def run_coupling(args) -> int:
         bodies = 1
         for level, default in zip(levels, (3, 3, 4)):
             bodies *= len(level) if level is not None else default
+        if isinstance(ind.body, BodyPlan):
+            _say_too_wide(ind.body, levels[0], levels[1])
     bounds.check(bounds.estimate(bodies * trials, task.steps, sizes=f"{bodies} bodies x {trials} trials x {task.steps} steps"),
                  "coupling", args.max_memory, args.max_hours)
     table = coupling_table(task, ind, trials=trials, seed=args.seed, sizes=levels[0], bases=levels[1],

@@ -57,12 +57,35 @@ def _resolve(level, evolved: float, size: float | None = None) -> float:
     return float(level)
 
 
+#: the grid's default levels (``"evolved"``: the evolved value; ``"body"``: the body size)
+GRID_SIZES: tuple = ("evolved", 17.5, 25.0)
+GRID_BASES: tuple = (BOUNDS["wheel_base"][0], "evolved", "body")
+GRID_RADII: tuple = (1.0, 2.0, 3.0, "evolved")
+
+
+def size_base_pairs(evolved: BodyPlan, sizes: Sequence | None = None,
+                    bases: Sequence | None = None) -> list[tuple[float, float]]:
+    """Return the grid's distinct (body size, wheel base) pairs, in level order, those that
+    :func:`body_grid` leaves out (a wheel base above the body size) included."""
+    out: list[tuple[float, float]] = []
+    for s in sizes or GRID_SIZES:
+        size = _resolve(s, evolved.body_size)
+        for b in bases or GRID_BASES:
+            pair = (size, _resolve(b, evolved.wheel_base, size))
+            if pair not in out:
+                out.append(pair)
+    return out
+
+
 def body_grid(evolved: BodyPlan, sizes: Sequence | None = None, bases: Sequence | None = None,
               radii: Sequence | None = None) -> list[BodyPlan]:
-    """Return the bodies of the grid (evolved body included), sorted by size, base, radius."""
-    sizes = sizes or ["evolved", 17.5, 25.0]
-    bases = bases or [BOUNDS["wheel_base"][0], "evolved", "body"]
-    radii = radii or [1.0, 2.0, 3.0, "evolved"]
+    """Return the bodies of the grid (evolved body included), sorted by size, base, radius.
+
+    A level pair whose wheel base exceeds the body size is left out (see :func:`size_base_pairs`).
+    """
+    sizes = sizes or GRID_SIZES
+    bases = bases or GRID_BASES
+    radii = radii or GRID_RADII
     out: dict[tuple, BodyPlan] = {}
     for s in sizes:
         size = _resolve(s, evolved.body_size)

@@ -188,3 +188,17 @@ def test_sim_shows_coverage_only_where_the_world_has_a_grid(capsys):
     assert main(argv) == 0
     out = capsys.readouterr().out.splitlines()
     assert out[0].split()[-1] == "coverage" and "mean coverage" in out[-1]
+
+
+def test_coupling_levels_say_what_they_leave_out(capsys):
+    paper = str(EXAMPLES / "paper-robot.json")
+    quick = ["--trials", "1", "--steps", "3"]
+    assert "every body of the grid would have a wheel base wider than the body (e.g. 20 cm on 10 cm)" in _error(
+        capsys, "coupling", paper, *quick, "--sizes", "10", "--bases", "20")
+    assert main(["coupling", paper, *quick, "--sizes", "10,20", "--bases", "15"]) == 0
+    err = capsys.readouterr().err
+    assert err == ("circuitc: warning: coupling: 1 of the grid's 2 size and base pairs left out: a wheel base "
+                   "wider than the body (e.g. 15 cm on 10 cm)\n")
+    assert "--sizes: 'body' is not a number (or 'evolved')" in _error(capsys, "coupling", paper, "--sizes", "body")
+    assert "'xyz' is not a number (or 'evolved' or 'body')" in _error(capsys, "coupling", paper, "--bases", "xyz")
+    assert "--steps: must be a whole number >= 1, got -1" in _error(capsys, "coupling", paper, "--steps=-1")
