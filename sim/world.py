@@ -200,7 +200,11 @@ def parse_world(config: Mapping[str, Any], where: str = "") -> WorldSpec:
         raise SimConfigError(at("name"), "must be a string")
     walls, bounds = _parse_walls(cfg, at)
     circles, rects = _parse_obstacles(cfg, at)
+    for i, (cx, cy, *_) in enumerate(_obstacle_centres(cfg, circles, rects)):
+        _check_inside(bounds, cx, cy, at(f"obstacles[{i}].center"))
     box = _parse_box(cfg, at, walls, circles, rects)
+    if box is not None:
+        _check_inside(bounds, box[0], box[1], at("box.center"))
     lights = _parse_lights(cfg, at)
     grid = _parse_grid(cfg["grid"], at, bounds) if "grid" in cfg else None
     start = _parse_start(cfg.get("start", {}), at("start"), bounds, box)
@@ -235,6 +239,22 @@ def _parse_walls(cfg: Mapping[str, Any], at: Callable[[str], str]
         ys = [v for s in walls for v in (s[1], s[3])]
         bounds = (min(xs), min(ys), max(xs), max(ys))
     return walls, bounds
+
+
+def _obstacle_centres(cfg: Mapping[str, Any], circles: list, rects: list) -> list[tuple[float, float]]:
+    """The centres of the fixed obstacles in the order the file lists them."""
+    items = _list(cfg.get("obstacles", []), "obstacles")
+    circle_at, rect_at = iter(circles), iter(rects)
+    return [tuple(next(circle_at)[:2]) if item.get("shape") == "circle" else tuple(next(rect_at)[:2])
+            for item in items]
+
+
+def _check_inside(bounds, x: float, y: float, where: str) -> None:
+    """Refuse a point outside the world's walls (the box a robot never meets, say)."""
+    x0, y0, x1, y1 = bounds
+    if not (x0 <= x <= x1 and y0 <= y <= y1):
+        raise SimConfigError(where, f"({x:g}, {y:g}) lies outside the world's walls "
+                                    f"(x {x0:g} .. {x1:g}, y {y0:g} .. {y1:g} m)")
 
 
 def _parse_obstacles(cfg: Mapping[str, Any], at: Callable[[str], str]
