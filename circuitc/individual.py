@@ -31,6 +31,8 @@ from circuitc.tree.validate import validate
 FORMAT = "circuitc.individual/1"
 REQUIRED = ("format", "brain", "body")
 KNOWN = REQUIRED + ("task", "fitness", "seed")
+#: the largest seed: seeds are numpy SeedSequence entropy, as ``--seed`` takes it
+MAX_SEED = 2 ** 63 - 1
 
 
 @dataclass(frozen=True)
@@ -90,8 +92,8 @@ def individual_from_dict(data: object, where: str = "individual") -> Individual:
             raise CircuitcError(f"{where}: fitness", f"must be a finite number or null, got {fitness!r}")
         fitness = float(fitness)
     seed = data.get("seed")
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
-        raise CircuitcError(f"{where}: seed", f"must be a non-negative integer or null, got {seed!r}")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED):
+        raise CircuitcError(f"{where}: seed", f"must be an integer from 0 to 2**63 - 1 or null, got {seed!r}")
     extra = {k: v for k, v in data.items() if k not in KNOWN}
     return Individual(brain=brain, body=body, task=task, fitness=fitness, seed=seed, extra=extra)
 

@@ -57,7 +57,7 @@ def test_missing_required_key_is_named(key):
     ({"body": {"wheel_base": 10, "wheel_radius": 1.5, "body_size": 12}}, "ind.json: body.motor_time_constant", "missing"),
     ({"body": {**PAPER_BODY.as_dict(), "legs": 4}}, "ind.json: body.legs", "unknown body parameter"),
     ({"fitness": "good"}, "ind.json: fitness", "finite number"),
-    ({"seed": -1}, "ind.json: seed", "non-negative"),
+    ({"seed": -1}, "ind.json: seed", "from 0 to 2**63 - 1"),
     ({"task": 3}, "ind.json: task", "task name"),
     ({"body": "khepera"}, "ind.json: brain:1:10", "positioned sensor"),
 ])
@@ -119,3 +119,10 @@ def test_save_is_atomic_and_failed_save_leaves_no_file(tmp_path, monkeypatch):
     assert not (tmp_path / "half.txt").exists()
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
     assert os.listdir(target.parent) == ["ind.json"]
+
+
+def test_a_seed_beyond_what_seeds_take_is_refused():
+    data = Individual(brain=PAPER_BRAIN, body=PAPER_BODY, seed=7).to_dict()
+    assert individual_from_dict({**data, "seed": 2 ** 63 - 1}).seed == 2 ** 63 - 1
+    with pytest.raises(CircuitcError, match=r"seed: must be an integer from 0 to 2\*\*63 - 1 or null, got 92233"):
+        individual_from_dict({**data, "seed": 2 ** 63})

@@ -54,13 +54,14 @@ class ControllerInput:
 def load_controller(path: str | Path) -> ControllerInput:
     """Read *path* (``-``: standard input) as an individual JSON file or a tree file.
 
-    A file whose first non-blank character is ``{`` is an individual; anything else is a tree.
+    A file whose first non-blank character is ``{`` is an individual, and so is a ``.json``
+    file, whatever it holds; anything else is a tree.
     A bare tree gets the body its sensors imply: the Khepera for numbered sensors, an
     (unspecified) evolved body for positioned ones. Returns a :class:`ControllerInput`.
     """
     name = "<stdin>" if str(path) == "-" else str(path)
     text = read_text_file(path)
-    if text.lstrip().startswith("{"):
+    if text.lstrip().startswith("{") or name.lower().endswith(".json"):
         ind = individual_from_dict(parse_json_text(text, name), where=name)
         summary = validate(ind.brain, ind.body.sensor_rules, where=f"{name}: brain")
         if ind.extra.get("motor_table") is not None:  # the commands the brain evolved with

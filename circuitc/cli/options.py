@@ -13,10 +13,8 @@ from pathlib import Path
 from typing import overload
 
 from circuitc.errors import CircuitcError
+from circuitc.individual import MAX_SEED
 from circuitc.outputs import check_replaceable, is_stdout
-
-#: seeds are numpy SeedSequence entropy: non-negative integers
-MAX_SEED = 2 ** 63 - 1
 
 
 def seed(text: str) -> int:

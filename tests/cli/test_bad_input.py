@@ -125,3 +125,14 @@ def test_deep_trees_print_as_json(tmp_path, capsys):
     out = capsys.readouterr().out.strip()
     assert out.count('{"op": "NOT", "children": [') == 990
     assert out.startswith('{"op": "PROG", "children": [') and out.endswith("]}" * 992)
+
+
+def test_a_json_file_that_is_no_object_is_not_read_as_a_tree(tmp_path, capsys):
+    from circuitc.cli.main import main
+
+    for text, kind in (("[1, 2, 3]", "an array"), ("null", "null")):
+        path = tmp_path / "robot.json"
+        path.write_text(text)
+        assert main(["check", str(path)]) == 2
+        err = capsys.readouterr().err
+        assert err == f"circuitc: error: {path}: an individual must be a JSON object, got {kind}\n"
