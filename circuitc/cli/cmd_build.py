@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from circuitc.lego.catalog import load_catalog
 from circuitc.lego.check import check_model
-from circuitc.lego.library import resolve_library
+from circuitc.lego.library import load_file, resolve_library
 from circuitc.lego.model import read_model
 from circuitc.lego.render import renderer
 from circuitc.lego.resim import DEFAULT_TRIALS, run_resim
@@ -109,6 +109,11 @@ def run_build_check(args) -> int:
     parts = read_model(args.model)
     if not parts:
         raise CircuitcError(args.model, "holds no parts")
+    for part in parts:  # a part the library lacks is named with the model's line that places it
+        try:
+            load_file(lib, part.file)
+        except CircuitcError as err:
+            raise CircuitcError(f"{args.model}:{part.line}", f"{part.file}: {err.what}") from None
     report = check_model(lib, parts, load_catalog().sensor_facings())
     print(f"{args.model}: " + ("passes" if report.ok else f"{len(report.problems)} problems"))
     print(report.summary())

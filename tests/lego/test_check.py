@@ -147,6 +147,13 @@ def test_build_check_command(lib, tmp_path, capsys, monkeypatch):
     (tmp_path / "broken.ldr").write_text("1 16 0 0 zero 1 0 0 0 1 0 0 0 1 3701.dat\n")
     assert main(["build-check", str(tmp_path / "broken.ldr"), "--ldraw", lib]) == 2
     assert "broken.ldr:1" in capsys.readouterr().err
+    # a part the library lacks: the model's line that places it
+    unknown = tmp_path / "unknown.ldr"
+    unknown.write_text(text_of(chassis(lib)) + "1 16 0 -24 0 1 0 0 0 1 0 0 0 1 nosuchpart.dat\n")
+    assert main(["build-check", str(unknown), "--ldraw", lib]) == 2
+    line = len(unknown.read_text().splitlines())
+    assert capsys.readouterr().err == (f"circuitc: error: {unknown}:{line}: nosuchpart.dat: not in the LDraw "
+                                       f"library {lib}\n")
 
 
 def test_studs_join_a_brick_to_the_one_below_and_one_mm_off_they_do_not(lib):
