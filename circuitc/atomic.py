@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import sys
 import tempfile
 from pathlib import Path
 from typing import IO, Iterator, cast
 
 from circuitc.errors import CircuitcError
-from circuitc.outputs import check_replaceable, clean_temporaries, is_stdout
+from circuitc.outputs import check_replaceable, clean_stale_folders, clean_temporaries, is_stdout, temp_folder
 
 
 @contextlib.contextmanager
@@ -83,3 +84,50 @@ def write_bytes(path: str | os.PathLike, data: bytes) -> None:
     """Atomically replace *path* with *data*."""
     with atomic_open(path, "wb") as handle:
         handle.write(data)
+
+
+def write_files(folder: str | os.PathLike, files: dict[str, str]) -> list[Path]:
+    """Write a set of text files (name: text, names without folders) into *folder*, whole or
+    not at all; return their paths in name order.
+
+    Every target is checked first (none replaced if one cannot be); the files are written to a
+    temporary folder beside *folder*, which then becomes *folder* (a new one) or gives it each
+    file by a rename; renames need no room on the disk, so a full disk leaves *folder* as it
+    was. Raises :class:`CircuitcError` naming the folder.
+    """
+    target = Path(folder)
+    if target.exists() and not target.is_dir():
+        raise CircuitcError(str(target), "exists and is not a folder")
+    for name in files:
+        if Path(name).name != name:
+            raise ValueError(f"write_files takes plain file names, got {name!r}")
+        check_replaceable(target / name)
+    parent = target.parent if str(target.parent) else Path(".")
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        clean_stale_folders(parent)
+        tmp = temp_folder(target)
+    except OSError as err:
+        raise CircuitcError(str(target), f"cannot write here: {err.strerror or err}") from None
+    try:
+        for name in sorted(files):
+            with open(tmp / name, "w", encoding="utf-8") as handle:
+                handle.write(files[name])
+                handle.flush()
+                os.fsync(handle.fileno())
+            os.chmod(tmp / name, 0o644)
+        if not target.exists():  # a new folder: renamed into place in one step
+            os.chmod(tmp, 0o755)
+            os.replace(tmp, target)
+        else:
+            for name in sorted(files):
+                clean_temporaries(target, name)
+                os.replace(tmp / name, target / name)
+            tmp.rmdir()
+    except OSError as err:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise CircuitcError(str(target), f"cannot write here: {err.strerror or err}") from None
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return [target / name for name in sorted(files)]

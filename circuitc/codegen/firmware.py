@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Sequence
 
 from circuitc import __version__
-from circuitc.atomic import write_text
+from circuitc.atomic import write_files
 from circuitc.codegen.cemit import CoreSources, emit_core
 from circuitc.codegen.fixedpoint import LinearScale, LookupScale, MotorFilter
 from circuitc.codegen.ir import CircuitIR
@@ -22,7 +22,6 @@ from circuitc.codegen.ports import Mode, Port, PortRequest, Wire, assign, sensor
 from circuitc.codegen.render import render
 from circuitc.codegen.targets import Target
 from circuitc.errors import CircuitcError
-from circuitc.outputs import check_replaceable
 
 
 @dataclass(frozen=True)
@@ -193,17 +192,8 @@ def _template_context(ir: CircuitIR, target: Target, title: str, wires: Sequence
 
 
 def write_firmware(fw: Firmware, out_dir: str | Path) -> list[Path]:
-    """Write every file of *fw* into *out_dir* (created if needed), each atomically; return their
-    paths. Raises :class:`CircuitcError`, before writing any, when one of them cannot be replaced
-    (a folder, a link, a device of that name)."""
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise CircuitcError(str(out), "exists and is not a folder")
-    for name in fw.files:  # all checked first: none written if one cannot be replaced
-        check_replaceable(out / name)
-    written = []
-    for name in sorted(fw.files):
-        path = out / name
-        write_text(path, fw.files[name])
-        written.append(path)
-    return written
+    """Write every file of *fw* into *out_dir* (created if needed), the set whole or not at all
+    (:func:`circuitc.atomic.write_files`); return their paths. Raises :class:`CircuitcError`,
+    before writing any, when one of them cannot be replaced (a folder, a link, a device of that
+    name), and with *out_dir* as it was when the disk is full."""
+    return write_files(out_dir, dict(fw.files))
