@@ -49,9 +49,11 @@ class _StandardOutput:
     def __getattr__(self, name):
         return getattr(self._stream, name)
 
-    def _guard(self, call, *args):
+    def _guard(self, method: str, *args):
+        if self._stream is None:  # started with standard output closed
+            raise CircuitcError("standard output", "cannot write: it is closed")
         try:
-            return call(*args)
+            return getattr(self._stream, method)(*args)
         except BrokenPipeError:
             raise
         except OSError as err:
@@ -59,11 +61,11 @@ class _StandardOutput:
 
     def write(self, text):
         """Write *text*; return the count written."""
-        return self._guard(self._stream.write, text)
+        return self._guard("write", text)
 
     def flush(self):
         """Flush the stream."""
-        return self._guard(self._stream.flush)
+        return self._guard("flush")
 
 
 class OneLineParser(argparse.ArgumentParser):

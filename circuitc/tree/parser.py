@@ -292,6 +292,8 @@ def read_text_file(path: str | Path) -> str:
     """
     name = str(path)
     if name == "-":
+        if sys.stdin is None:  # started with standard input closed
+            raise CircuitcError("<stdin>", "standard input is closed; give a file instead of -")
         return decode_source(sys.stdin.buffer.read(), "<stdin>")
     if not name.strip():
         raise CircuitcError("file", "the file name is empty (give a file, or - for standard input)")

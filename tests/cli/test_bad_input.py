@@ -136,3 +136,23 @@ def test_a_json_file_that_is_no_object_is_not_read_as_a_tree(tmp_path, capsys):
         assert main(["check", str(path)]) == 2
         err = capsys.readouterr().err
         assert err == f"circuitc: error: {path}: an individual must be a JSON object, got {kind}\n"
+
+
+@pytest.mark.parametrize("redirect, said", [
+    (">&-", "circuitc: error: standard output: cannot write: it is closed"),
+    ("<&-", "circuitc: error: <stdin>: standard input is closed; give a file instead of -"),
+])
+def test_a_closed_standard_stream_is_one_line(tmp_path, redirect, said):
+    import os
+    import shlex
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parents[2]
+    tree = tmp_path / "t.txt"
+    tree.write_text("(PROG (> IR0 0.5))")
+    command = "parse -" if redirect == "<&-" else f"check {shlex.quote(str(tree))}"
+    line = f"{shlex.quote(sys.executable)} -m circuitc {command} {redirect}"
+    res = subprocess.run(["sh", "-c", line], cwd=root, capture_output=True, text=True, timeout=120,
+                         env={**os.environ, "PYTHONPATH": str(root)})
+    assert res.returncode == 2 and res.stderr == said + "\n", res.stderr
