@@ -8,7 +8,8 @@ so is an ``OSError`` (a file the system refuses to read or write), naming the fi
 write to standard output. Under ``--json`` the error is also printed on stdout, as
 ``{"error": {"where", "what", "message", "status"}}`` (unless stdout is what failed). Ctrl-C exits
 with status 130, printing the command that resumes the job when the command set one
-(:data:`circuitc.outputs.resume_hint`).
+(:data:`circuitc.outputs.resume_hint`); SIGTERM (``kill``, a job scheduler's time limit) the
+same way with status 143, so that the files being written are cleaned up as after Ctrl-C.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
 import signal
 import sys
 from typing import Sequence
@@ -112,6 +114,20 @@ def report_error(err: CircuitcError, as_json: bool) -> int:
     return EXIT_USAGE
 
 
+class _Terminated(BaseException):
+    """SIGTERM, raised in the main process so that its cleanup runs (as KeyboardInterrupt's does)."""
+
+
+def _on_sigterm(main_pid: int):
+    def handler(signum, frame):
+        if os.getpid() != main_pid:  # a forked worker: die as SIGTERM would kill it
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            os.kill(os.getpid(), signal.SIGTERM)
+            return
+        raise _Terminated()
+    return handler
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``circuitc`` command with *argv* (default: ``sys.argv[1:]``); return the exit status."""
     as_program = argv is None
@@ -122,6 +138,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     as_json = wants_json(argv)
     real_stdout = sys.stdout
     sys.stdout = _StandardOutput(real_stdout)
+    if as_program:
+        signal.signal(signal.SIGTERM, _on_sigterm(os.getpid()))
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
@@ -141,6 +159,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         hint = f"; resume with: {outputs.resume_hint}" if outputs.resume_hint else ""
         print(f"circuitc: error: interrupted{hint}", file=sys.stderr)
         return 130
+    except _Terminated:
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second one must not cut the cleanup short
+        hint = f"; resume with: {outputs.resume_hint}" if outputs.resume_hint else ""
+        print(f"circuitc: error: terminated{hint}", file=sys.stderr)
+        return 143
     finally:
         sys.stdout = real_stdout
 

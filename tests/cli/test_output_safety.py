@@ -267,3 +267,12 @@ def test_sigint_exits_130_with_the_resume_command(tmp_path):
     assert len(lines) == 1 and lines[0].startswith("circuitc: error: interrupted; resume with: circuitc evolve "), lines
     assert lines[0].endswith(" --resume") and "--out oa" in lines[0]
     assert _temporaries(out) == []
+
+
+def test_sigterm_exits_143_with_the_resume_command_and_no_temporary_files(tmp_path):
+    out, done = _evolve_until_checkpointed(tmp_path, signal.SIGTERM)
+    assert done.returncode == 143, (done.returncode, done.stderr[-2000:])
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("circuitc: error: terminated; resume with: circuitc evolve "), lines
+    assert _temporaries(out) == []
+    assert json.loads((out / "checkpoint.json").read_text())["generation"] >= 1
