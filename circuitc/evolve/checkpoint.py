@@ -232,10 +232,14 @@ def _checked_hall(data: dict, generation: int, generations: int, islands: int, c
 
 def what_to_do(where: str) -> str:
     """Return what to do about the damaged checkpoint *where*: copy the one before over it, where
-    it is kept, else start again."""
+    it is kept and sound, else start again."""
     path = Path(where)
     previous = path.with_name(PREVIOUS)
     if path.name == NAME and previous.is_file():
+        try:
+            load(path.parent, PREVIOUS)
+        except CircuitcError:
+            return f"the checkpoint of the generation before, {previous}, is damaged too: start the run again in a new folder"
         return (f"the checkpoint of the generation before is kept in {previous}: copy it over {path} to resume "
                 "from there, or start the run again in a new folder")
     return "start the run again in a new folder"

@@ -171,3 +171,16 @@ def test_the_previous_checkpoint_resumes_to_the_same_result(finished_runs, tmp_p
     capsys.readouterr()
     assert (folder / "best.json").read_text() == (whole / "best.json").read_text()
     assert (folder / "log.csv").read_text() == (whole / "log.csv").read_text()
+
+
+def test_a_damaged_checkpoint_before_is_not_offered(finished_runs, capsys):
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp) / "run"
+        shutil.copytree(finished_runs["fixed"], folder)
+        (folder / ckpt.NAME).write_bytes(b"{")
+        (folder / ckpt.PREVIOUS).write_bytes(b"[")
+        assert main(["evolve", RUNS["fixed"], "--out", str(folder), *TINY, "--resume"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "copy it over" not in err, err
+        assert f"the checkpoint of the generation before, {folder / ckpt.PREVIOUS}, is damaged too: start the run " \
+               "again in a new folder" in err
