@@ -113,10 +113,26 @@ def _json_int(text: str) -> int:
     return int(text)
 
 
+class _DuplicateKey(ValueError):
+    """A JSON object with a key twice (``args[0]``: the key)."""
+
+
+def _no_duplicate_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise _DuplicateKey(key)
+        out[key] = value
+    return out
+
+
 def parse_json_text(text: str, where: str) -> object:
     """Decode JSON *text*; raise :class:`CircuitcError` at ``where:line:column`` if malformed."""
     try:
-        return json.loads(text, parse_int=_json_int)
+        return json.loads(text, parse_int=_json_int, object_pairs_hook=_no_duplicate_keys)
+    except _DuplicateKey as err:
+        raise CircuitcError(where, f"the key {err.args[0]!r} appears twice in one object (which one counts is "
+                                   "not defined by JSON)") from None
     except _NumberTooLong as err:
         raise CircuitcError(where, f"number {err.args[0][:12]}... has {len(err.args[0])} digits "
                                    f"(at most {MAX_JSON_DIGITS})") from None

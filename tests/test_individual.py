@@ -126,3 +126,11 @@ def test_a_seed_beyond_what_seeds_take_is_refused():
     assert individual_from_dict({**data, "seed": 2 ** 63 - 1}).seed == 2 ** 63 - 1
     with pytest.raises(CircuitcError, match=r"seed: must be an integer from 0 to 2\*\*63 - 1 or null, got 92233"):
         individual_from_dict({**data, "seed": 2 ** 63})
+
+
+def test_a_key_twice_in_one_object_is_refused():
+    from circuitc.individual import parse_json_text
+
+    with pytest.raises(CircuitcError, match=r"ind.json: the key 'seed' appears twice in one object"):
+        parse_json_text('{"format": "x", "seed": 1, "body": {"a": 1, "b": 2}, "seed": 2}', "ind.json")
+    assert parse_json_text('{"a": {"k": 1}, "b": {"k": 2}}', "ind.json") == {"a": {"k": 1}, "b": {"k": 2}}
