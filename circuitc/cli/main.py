@@ -18,6 +18,7 @@ import argparse
 import importlib
 import json
 import os
+import re
 import signal
 import sys
 from typing import Sequence
@@ -76,6 +77,9 @@ class OneLineParser(argparse.ArgumentParser):
     def error(self, message: str):  # noqa: D401 - argparse API
         # the top-level parser's errors need no place: the line starts "circuitc: error:" already
         where = self.prog.replace("circuitc ", "", 1) if self.prog != "circuitc" else ""
+        missing = re.fullmatch(r"argument (--[\w-]+)(?:/\S+)?: expected one argument", message)
+        if missing:  # (argparse reads a value such as -1,0,3 as an option)
+            message += f"; a value that starts with '-' is written {missing.group(1)}=VALUE"
         raise CircuitcError(where, message)
 
 

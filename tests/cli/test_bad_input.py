@@ -156,3 +156,11 @@ def test_a_closed_standard_stream_is_one_line(tmp_path, redirect, said):
     res = subprocess.run(["sh", "-c", line], cwd=root, capture_output=True, text=True, timeout=120,
                          env={**os.environ, "PYTHONPATH": str(root)})
     assert res.returncode == 2 and res.stderr == said + "\n", res.stderr
+
+
+def test_a_value_that_looks_like_an_option_says_how_to_give_it(tmp_path, capsys):
+    tree = tmp_path / "t.txt"
+    tree.write_text("(PROG (> IR0 0.5))")
+    assert main(["eval", "--raw", "-1,0,0,0,0,0,0,0", str(tree)]) == 2
+    assert capsys.readouterr().err == ("circuitc: error: eval: argument --raw: expected one argument; a value that "
+                                       "starts with '-' is written --raw=VALUE\n")
