@@ -10,14 +10,13 @@ from __future__ import annotations
 
 import contextlib
 import os
-import shutil
 import sys
 import tempfile
 from pathlib import Path
 from typing import IO, Iterator, cast
 
 from circuitc.errors import CircuitcError
-from circuitc.outputs import check_replaceable, clean_stale_folders, clean_temporaries, is_stdout, temp_folder
+from circuitc.outputs import check_replaceable, clean_temporaries, is_stdout, staging_folder
 
 
 @contextlib.contextmanager
@@ -102,14 +101,7 @@ def write_files(folder: str | os.PathLike, files: dict[str, str]) -> list[Path]:
         if Path(name).name != name:
             raise ValueError(f"write_files takes plain file names, got {name!r}")
         check_replaceable(target / name)
-    parent = target.parent if str(target.parent) else Path(".")
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        clean_stale_folders(parent)
-        tmp = temp_folder(target)
-    except OSError as err:
-        raise CircuitcError(str(target), f"cannot write here: {err.strerror or err}") from None
-    try:
+    with staging_folder(target, "cannot write here") as tmp:
         for name in sorted(files):
             with open(tmp / name, "w", encoding="utf-8") as handle:
                 handle.write(files[name])
@@ -124,10 +116,4 @@ def write_files(folder: str | os.PathLike, files: dict[str, str]) -> list[Path]:
                 clean_temporaries(target, name)
                 os.replace(tmp / name, target / name)
             tmp.rmdir()
-    except OSError as err:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise CircuitcError(str(target), f"cannot write here: {err.strerror or err}") from None
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return [target / name for name in sorted(files)]

@@ -20,6 +20,7 @@ Refusals are :class:`~circuitc.errors.CircuitcError`: one line, exit status 2.
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import glob
 import json
@@ -28,6 +29,7 @@ import shutil
 import stat
 import tempfile
 from pathlib import Path
+from typing import Iterator
 import shlex
 
 from circuitc.errors import CircuitcError
@@ -116,6 +118,30 @@ def temp_folder(target: str | os.PathLike) -> Path:
     target = Path(target)
     parent = target.parent if str(target.parent) else Path(".")
     return Path(tempfile.mkdtemp(prefix=f".{target.name}.{os.getpid()}.", suffix=TEMP_FOLDER_SUFFIX, dir=parent))
+
+
+@contextlib.contextmanager
+def staging_folder(target: str | os.PathLike, failure: str) -> Iterator[Path]:
+    """Yield a fresh :func:`temp_folder` beside *target* to write a set of files into, which the
+    caller renames into place. On any error the folder and what it holds are removed, and an
+    ``OSError`` is raised as :class:`CircuitcError` naming *target*: ``FAILURE: why``. The
+    temporary folders of killed writers beside *target* are removed first."""
+    target = Path(target)
+    parent = target.parent if str(target.parent) else Path(".")
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        clean_stale_folders(parent)
+        tmp = temp_folder(target)
+    except OSError as err:
+        raise CircuitcError(str(target), f"cannot create the output folder: {err.strerror or err}") from None
+    try:
+        yield tmp
+    except OSError as err:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise CircuitcError(str(target), f"{failure}: {err.strerror or err}") from None
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
 
 
 def _writer_pid(name: str) -> int | None:

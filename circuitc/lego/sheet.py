@@ -269,14 +269,7 @@ def write_sheet(sheet: BuildSheet, out_dir: str | os.PathLike) -> list[Path]:
         pictures = target / PICTURES
         if pictures.is_symlink() or (pictures.exists() and not pictures.is_dir()):
             raise CircuitcError(str(pictures), "is not a folder: circuitc replaces the pictures folder only")
-    parent = target.parent if str(target.parent) else Path(".")
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        outputs.clean_stale_folders(parent)
-        tmp = outputs.temp_folder(target)
-    except OSError as err:
-        raise CircuitcError(str(target), f"cannot create the output folder: {err.strerror}") from None
-    try:
+    with outputs.staging_folder(target, "cannot write the build sheet") as tmp:
         for name in OUTPUT_FILES:
             with open(tmp / name, "w", encoding="utf-8", newline="") as handle:
                 handle.write(sheet.files[name])
@@ -303,10 +296,4 @@ def write_sheet(sheet: BuildSheet, out_dir: str | os.PathLike) -> list[Path]:
             if sheet.images:
                 os.replace(tmp / PICTURES, target / PICTURES)
             tmp.rmdir()
-    except OSError as err:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise CircuitcError(str(target), f"cannot write the build sheet: {err.strerror}") from None
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return [target / name for name in OUTPUT_FILES] + [target / PICTURES / name for name in sheet.images]
