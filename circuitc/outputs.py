@@ -108,30 +108,32 @@ def clean_temporaries(folder: str | os.PathLike, name: str | None = None) -> int
     return removed
 
 
-def temp_folder(target: str | os.PathLike) -> Path:
-    """Create and return a fresh temporary folder beside *target*, to be renamed into its place.
+def temp_folder(target: str | os.PathLike, where: str | os.PathLike | None = None) -> Path:
+    """Create and return a fresh temporary folder beside *target* (or in *where*), to be renamed
+    into its place.
 
     Its name, ``.NAME.PID.RANDOM.tmpdir``, carries this process's id, so that
     :func:`clean_stale_folders` can tell one a killed writer left from one still being written.
-    Raises OSError when the parent folder cannot be written.
+    Raises OSError when the folder it goes in cannot be written.
     """
     target = Path(target)
-    parent = target.parent if str(target.parent) else Path(".")
+    parent = Path(where) if where is not None else (target.parent if str(target.parent) else Path("."))
     return Path(tempfile.mkdtemp(prefix=f".{target.name}.{os.getpid()}.", suffix=TEMP_FOLDER_SUFFIX, dir=parent))
 
 
 @contextlib.contextmanager
 def staging_folder(target: str | os.PathLike, failure: str) -> Iterator[Path]:
-    """Yield a fresh :func:`temp_folder` beside *target* to write a set of files into, which the
-    caller renames into place. On any error the folder and what it holds are removed, and an
-    ``OSError`` is raised as :class:`CircuitcError` naming *target*: ``FAILURE: why``. The
-    temporary folders of killed writers beside *target* are removed first."""
+    """Yield a fresh :func:`temp_folder` to write a set of files into, which the caller renames
+    into place: inside *target* when it is a folder already (so that the renames stay on its
+    file system, a mount point's too), else beside it. On any error the folder and what it
+    holds are removed, and an ``OSError`` is raised as :class:`CircuitcError` naming *target*:
+    ``FAILURE: why``. The temporary folders of killed writers there are removed first."""
     target = Path(target)
-    parent = target.parent if str(target.parent) else Path(".")
+    where = target if target.is_dir() else (target.parent if str(target.parent) else Path("."))
     try:
-        parent.mkdir(parents=True, exist_ok=True)
-        clean_stale_folders(parent)
-        tmp = temp_folder(target)
+        where.mkdir(parents=True, exist_ok=True)
+        clean_stale_folders(where)
+        tmp = temp_folder(target, where)
     except OSError as err:
         raise CircuitcError(str(target), f"cannot create the output folder: {err.strerror or err}") from None
     try:

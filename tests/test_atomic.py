@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from circuitc import atomic
+from circuitc import atomic, outputs
 from circuitc.errors import CircuitcError
 
 FILES = {"Makefile": "all:\n", "main.c": "int main(void) { return 0; }\n", "circuit.h": "/* h */\n"}
@@ -58,3 +58,23 @@ def test_a_target_that_cannot_be_replaced_stops_all(tmp_path):
     with pytest.raises(CircuitcError):
         atomic.write_files(out, FILES)
     assert sorted(p.name for p in out.iterdir()) == ["main.c"]
+
+
+def test_an_existing_folder_is_staged_inside_itself(tmp_path, monkeypatch):
+    """Into a folder that exists (a mount point, say), the files are written in a hidden folder
+    inside it, so that the renames never cross file systems; beside it nothing appears."""
+    out = tmp_path / "fw"
+    out.mkdir()
+    seen: list[tuple[list[str], list[str]]] = []
+    real = os.fsync
+
+    def fsync(fd):
+        seen.append((sorted(p.name for p in tmp_path.iterdir()), sorted(p.name for p in out.iterdir())))
+        return real(fd)
+
+    monkeypatch.setattr(atomic.os, "fsync", fsync)
+    atomic.write_files(out, FILES)
+    assert seen and all(beside == ["fw"] for beside, _ in seen)
+    first = seen[0][1]  # while the first file is written: only the staging folder is inside
+    assert len(first) == 1 and first[0].startswith(".fw.") and first[0].endswith(outputs.TEMP_FOLDER_SUFFIX)
+    assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
