@@ -200,11 +200,12 @@ def parse_world(config: Mapping[str, Any], where: str = "") -> WorldSpec:
         raise SimConfigError(at("name"), "must be a string")
     walls, bounds = _parse_walls(cfg, at)
     circles, rects = _parse_obstacles(cfg, at)
-    for i, (cx, cy, *_) in enumerate(_obstacle_centres(cfg, circles, rects)):
-        _check_inside(bounds, cx, cy, at(f"obstacles[{i}].center"))
+    around = _walls_box(walls)
+    for i, corners in enumerate(_obstacle_extents(cfg, circles, rects)):
+        _check_reaches_in(around, corners, at(f"obstacles[{i}].center"))
     box = _parse_box(cfg, at, walls, circles, rects)
     if box is not None:
-        _check_inside(bounds, box[0], box[1], at("box.center"))
+        _check_reaches_in(around, [(box[0], box[1])], at("box.center"))
     lights = _parse_lights(cfg, at)
     grid = _parse_grid(cfg["grid"], at, bounds) if "grid" in cfg else None
     start = _parse_start(cfg.get("start", {}), at("start"), bounds, box)
@@ -241,19 +242,34 @@ def _parse_walls(cfg: Mapping[str, Any], at: Callable[[str], str]
     return walls, bounds
 
 
-def _obstacle_centres(cfg: Mapping[str, Any], circles: list, rects: list) -> list[tuple[float, float]]:
-    """The centres of the fixed obstacles in the order the file lists them."""
-    items = _list(cfg.get("obstacles", []), "obstacles")
+def _walls_box(walls: list[tuple[float, float, float, float]]) -> tuple[float, float, float, float]:
+    """The bounding box (x0, y0, x1, y1) of every wall, the arena's and ``walls``."""
+    xs = [v for w in walls for v in (w[0], w[2])]
+    ys = [v for w in walls for v in (w[1], w[3])]
+    return min(xs), min(ys), max(xs), max(ys)
+
+
+def _obstacle_extents(cfg: Mapping[str, Any], circles: list, rects: list) -> list[list[tuple[float, float]]]:
+    """Per fixed obstacle, in the file's order, points whose bounding box is the obstacle's."""
     circle_at, rect_at = iter(circles), iter(rects)
-    return [tuple(next(circle_at)[:2]) if item.get("shape") == "circle" else tuple(next(rect_at)[:2])
-            for item in items]
+    out: list[list[tuple[float, float]]] = []
+    for item in _list(cfg.get("obstacles", []), "obstacles"):
+        if item.get("shape") == "circle":
+            cx, cy, r = next(circle_at)
+            out.append([(cx - r, cy - r), (cx + r, cy + r)])
+        else:
+            out.append([(float(x), float(y)) for x, y in geo.rect_corners(next(rect_at))])
+    return out
 
 
-def _check_inside(bounds, x: float, y: float, where: str) -> None:
-    """Refuse a point outside the world's walls (the box a robot never meets, say)."""
-    x0, y0, x1, y1 = bounds
-    if not (x0 <= x <= x1 and y0 <= y <= y1):
-        raise SimConfigError(where, f"({x:g}, {y:g}) lies outside the world's walls "
+def _check_reaches_in(box, points: list[tuple[float, float]], where: str) -> None:
+    """Refuse a shape (given by points spanning it) that lies wholly outside the walls' box: a
+    box or an obstacle no robot inside can ever meet."""
+    x0, y0, x1, y1 = box
+    xs, ys = [p[0] for p in points], [p[1] for p in points]
+    if max(xs) < x0 or min(xs) > x1 or max(ys) < y0 or min(ys) > y1:
+        cx, cy = (min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2
+        raise SimConfigError(where, f"({cx:g}, {cy:g}) lies outside the world's walls "
                                     f"(x {x0:g} .. {x1:g}, y {y0:g} .. {y1:g} m)")
 
 

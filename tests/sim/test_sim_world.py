@@ -131,3 +131,17 @@ def test_coverage_increases():
     assert np.all(cov[0] > 0) and np.all(cov[-1] > cov[0]) and cov.max() <= 1.0
     assert cov[0, 0] == pytest.approx(1 / 96, abs=1 / 96 + 1e-12)
     assert np.all(run(Batch(khepera(), "obstacle-avoidance", [1]), braitenberg, 5)["coverage"] == 0)
+
+
+@pytest.mark.parametrize("config", [
+    # an obstacle centred behind a wall that bulges into the arena, or centred on the wall line
+    dict(BASE, obstacles=[{"shape": "circle", "center": [-0.05, 0.5], "radius": 0.2}]),
+    dict(BASE, obstacles=[{"shape": "rect", "center": [1.02, 0.5], "size": [0.1, 0.3]}]),
+    dict(BASE, obstacles=[{"shape": "circle", "center": [1.0, 0.5], "radius": 0.05}]),
+    # a world of walls alone, its obstacle within their bounding box, and walls beyond the arena
+    {"walls": [[0, 0, 2, 0], [2, 0, 2, 1], [2, 1, 0, 1], [0, 1, 0, 0]],
+     "obstacles": [{"shape": "circle", "center": [1.5, 0.5], "radius": 0.1}]},
+    dict(BASE, walls=[[1.0, 0.0, 1.5, 0.0]], obstacles=[{"shape": "circle", "center": [1.3, 0.1], "radius": 0.05}]),
+])
+def test_obstacles_that_reach_into_the_walls_box_load(config):
+    assert load_world(config).base.circles or load_world(config).base.rects
