@@ -32,7 +32,8 @@ def write_atomically(path: str | os.PathLike, write: Callable[[Path], object]) -
         os.replace(tmp, target)
     except BaseException as err:
         Path(tmp).unlink(missing_ok=True)
-        if isinstance(err, OSError) and err.filename in (tmp, None):  # None: written through a file object
+        # no file name: written through a file object; no errno: a library's own OSError, kept
+        if isinstance(err, OSError) and (err.filename == tmp or err.filename is None and err.errno is not None):
             raise OSError(err.errno, err.strerror, str(target)) from None
         raise
     return target

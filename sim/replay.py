@@ -155,6 +155,8 @@ def write_replay(replay: Replay, path, *, fps: float | None = None, size: tuple[
             anim.save(str(staged), writer=writer, dpi=drawer.fig.dpi)
             os.replace(staged, tmp)
         except subprocess.CalledProcessError as err:
+            if err.__context__ is not None and not isinstance(err.__context__, Exception):
+                raise err.__context__ from None  # Ctrl-C or SIGTERM, which also stopped ffmpeg
             said = [line.strip() for line in _text(err.stderr).splitlines() if line.strip()]
             why = f": {said[-1]}" if said else ""
             raise OSError(errno.EIO, f"ffmpeg could not write the video (exit status {err.returncode}){why}",

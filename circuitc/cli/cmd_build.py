@@ -113,6 +113,8 @@ def run_build_check(args) -> int:
         try:
             load_file(lib, part.file)
         except CircuitcError as err:
+            if err.where != part.file:  # a library file that is there but malformed names itself
+                raise
             raise CircuitcError(f"{args.model}:{part.line}", f"{part.file}: {err.what}") from None
     report = check_model(lib, parts, load_catalog().sensor_facings())
     print(f"{args.model}: " + ("passes" if report.ok else f"{len(report.problems)} problems"))

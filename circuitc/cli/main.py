@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
-import os
 import re
 import signal
 import sys
@@ -50,6 +49,8 @@ class _StandardOutput:
         self._stream = stream
 
     def __getattr__(self, name):
+        if self._stream is None:  # started with standard output closed (sys.stdout.buffer, say)
+            raise CircuitcError("standard output", "cannot write: it is closed")
         return getattr(self._stream, name)
 
     def _guard(self, method: str, *args):
@@ -67,8 +68,8 @@ class _StandardOutput:
         return self._guard("write", text)
 
     def flush(self):
-        """Flush the stream."""
-        return self._guard("flush")
+        """Flush the stream (nothing to flush when it is closed and nothing was written)."""
+        return None if self._stream is None else self._guard("flush")
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -77,9 +78,9 @@ class OneLineParser(argparse.ArgumentParser):
     def error(self, message: str):  # noqa: D401 - argparse API
         # the top-level parser's errors need no place: the line starts "circuitc: error:" already
         where = self.prog.replace("circuitc ", "", 1) if self.prog != "circuitc" else ""
-        missing = re.fullmatch(r"argument (--[\w-]+)(?:/\S+)?: expected one argument", message)
+        missing = re.fullmatch(r"argument (?:-\w/)?(--[\w-]+)(?:/\S+)?: expected one argument", message)
         if missing:  # (argparse reads a value such as -1,0,3 as an option)
-            message += f"; a value that starts with '-' is written {missing.group(1)}=VALUE"
+            message += f"; if its value starts with '-', write it {missing.group(1)}=VALUE"
         raise CircuitcError(where, message)
 
 
@@ -122,14 +123,10 @@ class _Terminated(BaseException):
     """SIGTERM, raised in the main process so that its cleanup runs (as KeyboardInterrupt's does)."""
 
 
-def _on_sigterm(main_pid: int):
-    def handler(signum, frame):
-        if os.getpid() != main_pid:  # a forked worker: die as SIGTERM would kill it
-            signal.signal(signal.SIGTERM, signal.SIG_DFL)
-            os.kill(os.getpid(), signal.SIGTERM)
-            return
-        raise _Terminated()
-    return handler
+def _on_sigterm(signum, frame):
+    # ignored from here on: a second SIGTERM must not cut the cleanup of the first short
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    raise _Terminated()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -142,8 +139,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     as_json = wants_json(argv)
     real_stdout = sys.stdout
     sys.stdout = _StandardOutput(real_stdout)
-    if as_program:
-        signal.signal(signal.SIGTERM, _on_sigterm(os.getpid()))
+    before = signal.signal(signal.SIGTERM, _on_sigterm) if as_program else None
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
@@ -164,12 +160,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"circuitc: error: interrupted{hint}", file=sys.stderr)
         return 130
     except _Terminated:
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second one must not cut the cleanup short
         hint = f"; resume with: {outputs.resume_hint}" if outputs.resume_hint else ""
         print(f"circuitc: error: terminated{hint}", file=sys.stderr)
         return 143
     finally:
         sys.stdout = real_stdout
+        if before is not None:
+            signal.signal(signal.SIGTERM, before)
 
 
 if __name__ == "__main__":

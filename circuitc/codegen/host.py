@@ -177,4 +177,4 @@ def _build_failed(cmd: list[str], stderr: str) -> ToolFailed:
     """The error of a host build that failed: the compiler's first error line (CC picks the compiler)."""
     said = first_error_line(stderr) or "no message"
     return ToolFailed(f"host compiler {cmd[0]}", f"could not build the host test library: {said} "
-                                                 f"(set CC to a working C compiler)", details=stderr)
+                                                 f"(the compiler is $CC, else gcc)", details=stderr)

@@ -39,7 +39,7 @@ from circuitc.evolve.evaluate import evaluate_controllers
 from circuitc.evolve.executors import SerialExecutor
 from circuitc.evolve.plots import experiment_curve, per_generation
 from circuitc.evolve.run import evaluate_genomes, evolve, first_difference
-from circuitc.individual import Individual, load_individual, save_individual
+from circuitc.individual import MAX_SEED, Individual, load_individual, save_individual
 from circuitc.tasks.config import Task
 from circuitc.tasks.worlds import check_worlds
 from sim.plot import plot_trajectory
@@ -114,6 +114,9 @@ def _seconds(timing: Path) -> float | None:
 def run_experiment(task: Task, runs: int, out: str | Path, seed: int = 0, executor=None, progress: bool = False,
                    log: Callable[[str], None] | None = None) -> dict:
     """Run the experiment (see the module docstring); return the summary dict."""
+    if seed + runs - 1 > MAX_SEED:  # run r has seed S + r
+        raise CircuitcError("--seed", f"with {runs} runs the last run's seed {seed + runs - 1} would exceed "
+                                      f"2**63 - 1; give --seed {MAX_SEED - runs + 1} or less")
     executor = executor or SerialExecutor()
     out = Path(out)
     check_worlds(task)

@@ -138,11 +138,13 @@ def test_a_json_file_that_is_no_object_is_not_read_as_a_tree(tmp_path, capsys):
         assert err == f"circuitc: error: {path}: an individual must be a JSON object, got {kind}\n"
 
 
-@pytest.mark.parametrize("redirect, said", [
-    (">&-", "circuitc: error: standard output: cannot write: it is closed"),
-    ("<&-", "circuitc: error: <stdin>: standard input is closed; give a file instead of -"),
+@pytest.mark.parametrize("args, redirect, status, said", [
+    ("check TREE", ">&-", 2, "circuitc: error: standard output: cannot write: it is closed"),
+    ("export TREE --format svg -o -", ">&-", 2, "circuitc: error: standard output: cannot write: it is closed"),
+    ("export TREE --format blif -o OUT", ">&-", 0, ""),  # prints nothing: a closed stdout is no matter
+    ("parse -", "<&-", 2, "circuitc: error: <stdin>: standard input is closed; give a file instead of -"),
 ])
-def test_a_closed_standard_stream_is_one_line(tmp_path, redirect, said):
+def test_a_closed_standard_stream_is_one_line(tmp_path, args, redirect, status, said):
     import os
     import shlex
     import subprocess
@@ -151,16 +153,18 @@ def test_a_closed_standard_stream_is_one_line(tmp_path, redirect, said):
     root = Path(__file__).resolve().parents[2]
     tree = tmp_path / "t.txt"
     tree.write_text("(PROG (> IR0 0.5))")
-    command = "parse -" if redirect == "<&-" else f"check {shlex.quote(str(tree))}"
+    command = args.replace("TREE", shlex.quote(str(tree))).replace("OUT", shlex.quote(str(tmp_path / "x.blif")))
     line = f"{shlex.quote(sys.executable)} -m circuitc {command} {redirect}"
     res = subprocess.run(["sh", "-c", line], cwd=root, capture_output=True, text=True, timeout=120,
                          env={**os.environ, "PYTHONPATH": str(root)})
-    assert res.returncode == 2 and res.stderr == said + "\n", res.stderr
+    assert res.returncode == status and res.stderr == (said + "\n" if said else ""), res.stderr
+    if status == 0:
+        assert ".model circuit" in (tmp_path / "x.blif").read_text()
 
 
 def test_a_value_that_looks_like_an_option_says_how_to_give_it(tmp_path, capsys):
     tree = tmp_path / "t.txt"
     tree.write_text("(PROG (> IR0 0.5))")
     assert main(["eval", "--raw", "-1,0,0,0,0,0,0,0", str(tree)]) == 2
-    assert capsys.readouterr().err == ("circuitc: error: eval: argument --raw: expected one argument; a value that "
-                                       "starts with '-' is written --raw=VALUE\n")
+    assert capsys.readouterr().err == ("circuitc: error: eval: argument --raw: expected one argument; if its value "
+                                       "starts with '-', write it --raw=VALUE\n")

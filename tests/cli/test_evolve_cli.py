@@ -202,3 +202,12 @@ def test_coupling_levels_say_what_they_leave_out(capsys):
     assert "--sizes: 'body' is not a number (or 'evolved')" in _error(capsys, "coupling", paper, "--sizes", "body")
     assert "'xyz' is not a number (or 'evolved' or 'body')" in _error(capsys, "coupling", paper, "--bases", "xyz")
     assert "--steps: must be a whole number >= 1, got -1" in _error(capsys, "coupling", paper, "--steps=-1")
+
+
+def test_experiment_seeds_stay_within_what_seeds_take(tmp_path, capsys):
+    out = tmp_path / "exp"
+    err = _error(capsys, "experiment", "obstacle-avoidance", "--runs", "2", *SMALL, "--islands", "1",
+                 "--seed", str(2 ** 63 - 1), "--out", out)
+    assert "--seed: with 2 runs the last run's seed 9223372036854775808 would exceed 2**63 - 1" in err
+    assert not out.exists()
+

@@ -234,6 +234,18 @@ def test_a_picture_that_cannot_be_written_names_its_file(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_writers_own_oserror_keeps_its_message(tmp_path):
+    """An OSError with a message only (as Pillow raises them) is passed on as it is."""
+    from sim.files import write_atomically
+
+    def fail(tmp):
+        raise OSError("cannot write mode RGBA as JPEG")
+
+    with pytest.raises(OSError, match="cannot write mode RGBA as JPEG"):
+        write_atomically(tmp_path / "p.jpg", fail)
+    assert list(tmp_path.iterdir()) == []
+
+
 # ---------------------------------------------------------------- kills and interrupts
 
 def _evolve_until_checkpointed(tmp_path: Path, sig: int) -> tuple[Path, subprocess.CompletedProcess]:

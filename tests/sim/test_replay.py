@@ -80,6 +80,32 @@ def test_an_ffmpeg_that_fails_is_one_error_about_the_video(tmp_path, monkeypatch
     assert logging.getLogger("matplotlib.animation").level == logging.NOTSET  # put back as it was
 
 
+def test_ctrl_c_while_ffmpeg_writes_stays_an_interrupt(tmp_path, monkeypatch):
+    """Ctrl-C stops ffmpeg too (exit 255), and matplotlib then raises its failure over the
+    interrupt: the interrupt is what comes out, so the command exits 130 with its resume line."""
+    import os
+
+    from matplotlib import animation
+
+    fake = tmp_path / "bin" / "ffmpeg"
+    fake.parent.mkdir()
+    fake.write_text("#!/bin/sh\ncat > /dev/null\necho 'Exiting normally, received signal 2.' >&2\nexit 255\n")
+    fake.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{fake.parent}{os.pathsep}{os.environ['PATH']}")
+    real, calls = animation.FFMpegWriter.grab_frame, [0]
+
+    def grab_frame(self, **kw):
+        calls[0] += 1
+        if calls[0] == 3:
+            raise KeyboardInterrupt
+        return real(self, **kw)
+
+    monkeypatch.setattr(animation.FFMpegWriter, "grab_frame", grab_frame)
+    with pytest.raises(KeyboardInterrupt):
+        write_replay(_replay(steps=6), tmp_path / "out" / "r.mp4")
+    assert not any(p.is_file() for p in (tmp_path / "out").rglob("*"))
+
+
 def test_other_extensions_are_refused(tmp_path):
     with pytest.raises(ValueError, match=r"\.gif, \.mp4, \.html"):
         write_replay(_replay(steps=2), tmp_path / "r.avi")
