@@ -15,8 +15,9 @@ file it wrote and of the summary itself. A stage that fails stops the run with t
 error; what earlier stages wrote stays, and ``--resume`` carries on from the first unfinished
 stage (evolution itself resumes from its checkpoint). A finished stage is kept only when its summary and each of its
 recorded files are still there, unchanged and readable; otherwise it runs again, and so does
-every stage after it. Each stage.json also records the run's options (the task's config, seed,
-kit, verify trials): ``--resume`` with other options is refused, nothing run.
+every stage after it. Each stage.json also records the options it depends on
+(:data:`STAGE_OPTIONS`): with another ``--kit`` or ``--verify-trials``, ``--resume`` runs again
+from the first stage they change; a folder evolved with another task or seed is refused.
 """
 
 from __future__ import annotations
@@ -54,8 +55,16 @@ EXTRA_FILES = {"report": ("report.html",)}
 FILES_KEY = "stage_files"
 #: the key of stage.json that records the digest of the rest of it (the report reads it all)
 SUMMARY_KEY = "summary_sha256"
-#: the key of stage.json that records the run's options (:meth:`RunContext.options`)
+#: the key of stage.json that records the run's options the stage depends on
 OPTIONS_KEY = "run_options"
+#: the options of :meth:`RunContext.options` each stage depends on: every stage, the task and
+#: seed the robot was evolved from; the test trials and the LEGO kit only the stages they change
+_EVOLVED = ("task", "seed")
+STAGE_OPTIONS: dict[str, tuple[str, ...]] = {
+    "evolve": _EVOLVED, "circuit": _EVOLVED, "trajectory": _EVOLVED + ("verify_trials",),
+    "verify": _EVOLVED + ("verify_trials",), "transfer": _EVOLVED + ("verify_trials",), "firmware": _EVOLVED,
+    "build": _EVOLVED + ("kit", "verify_trials"), "report": _EVOLVED + ("kit", "verify_trials"),
+}
 
 
 def summary_digest(summary: dict) -> str:
@@ -116,33 +125,49 @@ def _without_stage_prefix(text: str, name: str) -> str:
     return re.sub(rf"^(?:run: [a-z-]+|{re.escape(name)}): ", "", text)
 
 
+def stage_options(ctx: RunContext, name: str) -> dict:
+    """Return the options stage *name* depends on (:data:`STAGE_OPTIONS`), JSON-ready."""
+    return {k: v for k, v in ctx.options().items() if k in STAGE_OPTIONS[name]}
+
+
 def _kept_stages(ctx: RunContext) -> tuple[dict[str, dict], dict[str, str]]:
     """Return (the summaries of the stages a resumed run keeps, why the first unsound one reruns).
 
-    Stages are kept from the first on while their recorded files are sound; from the first one
-    that is not, every stage runs again. A stage finished with other options (another task,
-    seed, kit or number of verify trials) is refused: CircuitcError, nothing run.
+    Stages are kept from the first on while their recorded files are sound and their options
+    (:data:`STAGE_OPTIONS`) the same; from the first one that is not, every stage runs again. A
+    run folder evolved with another task or seed is refused (CircuitcError, nothing run): its
+    robot is not this run's.
     """
     kept: dict[str, dict] = {}
     if not ctx.resume:
         return kept, {}
-    now = ctx.options()
     for name, folder, _ in STAGES:
         earlier = stages.load_summary(ctx.out / folder / "stage.json")
         if earlier is None:
             return kept, {}
-        if isinstance(earlier, dict) and isinstance(earlier.get(OPTIONS_KEY), dict) and earlier[OPTIONS_KEY] != now:
-            then = earlier[OPTIONS_KEY].get("task")
-            was = then.get("name") if isinstance(then, dict) else None
-            key = (f"task {was}, not {now['task'].get('name')}" if was != now["task"].get("name")
-                   else first_difference(earlier[OPTIONS_KEY], now))
-            raise CircuitcError("--resume", f"the run in {ctx.out} was started with other options ({key}); resume "
-                                            "with the same task and options, or choose another --out")
+        then = earlier.get(OPTIONS_KEY) if isinstance(earlier, dict) else None
+        now = stage_options(ctx, name)
+        if isinstance(then, dict) and then != now:
+            _refuse_another_evolution(ctx, then, now)
+            return kept, {name: f"its options changed ({first_difference(then, now)})"}
         problem = damaged_file(ctx.out, earlier) or _no_options(earlier)
         if problem is not None:
             return kept, {name: problem}
         kept[name] = earlier
     return kept, {}
+
+
+def _refuse_another_evolution(ctx: RunContext, then: dict, now: dict) -> None:
+    """Refuse to resume a run folder whose stage was made from another task or seed."""
+    old = {k: then.get(k) for k in ("task", "seed")}
+    new = {k: now.get(k) for k in ("task", "seed")}
+    if old == new:
+        return
+    was = old["task"].get("name") if isinstance(old["task"], dict) else None
+    name = ctx.options()["task"].get("name")
+    key = f"task {was}, not {name}" if was != name else first_difference(old, new)
+    raise CircuitcError("--resume", f"the run in {ctx.out} was evolved with another task or seed ({key}); resume "
+                                    "with the same task, options and seed, or choose another --out")
 
 
 def _no_options(summary: dict) -> str | None:
@@ -180,7 +205,7 @@ def run_pipeline(ctx: RunContext, resume_hint: str = "") -> dict[str, dict]:
             hint = f"; earlier stages are kept in {ctx.out}" + (f"; resume with: {resume_hint}" if resume_hint else "")
             raise CircuitcError(f"run: {name}", _without_stage_prefix(err.one_line(), name) + hint) from None
         (ctx.out / folder).mkdir(parents=True, exist_ok=True)
-        summary = {**summary, OPTIONS_KEY: ctx.options(), FILES_KEY: stage_files(ctx.out, name, folder)}
+        summary = {**summary, OPTIONS_KEY: stage_options(ctx, name), FILES_KEY: stage_files(ctx.out, name, folder)}
         summary[SUMMARY_KEY] = summary_digest(summary)
         ctx.summaries[name] = summary
         atomic.write_text(marker, json.dumps(summary, indent=2, default=str) + "\n")

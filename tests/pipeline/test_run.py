@@ -232,31 +232,44 @@ def test_report_gives_bearings_in_degrees_like_the_sheet_and_no_float_noise(run_
     assert not re.search(r"\de-1\d", table + sheet)
 
 
-def test_resume_refuses_a_run_started_with_other_task_or_options(run_dir, tmp_path, capsys):
+def test_resume_refuses_another_evolution_and_reruns_what_other_options_change(run_dir, tmp_path, capsys):
     import shutil
 
     out = tmp_path / "run"
     shutil.copytree(run_dir, out)
     before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
-    changes = [
-        (["obstacle-avoidance", *TINY], "task coevolve-obstacle-avoidance, not obstacle-avoidance"),
-        (["coevolve-obstacle-avoidance", *TINY, "--kit", "ev3"], '(kit: "nxt" then, "ev3" now)'),
-        (["coevolve-obstacle-avoidance", *TINY, "--verify-trials", "3"], "(verify_trials: 2 then, 3 now)"),
+    refused = [
+        (["obstacle-avoidance", *TINY], "(task coevolve-obstacle-avoidance, not obstacle-avoidance)"),
         (["coevolve-obstacle-avoidance", *TINY, "--generations", "3"], "(task.evolution.generations: 2 then, 3 now)"),
         (["coevolve-obstacle-avoidance", *TINY, "--seed", "4"], "(seed: 0 then, 4 now)"),
     ]
-    for argv, said in changes:
+    for argv, said in refused:
         assert main(["run", *argv, "--out", str(out), "--resume"]) == 2
         err = capsys.readouterr().err
-        assert err.count("\n") == 1 and f"--resume: the run in {out} was started with other options" in err, err
+        assert err.count("\n") == 1 and f"--resume: the run in {out} was evolved with another task or seed" in err
         assert said in err, err
     assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+    # another kit: only the build sheet and the report are made again
+    assert main(["run", "coevolve-obstacle-avoidance", *TINY[:-1], "--kit", "ev3", "--out", str(out), "--resume"]) == 0
+    log = capsys.readouterr().err
+    assert f"[6/{N}] firmware: finished earlier, kept" in log
+    assert f'[7/{N}] build: finished earlier, but its options changed (kit: "nxt" then, "ev3" now): running it ' \
+           "again" in log
+    assert "EV3" in (out / "build" / "sheet.md").read_text()
+    # other test trials: from the first stage that uses them on
+    assert main(["run", "coevolve-obstacle-avoidance", *TINY[:-1], "--kit", "ev3", "--verify-trials", "3",
+                 "--out", str(out), "--resume"]) == 0
+    log = capsys.readouterr().err
+    assert f"[2/{N}] circuit: finished earlier, kept" in log
+    assert f"[3/{N}] trajectory: finished earlier, but its options changed (verify_trials: 2 then, 3 now)" in log
+    assert json.loads((out / "trajectory" / "stage.json").read_text())["trials"] == 3
     # a stage that recorded no options cannot be told to be this run's: it runs again
     record = json.loads((out / "firmware" / "stage.json").read_text())
     del record[pipeline.OPTIONS_KEY]
     record[pipeline.SUMMARY_KEY] = pipeline.summary_digest(record)
     (out / "firmware" / "stage.json").write_text(json.dumps(record))
-    assert main(["run", "coevolve-obstacle-avoidance", "--out", str(out), *TINY[:-1], "--resume"]) == 0
+    assert main(["run", "coevolve-obstacle-avoidance", *TINY[:-1], "--kit", "ev3", "--verify-trials", "3",
+                 "--out", str(out), "--resume"]) == 0
     log = capsys.readouterr().err
     assert f"[5/{N}] transfer: finished earlier, kept" in log
     assert f"[6/{N}] firmware: finished earlier, but stage.json records no options: running it again" in log
