@@ -127,12 +127,15 @@ def staging_folder(target: str | os.PathLike, failure: str) -> Iterator[Path]:
     into place: inside *target* when it is a folder already (so that the renames stay on its
     file system, a mount point's too), else beside it. On any error the folder and what it
     holds are removed, and an ``OSError`` is raised as :class:`CircuitcError` naming *target*:
-    ``FAILURE: why``. The temporary folders of killed writers there are removed first."""
+    ``FAILURE: why``. The temporary folders of killed writers, beside or inside, are removed
+    first."""
     target = Path(target)
-    where = target if target.is_dir() else (target.parent if str(target.parent) else Path("."))
+    parent = target.parent if str(target.parent) else Path(".")
+    where = target if target.is_dir() else parent
     try:
         where.mkdir(parents=True, exist_ok=True)
-        clean_stale_folders(where)
+        for folder in {parent, where}:  # a killed writer's, staged beside or inside
+            clean_stale_folders(folder)
         tmp = temp_folder(target, where)
     except OSError as err:
         raise CircuitcError(str(target), f"cannot create the output folder: {err.strerror or err}") from None
