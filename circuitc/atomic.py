@@ -16,7 +16,8 @@ from pathlib import Path
 from typing import IO, Iterator, cast
 
 from circuitc.errors import CircuitcError
-from circuitc.outputs import check_replaceable, clean_temporaries, is_stdout, staging_folder
+from circuitc.outputs import (check_replaceable, clean_temporaries, is_stdout, put_in_place, staging_folder,
+                              write_synced)
 
 
 @contextlib.contextmanager
@@ -90,9 +91,10 @@ def write_files(folder: str | os.PathLike, files: dict[str, str]) -> list[Path]:
     not at all; return their paths in name order.
 
     Every target is checked first (none replaced if one cannot be); the files are written to a
-    temporary folder beside *folder*, which then becomes *folder* (a new one) or gives it each
-    file by a rename; renames need no room on the disk, so a full disk leaves *folder* as it
-    was. Raises :class:`CircuitcError` naming the folder.
+    :func:`~circuitc.outputs.staging_folder` (inside an existing *folder*, else beside it), which
+    then becomes *folder* (a new one) or gives it each file by a rename; renames need no room on
+    the disk, so a full disk leaves *folder* as it was. Raises :class:`CircuitcError` naming the
+    folder.
     """
     target = Path(folder)
     if target.exists() and not target.is_dir():
@@ -103,17 +105,8 @@ def write_files(folder: str | os.PathLike, files: dict[str, str]) -> list[Path]:
         check_replaceable(target / name)
     with staging_folder(target, "cannot write here") as tmp:
         for name in sorted(files):
-            with open(tmp / name, "w", encoding="utf-8") as handle:
-                handle.write(files[name])
-                handle.flush()
-                os.fsync(handle.fileno())
-            os.chmod(tmp / name, 0o644)
-        if not target.exists():  # a new folder: renamed into place in one step
-            os.chmod(tmp, 0o755)
-            os.replace(tmp, target)
-        else:
-            for name in sorted(files):
-                clean_temporaries(target, name)
-                os.replace(tmp / name, target / name)
-            tmp.rmdir()
+            write_synced(tmp / name, files[name])
+        for name in files:  # an interrupted atomic write's leftovers of these files
+            clean_temporaries(target, name)
+        put_in_place(tmp, target, sorted(files))
     return [target / name for name in sorted(files)]

@@ -149,6 +149,31 @@ def staging_folder(target: str | os.PathLike, failure: str) -> Iterator[Path]:
         raise
 
 
+def write_synced(path: Path, data: str | bytes) -> None:
+    """Write *data* (text as UTF-8, newlines as given) to the new file *path* in a staging
+    folder, flushed to the disk, mode 0644."""
+    with open(path, "wb") as handle:
+        handle.write(data.encode("utf-8") if isinstance(data, str) else data)
+        handle.flush()
+        os.fsync(handle.fileno())
+    os.chmod(path, 0o644)
+
+
+def put_in_place(tmp: Path, target: Path, names) -> None:
+    """Move a :func:`staging_folder`'s files into *target*: a new *target* is the staging folder
+    renamed, in one step; an existing one gets each of *names* (in order) by a rename, a folder
+    among them replacing the old one of its name, and the emptied staging folder goes."""
+    if not target.exists():
+        os.chmod(tmp, 0o755)
+        os.replace(tmp, target)
+        return
+    for name in names:
+        if (tmp / name).is_dir() and (target / name).is_dir():
+            shutil.rmtree(target / name)
+        os.replace(tmp / name, target / name)
+    tmp.rmdir()
+
+
 def _writer_pid(name: str) -> int | None:
     """Return the PID in a :func:`temp_folder` name, or None when *name* is not one."""
     if not (name.startswith(".") and name.endswith(TEMP_FOLDER_SUFFIX)):

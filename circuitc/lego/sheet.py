@@ -255,10 +255,10 @@ def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
 def write_sheet(sheet: BuildSheet, out_dir: str | os.PathLike) -> list[Path]:
     """Write every file of *sheet* into *out_dir*; return their paths.
 
-    The files are first written to a temporary folder beside *out_dir*
-    (:func:`circuitc.outputs.temp_folder`); a new *out_dir* is then renamed into place in one
-    step, an existing one gets each file by an atomic rename. On any error nothing is left
-    behind; the temporary folders of killed writers found beside it are removed first.
+    The files are first written to a :func:`circuitc.outputs.staging_folder` (inside an existing
+    *out_dir*, else beside it); a new *out_dir* is then renamed into place in one step, an
+    existing one gets each file and the pictures folder by an atomic rename. On any error
+    nothing is left behind; the temporary folders of killed writers are removed first.
     """
     target = Path(out_dir)
     if target.exists() and not target.is_dir():
@@ -271,29 +271,14 @@ def write_sheet(sheet: BuildSheet, out_dir: str | os.PathLike) -> list[Path]:
             raise CircuitcError(str(pictures), "is not a folder: circuitc replaces the pictures folder only")
     with outputs.staging_folder(target, "cannot write the build sheet") as tmp:
         for name in OUTPUT_FILES:
-            with open(tmp / name, "w", encoding="utf-8", newline="") as handle:
-                handle.write(sheet.files[name])
-                handle.flush()
-                os.fsync(handle.fileno())
-            os.chmod(tmp / name, 0o644)
+            outputs.write_synced(tmp / name, sheet.files[name])
         if sheet.images:
             (tmp / PICTURES).mkdir()
             os.chmod(tmp / PICTURES, 0o755)
             for name, data in sheet.images.items():
-                with open(tmp / PICTURES / name, "wb") as handle:
-                    handle.write(data)
-                    handle.flush()
-                    os.fsync(handle.fileno())
-                os.chmod(tmp / PICTURES / name, 0o644)
-        if not target.exists():
-            os.chmod(tmp, 0o755)
-            os.replace(tmp, target)
-        else:
-            for name in OUTPUT_FILES:
-                os.replace(tmp / name, target / name)
-            if (target / PICTURES).is_dir():       # the last sheet's pictures
-                shutil.rmtree(target / PICTURES)
-            if sheet.images:
-                os.replace(tmp / PICTURES, target / PICTURES)
-            tmp.rmdir()
+                outputs.write_synced(tmp / PICTURES / name, data)
+        existed = target.exists()
+        outputs.put_in_place(tmp, target, list(OUTPUT_FILES) + ([PICTURES] if sheet.images else []))
+        if existed and not sheet.images and (target / PICTURES).is_dir():  # the last sheet's pictures
+            shutil.rmtree(target / PICTURES)
     return [target / name for name in OUTPUT_FILES] + [target / PICTURES / name for name in sheet.images]
