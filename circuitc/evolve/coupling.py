@@ -83,21 +83,14 @@ def body_grid(evolved: BodyPlan, sizes: Sequence | None = None, bases: Sequence 
 
     A level pair whose wheel base exceeds the body size is left out (see :func:`size_base_pairs`).
     """
-    sizes = sizes or GRID_SIZES
-    bases = bases or GRID_BASES
-    radii = radii or GRID_RADII
     out: dict[tuple, BodyPlan] = {}
-    for s in sizes:
-        size = _resolve(s, evolved.body_size)
-        for b in bases:
-            base = _resolve(b, evolved.wheel_base, size)
-            if base > size:
-                continue
-            for r in radii:
-                radius = _resolve(r, evolved.wheel_radius)
-                plan = BodyPlan(evolved.motor_time_constant, base, radius, size)
-                check_body_plan(plan, where="coupling grid")
-                out[plan.genes()] = plan
+    for size, base in size_base_pairs(evolved, sizes, bases):
+        if base > size:
+            continue
+        for r in radii or GRID_RADII:
+            plan = BodyPlan(evolved.motor_time_constant, base, _resolve(r, evolved.wheel_radius), size)
+            check_body_plan(plan, where="coupling grid")
+            out[plan.genes()] = plan
     out[evolved.genes()] = evolved
     return sorted(out.values(), key=lambda p: (p.body_size, p.wheel_base, p.wheel_radius))
 
