@@ -48,16 +48,18 @@ class _StandardOutput:
     def __init__(self, stream):
         self._stream = stream
 
-    def __getattr__(self, name):
-        if self._stream is None:  # started with standard output closed (sys.stdout.buffer, say)
-            raise CircuitcError("standard output", "cannot write: it is closed")
-        return getattr(self._stream, name)
-
-    def _guard(self, method: str, *args):
+    def _open_stream(self):
         if self._stream is None:  # started with standard output closed
             raise CircuitcError("standard output", "cannot write: it is closed")
+        return self._stream
+
+    def __getattr__(self, name):
+        return getattr(self._open_stream(), name)  # (sys.stdout.buffer, say)
+
+    def _guard(self, method: str, *args):
+        call = getattr(self._open_stream(), method)
         try:
-            return getattr(self._stream, method)(*args)
+            return call(*args)
         except BrokenPipeError:
             raise
         except OSError as err:
@@ -153,16 +155,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 0
         where = err.filename if err.filename is not None else "circuitc"
         return report_error(CircuitcError(where, err.strerror or str(err)), as_json)
-    except KeyboardInterrupt:
-        if as_program:  # the program itself: a second Ctrl-C must not cut the shutdown short
+    except (KeyboardInterrupt, _Terminated) as stop:
+        terminated = isinstance(stop, _Terminated)  # (SIGTERM already ignores a second one)
+        if as_program and not terminated:  # the program itself: a second Ctrl-C must not cut the shutdown short
             signal.signal(signal.SIGINT, signal.SIG_IGN)
         hint = f"; resume with: {outputs.resume_hint}" if outputs.resume_hint else ""
-        print(f"circuitc: error: interrupted{hint}", file=sys.stderr)
-        return 130
-    except _Terminated:
-        hint = f"; resume with: {outputs.resume_hint}" if outputs.resume_hint else ""
-        print(f"circuitc: error: terminated{hint}", file=sys.stderr)
-        return 143
+        print(f"circuitc: error: {'terminated' if terminated else 'interrupted'}{hint}", file=sys.stderr)
+        return 143 if terminated else 130
     finally:
         sys.stdout = real_stdout
         if before is not None:
