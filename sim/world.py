@@ -199,9 +199,9 @@ def parse_world(config: Mapping[str, Any], where: str = "") -> WorldSpec:
     if not isinstance(name, str):
         raise SimConfigError(at("name"), "must be a string")
     walls, bounds = _parse_walls(cfg, at)
-    circles, rects = _parse_obstacles(cfg, at)
+    circles, rects, extents = _parse_obstacles(cfg, at)
     around = _walls_box(walls)
-    for i, corners in enumerate(_obstacle_extents(cfg, circles, rects)):
+    for i, corners in enumerate(extents):
         _check_reaches_in(around, corners, at(f"obstacles[{i}].center"))
     box = _parse_box(cfg, at, walls, circles, rects)
     if box is not None:
@@ -249,19 +249,6 @@ def _walls_box(walls: list[tuple[float, float, float, float]]) -> tuple[float, f
     return min(xs), min(ys), max(xs), max(ys)
 
 
-def _obstacle_extents(cfg: Mapping[str, Any], circles: list, rects: list) -> list[list[tuple[float, float]]]:
-    """Per fixed obstacle, in the file's order, points whose bounding box is the obstacle's."""
-    circle_at, rect_at = iter(circles), iter(rects)
-    out: list[list[tuple[float, float]]] = []
-    for item in _list(cfg.get("obstacles", []), "obstacles"):
-        if item.get("shape") == "circle":
-            cx, cy, r = next(circle_at)
-            out.append([(cx - r, cy - r), (cx + r, cy + r)])
-        else:
-            out.append([(float(x), float(y)) for x, y in geo.rect_corners(next(rect_at))])
-    return out
-
-
 def _check_reaches_in(box, points: list[tuple[float, float]], where: str) -> None:
     """Refuse a shape (given by points spanning it) that lies wholly outside the walls' box: a
     box or an obstacle no robot inside can ever meet."""
@@ -274,24 +261,30 @@ def _check_reaches_in(box, points: list[tuple[float, float]], where: str) -> Non
 
 
 def _parse_obstacles(cfg: Mapping[str, Any], at: Callable[[str], str]
-                     ) -> tuple[list[tuple[float, float, float]], list[tuple[float, float, float, float, float]]]:
-    """The fixed ``obstacles``: circles (cx, cy, r) and rectangles (cx, cy, w, h, angle)."""
+                     ) -> tuple[list[tuple[float, float, float]], list[tuple[float, float, float, float, float]],
+                                list[list[tuple[float, float]]]]:
+    """The fixed ``obstacles``: circles (cx, cy, r), rectangles (cx, cy, w, h, angle) and, per
+    obstacle in the file's order, points whose bounding box is the obstacle's."""
     circles: list[tuple[float, float, float]] = []
     rects: list[tuple[float, float, float, float, float]] = []
+    extents: list[list[tuple[float, float]]] = []
     for i, item in enumerate(_list(cfg.get("obstacles", []), at("obstacles"))):
         key = at(f"obstacles[{i}]")
         shape = item.get("shape") if isinstance(item, Mapping) else None
         if shape == "circle":
             _table(item, key, ("shape", "center", "radius"))
             cx, cy = _vector(item.get("center"), 2, f"{key}.center")
-            circles.append((cx, cy, _number(item.get("radius"), f"{key}.radius", positive=True)))
+            r = _number(item.get("radius"), f"{key}.radius", positive=True)
+            circles.append((cx, cy, r))
+            extents.append([(cx - r, cy - r), (cx + r, cy + r)])
         elif shape == "rect":
             _table(item, key, ("shape", "center", "size", "angle"))
             rects.append(_rect(item, key))
+            extents.append([(float(x), float(y)) for x, y in geo.rect_corners(rects[-1])])
         else:
             _table(item, key, ("shape", "center", "radius", "size", "angle"))
             raise SimConfigError(f"{key}.shape", f"must be \"circle\" or \"rect\", got {shape!r}")
-    return circles, rects
+    return circles, rects, extents
 
 
 def _parse_box(cfg: Mapping[str, Any], at: Callable[[str], str], walls: list, circles: list, rects: list):
