@@ -164,7 +164,7 @@ def _refuse_another_evolution(ctx: RunContext, then: dict, now: dict) -> None:
     if old == new:
         return
     was = old["task"].get("name") if isinstance(old["task"], dict) else None
-    name = ctx.options()["task"].get("name")
+    name = now["task"].get("name")  # (every stage depends on the task)
     key = f"task {was}, not {name}" if was != name else first_difference(old, new)
     raise CircuitcError("--resume", f"the run in {ctx.out} was evolved with another task or seed ({key}); resume "
                                     "with the same task, options and seed, or choose another --out")
