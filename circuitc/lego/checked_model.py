@@ -217,14 +217,21 @@ class _Chassis:
 
 def _rcx_design(plan: BuildPlan, lib: str, shape: WheelParts, want: float, motor_file: str,
                 wanted: list, warnings: list[str]) -> _Chassis:
-    """Design the RCX chassis with its motors placed nearest half the evolved wheel base *want* (LDU)."""
-    motor_x = min(MOTOR_X_CHOICES, key=lambda x: (abs(wheel_base_ldu(shape, x) / 2 - want), x))
+    """Design the RCX chassis with its motors placed nearest half the evolved wheel base *want* (LDU), among the
+    placements whose wheel base a body plan allows (with some wheels the narrowest is below its floor)."""
+    floor_cm = BOUNDS["wheel_base"][0]
+    allowed = [x for x in MOTOR_X_CHOICES if wheel_base_ldu(shape, x) * 0.04 >= floor_cm - 1e-9]
+    nearest = min(MOTOR_X_CHOICES, key=lambda x: (abs(wheel_base_ldu(shape, x) / 2 - want), x))
+    motor_x = min(allowed, key=lambda x: (abs(wheel_base_ldu(shape, x) / 2 - want), x))
     base = wheel_base_ldu(shape, motor_x)
     if abs(base / 2 - want) > 10:
         warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
                         f"{'least' if base / 2 > want else 'most'} (motors {motor_x:g} LDU either side of the "
                         f"middle), not the evolved {plan.evolved.wheel_base:g} cm")
     spacing = f"motors {motor_x * 0.4:g} mm either side of the middle, wheels straight on their output axles"
+    if nearest != motor_x:
+        spacing += (f"; the nearer {wheel_base_ldu(shape, nearest) * 0.04:.2f} cm, motors {nearest * 0.4:g} mm "
+                    f"out, is below the {floor_cm:g} cm floor of a body plan")
     pieces = rcx_chassis(shape, motor_x, brick=plan.kit.brick.part.file, motor=motor_file)
     mounted, built_bearings = mount_rcx_sensors(lib, pieces, wanted)
     return _Chassis(pieces + mounted, built_bearings, spacing, "on a Technic brick 1 x 1 on the sensor frame",

@@ -3,6 +3,7 @@ and the co-evolved robot builds from the RCX kit (random valid bodies: tests/leg
 
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 from pathlib import Path
 
@@ -10,6 +11,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from circuitc.body import BOUNDS
 from circuitc.individual import load_individual
 from circuitc.lego.catalog import load_catalog
 from circuitc.lego.check import check_model
@@ -167,3 +169,15 @@ def test_leocad_draws_the_multi_part_document_as_the_plain_model(coevolved_rcx, 
     assert drawn > 0.05 * a.shape[0] * a.shape[1]                # the robot is drawn, not an empty scene
     differ = np.any(np.abs(a - b) > 16, axis=2).sum()
     assert differ < 0.01 * drawn                                 # and as the plain file draws it (edge pixels aside)
+
+
+@pytest.mark.parametrize("radius_cm", [1.0, 1.6, 2.2, 3.0])
+def test_a_body_at_the_wheel_base_floor_builds_within_the_body_bounds(radius_cm):
+    # the narrowest motor placement, with the small wheels, is 7.8 cm: below the 8 cm floor of a body plan
+    ldraw_library()
+    ind = load_individual(EXAMPLES / "evolved-coevolve-obstacle-avoidance.json")
+    body = dataclasses.replace(ind.body, wheel_base=8.0, wheel_radius=radius_cm, body_size=10.0)
+    sheet = make_sheet(dataclasses.replace(ind, body=body), "rcx")
+    assert_buildable(sheet)
+    built = sheet.plan.check.wheel_base_mm / 10
+    assert BOUNDS["wheel_base"][0] <= built <= 9.5
