@@ -91,6 +91,7 @@ def build_firmware(ir: CircuitIR, target: Target, *, table: Table | None = None,
     ir.validate()
     period = _period(target, period_ms)
     table, table_source = _checked_table(ir, table, table_source)
+    _check_tables_fit(target, ir.n_outputs)
     scale = Fraction(1) if command_scale is None else Fraction(command_scale)
     table, table_source = _scaled(table, table_source, scale)
     filt = _motor_filter(motor_filter_s, period)
@@ -121,6 +122,22 @@ def _checked_table(ir: CircuitIR, table: Table | None, table_source: str) -> tup
         return default_table(ir.n_outputs), (table_source
                                              or f"circuitc's default table for {ir.n_outputs} outputs (docs/firmware.md)")
     return check_table(list(table), ir.n_outputs), table_source
+
+
+def _check_tables_fit(target: Target, n_outputs: int) -> None:
+    """Raise CircuitcError when the glue's two motor tables for *n_outputs* outputs alone outgrow the memory a
+    program has on *target* (targets without a :attr:`~Target.program_memory` have megabytes)."""
+    if not target.program_memory:
+        return
+    c_type, size = target.motors.c_type
+    need = 2 * 2 ** n_outputs * size
+    if need <= target.program_memory:
+        return
+    most = max(k for k in range(1, n_outputs) if 2 * 2 ** k * size <= target.program_memory)
+    raise CircuitcError(f"--target {target.name}",
+                        f"{n_outputs} outputs need two motor tables of {2 ** n_outputs} {c_type} "
+                        f"({need} bytes), more than the {target.program_memory} bytes of "
+                        f"{target.program_memory_note}; at most {most} outputs fit")
 
 
 def _scaled(table: Table, table_source: str, scale: Fraction) -> tuple[Table, str]:
@@ -176,6 +193,7 @@ def _template_context(ir: CircuitIR, target: Target, title: str, wires: Sequence
         modes_used=sorted({w.mode.name for w in wires}),
         scale_functions=[s.c_function(name) for name, s in sorted(scales.items())],
         scale_notes=[f"{name}: {s.describe()}" for name, s in sorted(scales.items())],
+        table_type=target.motors.c_type[0],
         rows=[{"word": r.word, "left": r.left, "right": r.right,
                "normalized": f"({format_fraction(r.normalized[0])}, {format_fraction(r.normalized[1])})"}
               for r in rows],

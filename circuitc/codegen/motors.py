@@ -22,6 +22,9 @@ from circuitc.errors import CircuitcError
 
 Table = tuple[tuple[Fraction, Fraction], ...]
 
+#: (C type, the largest magnitude C89 guarantees it holds, its size on every target), narrowest first
+C_TABLE_TYPES = (("signed char", 127, 1), ("short", 32767, 2))
+
 
 @dataclass(frozen=True)
 class MotorUnits:
@@ -37,6 +40,15 @@ class MotorUnits:
     limit: int
     signed: bool = True
     source: str = ""
+
+    @property
+    def c_type(self) -> tuple[str, int]:
+        """Return (C type, bytes) of the narrowest integer type C89 guarantees to hold ±``limit``, in which
+        the glue keeps its motor tables (each target's ``short`` is 2 bytes)."""
+        for name, largest, size in C_TABLE_TYPES:
+            if self.limit <= largest:
+                return name, size
+        raise ValueError(f"no table type holds commands up to {self.limit}")
 
     def scale(self, x: Fraction) -> int:
         """Return the target command for the normalized *x*: rounded half away, clamped to ±limit."""

@@ -78,7 +78,9 @@ class Target:
     to ``main.c`` only (``-ffreestanding`` on bare-metal targets); ``hosted`` says whether a C
     library is there (only then may the glue link). ``files`` maps each output file to its
     template under ``templates/``. ``ports``/``modes``/``default_modes`` describe the sensor
-    inputs (:mod:`circuitc.codegen.ports`), ``motors`` the wheel command units.
+    inputs (:mod:`circuitc.codegen.ports`), ``motors`` the wheel command units. ``program_memory`` is the bytes a
+    program has on a robot with little memory (0: megabytes), which the motor tables must fit in, and
+    ``program_memory_note`` says what that memory is and where the SDK fixes it.
     """
 
     name: str
@@ -99,6 +101,8 @@ class Target:
     sdk_marker: str = ""
     sdk_var: str = ""
     check_files: dict[str, str] = field(default_factory=dict)
+    program_memory: int = 0
+    program_memory_note: str = ""
 
     def include_dirs(self, root: Path) -> tuple[Path, ...]:
         """Return the include folders of the SDK unpacked at *root*, in the order its own build
@@ -205,6 +209,9 @@ _register(Target(
                       "brickOS dmotor.h: MIN_SPEED 0, MAX_SPEED 255; MotorDirection off/fwd/rev/brake"),
     files=_files("rcx"), sdk="brickOS 0.9.0 (dsensor.h, dmotor.h, unistd.h, time.h)", sdk_includes=("include", "boot"),
     sdk_marker="Makefile.user", sdk_var="BRICKOS_ROOT",
+    program_memory=0xEF30 - 0xB000,
+    program_memory_note="RAM brickOS gives a program's code, data and stack (from 0xb000 to the LCD data at "
+                        "0xef30: Makefile.user, kernel/mm.c)",
 ))
 
 _register(Target(
@@ -228,6 +235,8 @@ _register(Target(
                   "toppers_osek/config/at91sam7s-gnu", "toppers_osek/config/at91sam7s-gnu/lego_nxt",
                   "toppers_osek/sg", "toppers_osek/syslib/at91sam7s-gnu/lego_nxt"),
     check_files={"kernel_id.h": NXT_KERNEL_ID_H}, sdk_marker="ecrobot/ecrobot.mak", sdk_var="NXTOSEK",
+    program_memory=64 * 1024 - 64,
+    program_memory_note="RAM nxtOSEK runs its .rxe and RAM images from, its own code included (ecrobot_rxe.ld)",
 ))
 
 _register(Target(

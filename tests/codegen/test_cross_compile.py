@@ -97,3 +97,34 @@ def check_one(name, target, ir):
         return
     report = check_target(target, fw.files, STUBS / name if name != "host" else None)
     assert report.status == "ok", [o.stderr for o in report.objects if not o.ok]
+
+
+def _wide_tree(n_outputs):
+    """A tree of *n_outputs* comparators over three sensors (a circuit of that many outputs)."""
+    return "(PROG " + " ".join(f"(> IR{k % 3} 0.{5 * k + 3:02d})" for k in range(n_outputs)) + ")"
+
+
+@pytest.mark.parametrize("name", ["rcx", "nxt"])
+def test_motor_tables_that_cannot_fit_the_robots_memory_are_refused(name):
+    target = TARGETS[name]
+    c_type, size = target.motors.c_type
+    most = max(k for k in range(1, 17) if 2 * 2 ** k * size <= target.program_memory)
+    assert most == {"rcx": 11, "nxt": 14}[name]
+    with pytest.raises(CircuitcError) as err:
+        build_firmware(compile_for_firmware(parse(_wide_tree(most + 1))).ir, target)
+    assert err.value.where == f"--target {name}" and f"at most {most} outputs fit" in err.value.what
+    fw = build_firmware(compile_for_firmware(parse(_wide_tree(most))).ir, target)
+    require_tool(target.cc)
+    require_tool(target.size_tool)
+    report = check_target(target, fw.files, STUBS / name)
+    assert report.status == "ok", report.reason
+    assert report.object("main.c").sections[".rodata"] >= 2 * 2 ** most * size      # the tables, as narrow as said
+
+
+@pytest.mark.parametrize("name", list(TARGETS))
+def test_motor_tables_are_the_narrowest_type_that_holds_the_commands(name):
+    target = TARGETS[name]
+    c_type, _ = target.motors.c_type
+    assert (c_type == "signed char") == (target.motors.limit <= 127)
+    main = build_firmware(compile_for_firmware(parse(_wide_tree(3))).ir, target).files["main.c"]
+    assert f"static const {c_type} motor_left[8]" in main and f"static const {c_type} motor_right[8]" in main
