@@ -101,6 +101,7 @@ def run_compile(args) -> int:
     fw = build_firmware(ir, target, table=table, table_source=source, period_ms=period, ports=request.ports,
                         title=to_text(controller.tree), command_scale=request.command_scale,
                         motor_filter_s=request.motor_filter_s)
+    _warn_filter_off(fw)
     report = None
     if args.check or args.json:
         if args.sdk and not target.is_sdk_root(Path(args.sdk)):
@@ -118,6 +119,16 @@ def run_compile(args) -> int:
     if report is not None and report.status == "failed" and args.check:
         return 1
     return 0
+
+
+def _warn_filter_off(fw) -> None:
+    """Warn when the motor filter's integer coefficient gives a time constant more than 5 % off the one asked."""
+    f = fw.motor_filter
+    if f is None or abs(f.effective_tau_s - f.tau_s) <= 0.05 * f.tau_s:
+        return
+    notices.warn("--motor-filter-s", f"at a {fw.period_ms} ms period the filter's coefficient {f.coefficient}/4096 "
+                                     f"gives a time constant of {f.effective_tau_s:.3g} s, not {f.tau_s:g} s; a longer "
+                                     "--period-ms comes closer")
 
 
 def _firmware_request(args, controller, target_name: str) -> FirmwareRequest:

@@ -191,9 +191,13 @@ class MotorFilter:
     ``y += (u - y) * A / 4096`` with ``A = round(4096 (1 - exp(-dt / tau)))`` (the exact
     discretisation of a first-order lag held over one period; the coefficient is computed here,
     the firmware only multiplies and divides integers). y is kept in 1/64 of a motor unit (so
-    ``long`` arithmetic cannot overflow for commands up to 2000 units);
-    the division rounds half away from zero on both signs, so the filter is symmetric and
-    settles exactly on u.
+    ``long`` arithmetic cannot overflow for commands up to 2000 units). The step's division
+    rounds its magnitude up, on both signs: every step moves y at least 1/64 unit toward 64 u and
+    never past it (A <= 4096), so the filter is symmetric and settles exactly on u at any period
+    and time constant. (Rounded half away, a step of less than half a 1/64 unit would be 0, and y
+    would stop short: at A = 2, a 1 ms period with tau 2.5 s, by up to 16 units.) The output
+    rounds y half away from zero. A is an integer, so the filter's own time constant
+    (:attr:`effective_tau_s`) is off tau by up to about 1 / (2A) of it.
     """
 
     dt_s: float
@@ -208,15 +212,26 @@ class MotorFilter:
         a = 1.0 - math.exp(-self.dt_s / self.tau_s) if self.tau_s > 0 else 1.0
         return max(1, min(self.SHIFT, round(a * self.SHIFT)))
 
+    @property
+    def effective_tau_s(self) -> float:
+        """The time constant the integer coefficient gives: ``-dt / ln(1 - A/4096)`` (0 for A = 4096)."""
+        a = self.coefficient
+        return 0.0 if a >= self.SHIFT else -self.dt_s / math.log1p(-a / self.SHIFT)
+
     @staticmethod
     def _div_round(num: int, den: int) -> int:
         q = (abs(num) + den // 2) // den
         return q if num >= 0 else -q
 
+    @staticmethod
+    def _div_up(num: int, den: int) -> int:
+        q = (abs(num) + den - 1) // den
+        return q if num >= 0 else -q
+
     def step(self, y: int, u: int) -> tuple[int, int]:
         """Advance the state *y* (1/64 units) toward command *u*; return ``(new y, output)``."""
         d = u * self.FRACTION - y
-        y = y + self._div_round(d * self.coefficient, self.SHIFT)
+        y = y + self._div_up(d * self.coefficient, self.SHIFT)
         return y, self._div_round(y, self.FRACTION)
 
     def c_function(self) -> str:
@@ -229,9 +244,15 @@ class MotorFilter:
             "    return num >= 0 ? (num + den / 2) / den : -((-num + den / 2) / den);",
             "}",
             "",
+            "/* the step's magnitude rounded up: at least 1/64 unit toward u, never past it */",
+            "static long div_up(long num, long den)",
+            "{",
+            "    return num >= 0 ? (num + den - 1) / den : -((-num + den - 1) / den);",
+            "}",
+            "",
             "static int motor_filter(long *y, int u)",
             "{",
-            f"    *y += div_round(((long)u * {f}L - *y) * {a}L, {s}L);",
+            f"    *y += div_up(((long)u * {f}L - *y) * {a}L, {s}L);",
             f"    return (int)div_round(*y, {f}L);",
             "}",
         ])

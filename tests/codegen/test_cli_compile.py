@@ -176,3 +176,16 @@ def test_nxt_readme_names_the_real_output(tmp_path):
         text = (tmp_path / "o" / f).read_text()
         assert "circuit_rxe.rxe" not in text and "NXTOSEK_ROOT" not in text
     assert "circuit.rxe" in (tmp_path / "o" / "README.md").read_text()
+
+
+def test_a_motor_filter_its_coefficient_cannot_hold_is_warned_of(tmp_path, capsys):
+    brain = tmp_path / "brain.txt"
+    brain.write_text(PAPER_BRAIN)
+    args = ["compile", str(brain), "--target", "host", "--motor-filter-s", "2.5"]
+    assert main(args + ["--period-ms", "100", "-o", str(tmp_path / "a")]) == 0
+    assert "warning" not in capsys.readouterr().err
+    assert main(args + ["--period-ms", "1", "-o", str(tmp_path / "b")]) == 0
+    err = capsys.readouterr().err
+    assert "--motor-filter-s: at a 1 ms period the filter's coefficient 2/4096 gives a time constant of 2.05 s" in err
+    assert main(["--warnings-as-errors"] + args + ["--period-ms", "1", "-o", str(tmp_path / "c")]) == 2
+    assert not (tmp_path / "c").exists()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ctypes
+import math
 import subprocess
 import tempfile
 from fractions import Fraction
@@ -122,3 +123,33 @@ def test_motor_filter_c_matches_python_and_settles(host_cc, tau):
         y1, o1 = f.step(y1, u)
         y2, o2 = f.step(y2, -u)
         assert o1 == -o2
+
+
+@pytest.mark.parametrize("dt, tau", [(0.1, 2.5), (0.01, 2.5), (0.005, 2.5), (0.001, 2.5), (0.1, 60.0), (0.001, 60.0)])
+def test_motor_filter_settles_exactly_on_a_held_command_at_any_period(dt, tau):
+    from circuitc.codegen.fixedpoint import MotorFilter
+
+    f = MotorFilter(dt, tau)
+    for u in (255, 100, 573, -1050, 1, -1):
+        y, out, last = 0, 0, 0
+        for _ in range(200_000):
+            y, out = f.step(y, u)
+            assert abs(y) <= abs(u) * f.FRACTION and (y - last) * u >= 0   # toward u, never past it
+            last = y
+            if y == u * f.FRACTION:
+                break
+        assert (y, out) == (u * f.FRACTION, u), (dt, tau, u)
+
+
+@pytest.mark.parametrize("a", [1, 2, 7, 161, 4095, 4096])
+def test_motor_filter_steps_follow_the_lag_to_within_one_fraction_unit(a):
+    # each step is the exact lag's step (d A / 4096) rounded up in magnitude: at most one 1/64 unit more
+    from circuitc.codegen.fixedpoint import MotorFilter
+
+    f = MotorFilter(-math.log1p(-a / 4096) if a < 4096 else 1e9, 1.0)
+    assert f.coefficient == a
+    rng = np.random.default_rng(a)
+    for y, u in zip(rng.integers(-67200, 67201, 500), rng.integers(-1050, 1051, 500)):
+        d = int(u) * 64 - int(y)
+        step = f.step(int(y), int(u))[0] - int(y)
+        assert 0 <= abs(step) - abs(d) * a / 4096 < 1 and step * d >= 0
