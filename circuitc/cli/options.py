@@ -81,6 +81,9 @@ def output_folder(text: str) -> str:
     """
     if not text.strip():
         raise argparse.ArgumentTypeError("the output folder name is empty")
+    if text == "-":
+        raise argparse.ArgumentTypeError("'-' (standard output) cannot take a folder of files: give a folder "
+                                         "(./- for one named '-')")
     path = Path(text)
     if path.is_symlink():
         raise argparse.ArgumentTypeError(f"{text!r} is a symbolic link: give the folder itself")

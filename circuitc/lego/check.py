@@ -18,6 +18,9 @@ from its triangles (see :mod:`circuitc.lego.solid`), and reports:
 * **ground** -- the floor is the lowest point of the model; the parts within ``GROUND_TOL_MM`` of it
   must be exactly the two drive tyres and the castors/skids (3- or 4-point contact), and the brick's
   centre must lie over the support polygon;
+* **placements** -- a part placed as its mirror image (a matrix of determinant -1) is a problem
+  unless the part is its own mirror image in one of its x, y or z planes (an axle, a pin); a
+  scaled or sheared matrix is refused when the model is read (:mod:`circuitc.lego.model`);
 * **measures** -- footprint (length and width of the top view), body size (the diameter of the
   disc about the turning centre that holds every vertex), wheel base (between the drive tyres'
   centres), each sensor's bearing (from the turning centre to its face) and facing direction.
@@ -544,8 +547,25 @@ def check_model(lib: str, parts: list[PlacedPart], facings: dict[str, tuple[floa
     problems += side_problems
     sensors, sensor_problems = _measure_sensors(lib, parts, solid, facings, turn, names)
     problems += sensor_problems
+    problems += [f"mirrored: {names[k]}: placed as its mirror image, which is no real part"
+                 for k, p in enumerate(parts) if np.linalg.det(p.transform[:3, :3]) < 0
+                 and not mirror_symmetric(lib, p.file)]
     return CheckReport(len(parts), groups, edges, overlaps, contacts, tilt, ground_problems, footprint, body,
                        wheel_base, wheel_radius, sensors, names, problems, meshes)
+
+
+@functools.cache
+def mirror_symmetric(lib: str, file: str) -> bool:
+    """True when part *file*'s triangles' corners, mirrored in one of its own x, y or z planes, are the same points
+    (to 0.1 LDU): then a mirrored placement of it is a turned one of the real part."""
+    pts = part_geometry(lib, file).triangles.reshape(-1, 3)
+    here = {tuple(v) for v in np.round(pts, 1)}
+    for axis in range(3):
+        flipped = pts.copy()
+        flipped[:, axis] *= -1
+        if {tuple(v) for v in np.round(flipped, 1)} == here:
+            return True
+    return False
 
 
 def _check_joints(lib: str, parts: list[PlacedPart], solid: list[int], names: list[str]) -> tuple[

@@ -155,7 +155,7 @@ def load_file(lib: str, name: str) -> LDrawFile:
         path = _index(lib).get(key.split("/")[-1])
     if path is None:
         raise CircuitcError(name, f"not in the LDraw library {lib}")
-    text = path.read_text(encoding="utf-8", errors="replace")
+    text = path.read_text(encoding="utf-8-sig", errors="replace")
     title, refs, tris = parse_lines(text, str(path))
     return LDrawFile(key, title, tuple(refs), tris)
 

@@ -77,11 +77,26 @@ def _parse_role(raw: str) -> tuple[str, tuple[tuple[str, str], ...]]:
     return role, attrs
 
 
+#: how far a placement's matrix may be from a rotation: models round their matrices (0.707107)
+ROTATION_TOL = 1e-3
+
+
+def _check_rotation(m: np.ndarray, where: str, raw: str) -> None:
+    """Raise CircuitcError at *where* unless *m* is orthonormal within :data:`ROTATION_TOL`: a real brick can be
+    turned, but not squashed or stretched. A mirror (determinant -1) is left to the checker, which knows whether
+    the part's mirror image is the part itself."""
+    det = float(np.linalg.det(m))
+    if abs(det) < 1e-9:
+        raise CircuitcError(where, f"a singular matrix (the part squashed flat) in {raw.strip()[:60]!r}")
+    if np.abs(m.T @ m - np.eye(3)).max() > ROTATION_TOL:
+        raise CircuitcError(where, f"a scaled or sheared matrix (no real part is placed so) in {raw.strip()[:60]!r}")
+
+
 def parse_model(text: str, where: str = "model.ldr") -> list[PlacedPart]:
     """Return every library part of the model *text* placed in world coordinates.
 
     Raises :class:`CircuitcError` naming *where* and the line for a malformed type-1 line (a
-    coordinate beyond :data:`MAX_COORDINATE`, a singular matrix), a submodel that refers to
+    coordinate beyond :data:`MAX_COORDINATE`, a matrix that is not a rotation), a submodel that refers to
     itself, or submodels nested more than :data:`MAX_NESTING` deep.
     """
     sections = _sections(text)
@@ -116,9 +131,7 @@ def parse_model(text: str, where: str = "model.ldr") -> list[PlacedPart]:
             if max(abs(v) for v in vals[:3]) > MAX_COORDINATE:
                 raise CircuitcError(f"{where}:{number}", f"a coordinate beyond {MAX_COORDINATE:g} LDU (400 m) in "
                                     f"{raw.strip()[:60]!r}")
-            if abs(np.linalg.det(np.array(vals[3:]).reshape(3, 3))) < 1e-9:
-                raise CircuitcError(f"{where}:{number}", f"a singular matrix (the part squashed flat) in "
-                                    f"{raw.strip()[:60]!r}")
+            _check_rotation(np.array(vals[3:]).reshape(3, 3), f"{where}:{number}", raw)
             t = world @ Ref(colour, tuple(vals[:3]), tuple(vals[3:]), name).transform()  # type: ignore[arg-type]
             key = normal_name(name)
             this_role = role or inherited_role
@@ -140,7 +153,7 @@ def parse_model(text: str, where: str = "model.ldr") -> list[PlacedPart]:
 def read_model(path: str | os.PathLike) -> list[PlacedPart]:
     """Read the model file *path*; raise a one-line error when it cannot be read."""
     try:
-        with open(path, encoding="utf-8", errors="replace") as handle:
+        with open(path, encoding="utf-8-sig", errors="replace") as handle:  # a byte-order mark is no field
             text = handle.read()
     except OSError as err:
         raise CircuitcError(str(path), f"cannot read the model: {err.strerror}") from None

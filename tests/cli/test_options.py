@@ -1,5 +1,7 @@
 """The shared option checks: a count is a whole number of at least one, named in the error."""
 
+from pathlib import Path
+
 import pytest
 
 from circuitc.cli import options
@@ -32,3 +34,13 @@ def test_the_commands_word_the_count_error_alike(capsys, argv, option):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.strip().splitlines()[-1].endswith(f"{option}: must be a whole number >= 1, got {argv[-1]}")
+
+
+@pytest.mark.parametrize("command", [["compile", "examples/paper-robot.json", "--target", "host"],
+                                     ["build-sheet", "examples/evolved-coevolve-obstacle-avoidance.json", "--kit",
+                                      "rcx"]])
+def test_standard_output_cannot_take_a_folder_of_files(command, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(Path(__file__).resolve().parents[2])
+    assert main(command + ["-o", "-"]) == 2
+    assert "'-' (standard output) cannot take a folder of files" in capsys.readouterr().err
+    assert not Path("-").exists()

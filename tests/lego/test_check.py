@@ -9,7 +9,8 @@ from circuitc.cli.main import main
 from circuitc.lego.chassis import EV3_LAYOUT, WheelParts, nxt_chassis
 from circuitc.lego.check import BEARING_TOL_DEG, check_model
 from circuitc.lego.library import part_geometry
-from circuitc.lego.model import parse_model
+from circuitc.errors import CircuitcError
+from circuitc.lego.model import parse_model, read_model
 from tests.lego.ldraw_lib import ldraw_library
 
 AXLES = {3: "4519.dat", 4: "3705.dat", 5: "32073.dat", 6: "3706.dat", 7: "44294.dat", 8: "3707.dat",
@@ -195,3 +196,43 @@ def test_gears_off_their_mesh_are_found(lib):
     wrong = check_model(lib, parse_model(gear_train(driver="4019.dat")), {})   # 16 + 40 teeth need 28 mm, not 24
     assert any(p.startswith("gears do not mesh:") and "28.0 mm" in p for p in wrong.problems), wrong.summary()
     assert wrong.meshes == [] and moved.meshes == []
+
+
+def _with_matrix(pieces, index, matrix):
+    out = list(pieces)
+    p = out[index]
+    out[index] = type(p)(p.file, p.colour, p.pos, np.asarray(matrix, dtype=float) @ np.asarray(p.matrix, dtype=float),
+                         p.step, p.role, p.attrs, p.comment)
+    return out
+
+
+def test_a_scaled_part_is_a_one_line_error_naming_its_line(lib):
+    pieces = chassis(lib)
+    k = index_of(pieces, "6578.dat")                     # a tyre, 1.1 times its size in the wheel's plane
+    text = text_of(_with_matrix(pieces, k, np.diag([1.1, 1.1, 1.0])))
+    with pytest.raises(CircuitcError) as err:
+        parse_model(text, "m.ldr")
+    assert "scaled or sheared" in err.value.what and err.value.where.startswith("m.ldr:")
+    assert "6578.dat" in text.splitlines()[int(err.value.where.split(":")[1]) - 1]
+
+
+def test_a_mirrored_motor_is_a_problem_and_a_mirrored_pin_is_not(lib):
+    pieces = chassis(lib)
+    mirror = np.diag([-1.0, 1.0, 1.0])
+    k = index_of(pieces, "53787.dat")                    # the NXT motor: its mirror image is no real part
+    report = check_model(lib, parse_model(text_of(_with_matrix(pieces, k, mirror))), {})
+    assert any(p.startswith("mirrored: 53787.dat") for p in report.problems), report.problems
+    k = index_of(pieces, "3705.dat")                     # an axle: its mirror image is the axle turned
+    report = check_model(lib, parse_model(text_of(_with_matrix(pieces, k, mirror))), {})
+    assert not any(p.startswith("mirrored") for p in report.problems), report.problems
+
+
+def test_a_byte_order_mark_does_not_hide_the_first_line(lib, tmp_path):
+    pieces = chassis(lib)
+    floating = moved(pieces, index_of(pieces, "39370c01.dat"), dy=-400.0)
+    k = index_of(floating, "39370c01.dat")
+    text = floating[k].line() + "\n" + text_of(floating[:k] + floating[k + 1:])
+    path = tmp_path / "bom.ldr"
+    path.write_bytes(b"\xef\xbb\xbf" + text.encode("utf-8"))
+    report = check_model(lib, read_model(path), {})
+    assert any("not connected" in p and "39370c01.dat (line 1" in p for p in report.problems), report.problems
