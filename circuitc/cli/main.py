@@ -121,6 +121,11 @@ def report_error(err: CircuitcError, as_json: bool) -> int:
     return EXIT_USAGE
 
 
+#: the exit status when standard output's reader has gone: 128 + SIGPIPE, what a shell shows for a program that
+#: SIGPIPE ends, so that ``set -o pipefail`` does not take a cut-off check for a pass
+EXIT_BROKEN_PIPE = 128 + 13
+
+
 class _Terminated(BaseException):
     """SIGTERM, raised in the main process so that its cleanup runs (as KeyboardInterrupt's does)."""
 
@@ -151,8 +156,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except CircuitcError as err:
         return report_error(err, as_json)
     except OSError as err:  # a file the system would not let us read or write
-        if isinstance(err, BrokenPipeError):
-            return 0
+        if isinstance(err, BrokenPipeError):  # the reader stopped early (| head): not a success, as for
+            return EXIT_BROKEN_PIPE          # a program that SIGPIPE ends, whatever the command had found
         where = err.filename if err.filename is not None else "circuitc"
         return report_error(CircuitcError(where, err.strerror or str(err)), as_json)
     except (KeyboardInterrupt, _Terminated) as stop:

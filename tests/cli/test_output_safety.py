@@ -288,3 +288,14 @@ def test_sigterm_exits_143_with_the_resume_command_and_no_temporary_files(tmp_pa
     assert len(lines) == 1 and lines[0].startswith("circuitc: error: terminated; resume with: circuitc evolve "), lines
     assert _temporaries(out) == []
     assert json.loads((out / "checkpoint.json").read_text())["generation"] >= 1
+
+
+def test_a_reader_that_stops_early_is_not_taken_for_success(tmp_path):
+    # the pipe's reading end is closed before circuitc writes: its first line meets EPIPE, as under `| head`
+    read, write = os.pipe()
+    os.close(read)
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    done = subprocess.run([sys.executable, "-m", "circuitc", "parse", str(ROOT / "examples" / "paper-brain.txt")], env=env,
+                          cwd=tmp_path, stdout=write, stderr=subprocess.PIPE, text=True, timeout=120)
+    os.close(write)
+    assert done.returncode == 141 and done.stderr == ""
