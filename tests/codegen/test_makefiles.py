@@ -151,3 +151,28 @@ def test_ev3_flags_select_ev3dev_c_local_access():
 
     assert "__ARM_ARCH_4T__" in defines(TARGETS["ev3"].cpu_flags)
     assert "__ARM_ARCH_4T__" not in defines(["-mcpu=arm926ej-s"])
+
+
+def test_ev3_program_links_statically_so_that_the_bricks_older_glibc_runs_it(tmp_path):
+    # ev3dev (Debian 9) has glibc 2.24: a dynamic link by a newer cross compiler asks for symbol versions it lacks
+    cc = "arm-linux-gnueabi-gcc"
+    require_tool(cc)
+    require_tool("arm-linux-gnueabi-readelf")
+    require_tool("arm-linux-gnueabi-ar")
+    target = TARGETS["ev3"]
+    root = tmp_path / "ev3dev-c"
+    (root / "lib").mkdir(parents=True)
+    fake = Path(__file__).resolve().parent / "fakes"
+    subprocess.run([cc, *target.cpu_flags, "-std=gnu99", "-I", str(fake), "-I", str(STUBS / "ev3" / "source" / "ev3"),
+                    "-c", str(fake / "ev3.c"), "-o", str(tmp_path / "fake.o")], check=True)
+    subprocess.run(["arm-linux-gnueabi-ar", "rcs", str(root / "lib" / "libev3dev-c.a"), str(tmp_path / "fake.o")],
+                   check=True)
+    (root / "source").symlink_to(STUBS / "ev3" / "source")
+    folder = firmware_folder(tmp_path, "ev3")
+    env = {k: v for k, v in os.environ.items() if k not in ("CC", "CFLAGS", "LDFLAGS", "MAKEFLAGS")}
+    done = subprocess.run(["make", f"EV3DEV_C={root}"], cwd=folder, env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    elf = subprocess.run(["arm-linux-gnueabi-readelf", "-h", "-d", "-l", str(folder / "circuit")],
+                         capture_output=True, text=True, check=True).stdout
+    assert "There is no dynamic section" in elf and "INTERP" not in elf
+    assert "Machine:                           ARM" in elf
