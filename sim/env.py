@@ -18,6 +18,7 @@ from sim.bodies import RobotSpec, khepera
 from sim.core import DEFAULT_DT, DEFAULT_FRONT, Batch
 from sim.noise import NOISE_LEVEL
 from sim.rollout import RECORD_NAMES
+from sim.starts import check_start_poses, given_start_poses, reset_options
 from sim.world import load_world
 
 
@@ -54,17 +55,16 @@ class RobotEnv:
         *seed* (an int or SeedSequence) fixes the episode's noise, random layout and start pose;
         without one, episodes use seeds 0, 1, 2, ... in turn, or s + 1, s + 2, ... after an
         episode with the int seed s. ``options["start_pose"]`` may give
-        the (x, y, heading) to start from.
+        the (x, y, heading) to start from (checked by :mod:`sim.starts`: ValueError for a pose off the floor).
         """
         if seed is None:
             seed = self._next_seed
         if isinstance(seed, (int, np.integer)):
             self._next_seed = int(seed) + 1
-        start = None
-        if options and "start_pose" in options:
-            start = np.asarray(options["start_pose"], dtype=np.float64).reshape(1, 3)
+        start = given_start_poses(reset_options(options, ("start_pose",)), 1)
         self.batch = Batch(self.robot, self.world, [seed], motor_table=self.motor_table, dt=self.dt,
                            start_poses=start, **self._options)
+        check_start_poses(self.batch, start)
         self.seed = seed
         obs = self.batch.observe()[0].copy()
         return obs, {"pose": self.batch.poses()[0], "step": 0}

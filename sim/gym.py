@@ -48,6 +48,7 @@ from sim.core import DEFAULT_DT, DEFAULT_FRONT, Batch
 from sim.noise import NOISE_LEVEL
 from sim.rollout import RECORD_NAMES
 from sim.single import SingleRobot
+from sim.starts import check_start_poses, given_start_poses, reset_options
 from sim.world import load_world
 
 if TYPE_CHECKING:  # matplotlib loads only when rendering
@@ -120,16 +121,32 @@ class _Setup:
                      start_poses=start_poses, **self.options)
 
     def actions(self, actions, n: int) -> np.ndarray:
-        """Return *n* actions as Batch.step takes them: indices [n] int64 or commands [n, 2]."""
+        """Return *n* actions as Batch.step takes them: indices [n] int64 or commands [n, 2]. Raises ValueError
+        for a discrete action that is not a whole number (2.7 would otherwise be taken as 2)."""
         if self.discrete:
-            return np.asarray(actions, dtype=np.int64).reshape(n)
-        return np.asarray(actions, dtype=np.float64).reshape(n, 2)
+            words = np.asarray(actions)
+            if words.dtype.kind not in "iu":
+                raise ValueError(f"a discrete action must be a whole number (an index into the motor table), "
+                                 f"got {actions!r}")
+            if words.size != n:
+                raise ValueError(f"expected {n} discrete action{'s' if n > 1 else ''}, got {actions!r}")
+            return words.astype(np.int64).reshape(n)
+        try:
+            commands = np.asarray(actions, dtype=np.float64)
+        except (TypeError, ValueError):
+            commands = np.empty(0)
+        if commands.size != 2 * n:
+            shape = "(left, right)" if n == 1 else f"[{n}, 2] (left, right)"
+            raise ValueError(f"a continuous action must be {shape} wheel commands in [-1, 1], got {actions!r}")
+        return commands.reshape(n, 2)
 
 
-def _start_poses(options: Mapping[str, Any] | None, n: int):
-    if options and options.get("start_pose") is not None:
-        return np.broadcast_to(np.asarray(options["start_pose"], dtype=np.float64), (n, 3)).copy()
-    return None
+def _started(setup: "_Setup", seeds, options: Mapping[str, Any]) -> Batch:
+    """A fresh Batch for *seeds*, from the start poses in *options* (checked) or drawn from the seeds."""
+    poses = given_start_poses(options, len(seeds))
+    batch = setup.batch(seeds, poses)
+    check_start_poses(batch, poses)
+    return batch
 
 
 class SimEnv(gymnasium.Env):
@@ -176,9 +193,10 @@ class SimEnv(gymnasium.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         """Start an episode; return ``(obs, info)``. *seed* seeds ``np_random`` (module
         docstring); ``options["start_pose"]`` fixes the start (x, y, heading)."""
+        options = reset_options(options, ("start_pose",))
         super().reset(seed=seed)
         robot_seed = draw_seed(self.np_random)
-        self.batch = self._setup.batch([robot_seed], _start_poses(options, 1))
+        self.batch = _started(self._setup, [robot_seed], options)
         self._robot = SingleRobot(self.batch)  # one compiled call a step, the Batch's bits
         self._penalty = self._setup.penalty(1)
         self._drawer = None
@@ -203,10 +221,10 @@ class SimEnv(gymnasium.Env):
                                               "call reset() before step()")
         raw = robot.observation()[None].copy()
         if self._setup.discrete:
-            self._last_word = int(np.asarray(action).reshape(()))
+            self._last_word = int(self._setup.actions(action, 1)[0])
             robot.step_index(self._last_word)
         else:
-            a = np.asarray(action, dtype=np.float64).reshape(2)
+            a = self._setup.actions(action, 1)[0]
             robot.step_wheels(float(a[0]), float(a[1]))
         info: dict[str, Any] = robot.record_values()  # plain floats: the penalty's arithmetic is the same
         value = penalty(info, raw)
@@ -320,7 +338,7 @@ class SimVectorEnv(VectorEnv):
     def _start(self, slots: np.ndarray, options: Mapping[str, Any] | None = None) -> dict[str, Any]:
         """Start new episodes for *slots* (one new cohort); return their reset infos (vector form)."""
         robot_seeds = [draw_seed(self._rngs[i]) for i in slots]
-        batch = self._setup.batch(robot_seeds, _start_poses(options, len(slots)))
+        batch = _started(self._setup, robot_seeds, options or {})
         cohort = _Cohort(batch, self._setup.penalty(len(slots)), slots.copy())
         for old in self._cohorts:
             old.live &= ~np.isin(old.slots, slots)
@@ -357,7 +375,7 @@ class SimVectorEnv(VectorEnv):
             seeds = list(seed)
             if len(seeds) != n:
                 raise ValueError(f"expected {n} seeds (one per robot), got {len(seeds)}")
-        options = dict(options or {})
+        options = reset_options(options, ("start_pose", "reset_mask"))
         mask = options.pop("reset_mask", None)
         if mask is not None:
             mask = np.asarray(mask)

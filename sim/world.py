@@ -432,6 +432,20 @@ def start_pose(layout: Layout, radius: float, seed, *, tries: int = 10000) -> tu
                                   "enlarge the start region or remove obstacles")
 
 
+def pose_is_inside(layout: Layout, x: float, y: float, radius: float) -> bool:
+    """Return True when a disc of *radius* at (x, y) lies within the bounding box of *layout*'s walls (a world
+    without walls holds every pose)."""
+    if not layout.walls:
+        return True
+    x0, y0, x1, y1 = walls_box(layout)
+    return x0 + radius <= x <= x1 - radius and y0 + radius <= y <= y1 - radius
+
+
+def walls_box(layout: Layout) -> tuple[float, float, float, float]:
+    """Return the bounding box (x0, y0, x1, y1) of *layout*'s walls (which it must have)."""
+    return _walls_box(list(layout.walls))
+
+
 def pose_is_free(layout: Layout, x: float, y: float, radius: float, segments=None) -> bool:
     """Return True when a disc of *radius* at (x, y) overlaps no wall, obstacle or box and lies
     inside no obstacle."""

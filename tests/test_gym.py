@@ -94,3 +94,51 @@ def test_bump_trial_reward_is_paid_at_the_first_contact_only():
     got = [pen({"max_ir": np.zeros(2), "v": np.zeros(2), "w": np.zeros(2), "bump": b}, np.zeros((2, 1)))
            for b in steps]
     np.testing.assert_array_equal(np.array(got), [[0.0, 9.0], [9.0, 0.0], [0.0, 0.0]])
+
+
+@pytest.mark.parametrize("options, error, words", [
+    ({"start_pose": (100.0, 100.0, 0.0)}, ValueError, "beyond the world's walls (x 0 .. 0.6, y 0 .. 0.6 m)"),
+    ({"start_pose": (0.0, 0.0, 0.0)}, ValueError, "beyond the world's walls"),
+    ({"start_pose": (0.3, 0.3)}, ValueError, "must be finite (x, y, heading)"),
+    ({"start_pose": (0.3, float("nan"), 0.0)}, ValueError, "must be finite (x, y, heading)"),
+    ({"start_pose": "here"}, ValueError, "must be (x, y, heading)"),
+    ({"start_pos": (0.3, 0.3, 0.0)}, ValueError, "unknown reset option 'start_pos'; the options are start_pose"),
+    ([1, 2], TypeError, "options must be a dict, got list"),
+])
+def test_bad_reset_options_are_refused_with_their_reason(options, error, words):
+    env = gymnasium.make("circuitc/ObstacleAvoidance-v0")
+    with pytest.raises(error) as err:
+        env.reset(seed=0, options=options)
+    assert words in str(err.value)
+
+
+def test_a_start_pose_on_an_obstacle_is_refused_and_a_free_one_kept():
+    env = gymnasium.make("circuitc/ObstacleAvoidance-v0")
+    free = env.reset(seed=0)[1]["pose"]
+    assert np.array_equal(env.reset(seed=0, options={"start_pose": tuple(free)})[1]["pose"], free)
+    layout = env.unwrapped.batch.layouts[0]
+    cx, cy, _ = layout.circles[0] if layout.circles else (*layout.rects[0][:2], 0.0)
+    with pytest.raises(ValueError, match="on a wall, an obstacle or the box"):
+        env.reset(seed=0, options={"start_pose": (cx, cy, 0.0)})
+
+
+@pytest.mark.parametrize("action", [2.7, 2.0, True, [1, 2]])
+def test_a_discrete_action_must_be_one_whole_number(action):
+    env = gymnasium.make("circuitc/ObstacleAvoidanceDiscrete-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="discrete action"):
+        env.step(action)
+    env.step(np.int64(2))
+
+
+def test_the_vector_env_checks_its_actions_and_options_too():
+    envs = gymnasium.make_vec("circuitc/ObstacleAvoidanceDiscrete-v0", num_envs=3,
+                              vectorization_mode="vector_entry_point")
+    poses = envs.reset(seed=1)[1]["pose"]
+    assert np.array_equal(envs.reset(seed=1, options={"start_pose": poses})[1]["pose"], poses)
+    with pytest.raises(ValueError, match=r"or an \[3, 3\] array of them"):
+        envs.reset(seed=1, options={"start_pose": poses[:2]})
+    with pytest.raises(ValueError, match="unknown reset option 'mask'; the options are start_pose, reset_mask"):
+        envs.reset(seed=1, options={"mask": [True, False, False]})
+    with pytest.raises(ValueError, match="whole number"):
+        envs.step(np.array([1.5, 2.0, 0.0]))

@@ -81,3 +81,13 @@ def test_env_continues_after_a_seed_and_refuses_steps_after_truncation():
     env.step([1.0, 1.0])
     with pytest.raises(RuntimeError, match="truncated"):
         env.step([1.0, 1.0])
+
+
+def test_robot_env_checks_a_given_start_pose():
+    env = RobotEnv(None, "obstacle-avoidance")
+    free = env.reset(seed=3)[1]["pose"]
+    assert np.array_equal(env.reset(seed=3, options={"start_pose": tuple(free)})[1]["pose"], free)
+    with pytest.raises(ValueError, match="beyond the world's walls"):
+        env.reset(seed=3, options={"start_pose": (5.0, 5.0, 0.0)})
+    with pytest.raises(ValueError, match="unknown reset option 'pose'"):
+        env.reset(seed=3, options={"pose": tuple(free)})
