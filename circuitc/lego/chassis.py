@@ -165,12 +165,24 @@ def castor_row(radius: float, rear_y: float = 0.0) -> float:
     return min(CASTOR_ROWS, key=lambda row: (abs(rear_y - row + CASTOR_BALL_Y - radius), row))
 
 
+def spaced_wheel_base(wheel: WheelParts, hub_face: float, spacers: int) -> float:
+    """Return the wheel base (LDU, between the tyres' centres) with *spacers* half bushes between a hub face at
+    x = *hub_face* and each wheel: the wheel's inner face (its ``z_lo``) rests on the last bush."""
+    return 2 * (hub_face + 10.0 * spacers - wheel.z_lo)
+
+
+def spacers_for(wheel: WheelParts, hub_face: float, half_base: float) -> int:
+    """Return the count of half bushes (maybe out of range) that puts each wheel's centre nearest *half_base* LDU
+    from the middle, with the hub face at x = *hub_face* (the inverse of :func:`spaced_wheel_base`)."""
+    return round((half_base - hub_face + wheel.z_lo) / 10)
+
+
 def nxt_chassis(wheel: WheelParts, spacers: int, axles: dict[int, str], motor: str = "53787.dat",
                 brick: str = "53788.dat", layout: Layout = NXT_LAYOUT) -> list[Piece]:
     """Return the NXT chassis: motors, rear beam, castor, brick on its towers, wheels on their axles.
 
     *spacers* half bushes sit between each hub and its wheel; *axles* maps axle lengths (studs)
-    to their files. The wheel base is then ``2 * (HUB_FACE_X + 10 * spacers) + wheel.width`` LDU.
+    to their files. The wheel base is then :func:`spaced_wheel_base` of ``HUB_FACE_X``.
     """
     out: list[Piece] = []
     eye = np.eye(3)

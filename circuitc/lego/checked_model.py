@@ -25,6 +25,8 @@ from circuitc.lego.chassis import (
     WheelParts,
     mount_sensors,
     nxt_chassis,
+    spaced_wheel_base,
+    spacers_for,
 )
 from circuitc.lego.check import BEARING_TOL_DEG, CheckReport, check_model
 from circuitc.lego.library import part_geometry
@@ -197,7 +199,7 @@ def _choose_variant(plan: BuildPlan, motor: Motor, wheel: Wheel, shape: WheelPar
     hub_faces: dict[GearVariant | None, float] = {None: HUB_FACE_X}
     options: list[GearVariant | None] = [None] if rcx or not gears else drive_options(plan.kit.key, shape)
     hub_faces.update({v: GEARED_HUB_FACE_X for v in options if v})
-    fits = {v: 0 <= round((want - hub_faces[v] - shape.width / 2) / 10) <= MAX_SPACERS for v in options}
+    fits = {v: 0 <= spacers_for(shape, hub_faces[v], want) <= MAX_SPACERS for v in options}
     variant = choose_drive(options, motor.no_load_rad_s, wheel.diameter_mm / 2000.0,
                            plan.evolved.wheel_radius / 100.0 * EVOLVED_TOP_WHEEL_SPEED, fits)
     return variant, hub_faces
@@ -242,10 +244,10 @@ def _nxt_design(plan: BuildPlan, catalog: Catalog, lib: str, shape: WheelParts, 
                 variant: GearVariant | None, hub_face: float, wanted: list, warnings: list[str]) -> _Chassis:
     """Design the NXT/EV3 chassis with the half-bush spacers nearest half the evolved wheel base *want* (LDU),
     directly driven or through *variant*'s gears."""
-    spacers = round((want - hub_face - shape.width / 2) / 10)
+    spacers = spacers_for(shape, hub_face, want)
     if spacers < 0 or spacers > MAX_SPACERS:
         clipped = min(max(spacers, 0), MAX_SPACERS)
-        base = 2 * (hub_face + 10 * clipped) + shape.width
+        base = spaced_wheel_base(shape, hub_face, clipped)
         warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
                         f"{'least' if spacers < 0 else 'most'} ({clipped} half bushes a side), "
                         f"not the evolved {plan.evolved.wheel_base:g} cm")
@@ -368,6 +370,8 @@ def _settle_warnings(warnings: list[str], devs: list[Deviation], report: CheckRe
     for d in devs:
         if d.name in ("wheel base", "body size", "wheel radius"):
             warnings = [w for w in warnings if not w.startswith(f"{d.name}: built")]
+        if d.name == "wheel base":  # the draft's stud count and the design's aim give way to the measured base
+            warnings = [w for w in warnings if not w.startswith("wheel base")]
         if d.name in ("wheel base", "body size", "wheel radius") and d.flagged and not (
                 d.name == "body size" and report.body_size_mm / 10 > high):
             warnings = [w for w in warnings if not w.startswith(d.name)]

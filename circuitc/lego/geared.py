@@ -80,7 +80,7 @@ def geared_wheels(wheel: WheelParts, spacers: int, axles: dict[int, str], varian
     """Return the pieces of the geared drive on both sides (step ``wheels``), replacing the direct drive's.
 
     *spacers* half bushes sit between the driven gear and the wheel; the wheel base is then
-    ``2 * (GEARED_HUB_FACE_X + 10 * spacers) + wheel.width`` LDU.
+    :func:`~circuitc.lego.chassis.spaced_wheel_base` of ``GEARED_HUB_FACE_X``.
     """
     out: list[Piece] = []
     eye = np.eye(3)

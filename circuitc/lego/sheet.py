@@ -58,6 +58,14 @@ class BuildSheet:
     images: dict[str, bytes] = field(default_factory=dict)   # pictures, written under pictures/
 
 
+def wheel_base_record(plan: BuildPlan) -> dict:
+    """Return the build record's wheel base: ``wheel_base_mm`` as measured in a checked model, else the draft's
+    ``wheel_base_studs``."""
+    if plan.check is not None:
+        return {"wheel_base_mm": round(plan.check.wheel_base_mm, 1)}
+    return {"wheel_base_studs": plan.wheel_base_studs}
+
+
 def built_individual(ind: Individual, plan: BuildPlan) -> Individual:
     """Return *ind* with the built body, fitness cleared, and a ``build`` record of the parts."""
     d = plan.drive
@@ -65,7 +73,7 @@ def built_individual(ind: Individual, plan: BuildPlan) -> Individual:
         "kit": plan.kit.key,
         "evolved_body": plan.evolved.as_dict(),
         "wheel": plan.wheel.lego_size or plan.wheel.id,
-        "wheel_base_studs": plan.wheel_base_studs,
+        **wheel_base_record(plan),
         "motor": d.motor.part.number,
         "gear_ratio": str(d.ratio),
         "top_wheel_speed_rad_s": round(d.top_wheel_speed, 4),
@@ -207,7 +215,8 @@ def plan_build(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
 def loose_parts(plan: BuildPlan) -> list[tuple[str, int, str]]:
     """Return (name, quantity, reason) of the parts the checked model does not place."""
     out = []
-    out.append(("connector cables", 2 + len(plan.sensors), "one per motor and per sensor; cables are not modelled"))
+    why = "one per motor, per sensor" + (" and per multiplexer (to its brick port)" if plan.multiplexers else "")
+    out.append(("connector cables", 2 + len(plan.sensors) + plan.multiplexers, f"{why}; cables are not modelled"))
     if plan.multiplexers:
         mux = plan.kit.multiplexer
         assert mux is not None, "a plan with multiplexers comes from a kit that has one"

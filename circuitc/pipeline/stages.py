@@ -37,7 +37,7 @@ from circuitc.individual import Individual, load_individual
 from circuitc.lego.catalog import load_catalog
 from circuitc.lego.resim import run_resim
 from circuitc.lego.sensors import sensors_to_mount
-from circuitc.lego.sheet import make_sheet, plan_build, write_sheet
+from circuitc.lego.sheet import make_sheet, plan_build, wheel_base_record, write_sheet
 from circuitc.logic import compile_tree
 from circuitc.logic.export import aiger, blif, dot, verilog
 from circuitc.pipeline.report import render_report
@@ -227,7 +227,7 @@ def stage_build(ctx: RunContext) -> dict[str, Any]:
     write_sheet(sheet, folder)
     return {
         "built": True, "kit": plan.kit.name, "multiplexers": plan.multiplexers,
-        "wheel": plan.wheel.lego_size or plan.wheel.id, "wheel_base_studs": plan.wheel_base_studs,
+        "wheel": plan.wheel.lego_size or plan.wheel.id, **wheel_base_record(plan),
         "sensors": len(plan.sensors),
         "deviations": [{"parameter": d.name, "unit": d.unit, "evolved": _clean(d.evolved), "built": _clean(d.built),
                         "difference": _clean(d.difference, max(abs(d.evolved), abs(d.built))),

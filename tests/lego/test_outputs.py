@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import xml.etree.ElementTree as ET
@@ -12,12 +13,14 @@ import pytest
 
 from circuitc.body import PAPER_BODY
 from circuitc.lego.ldraw import parse_type1
-from circuitc.lego.sheet import OUTPUT_FILES, make_sheet, write_sheet
+from circuitc.lego.sheet import OUTPUT_FILES, loose_parts, make_sheet, plan_build, wheel_base_record, write_sheet
 from circuitc.cli.main import main
 from circuitc.errors import CircuitcError
 from circuitc.individual import FORMAT, Individual, load_individual
 from circuitc.tree import PAPER_BRAIN, parse
+from tests.lego.ldraw_lib import ldraw_library
 
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 TSV = Path(__file__).resolve().parents[1] / "data" / "ldraw-parts.tsv"
 LDRAW_FILES = {line.split("\t", 1)[0] for line in TSV.read_text(encoding="utf-8").splitlines()[1:]}
 SMALL_BRAIN = "(PROG (> IR 0.97 IR 0.03) (> IR 0.5 0.4))"
@@ -229,3 +232,25 @@ def test_a_killed_writers_temporary_folder_is_removed_and_a_live_ones_kept(tmp_p
         live.kill()
         live.wait()
     assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".circuitc.")) == sorted(OUTPUT_FILES)
+
+
+def test_multiplexers_get_their_cables_in_the_parts_list():
+    ldraw_library()
+    plan = plan_build(load_individual(EXAMPLES / "paper-robot.json"), "nxt", multiplexer=True)
+    cables = next(q for name, q, _ in loose_parts(plan) if name == "connector cables")
+    assert plan.multiplexers == 2 and cables == 2 + len(plan.sensors) + 2
+
+
+@pytest.mark.parametrize("kit, body", [("rcx", dict(wheel_base=8.0, wheel_radius=3.0, body_size=10.0)),
+                                       ("nxt", dict(wheel_base=8.0, wheel_radius=1.0, body_size=10.0))])
+def test_the_wheel_base_is_told_as_measured_in_the_model(kit, body):
+    # the draft's stud count (13 studs, 10.4 cm) and the design's aim (8.70 cm) said other bases than the model's
+    ldraw_library()
+    ind = load_individual(EXAMPLES / "evolved-coevolve-obstacle-avoidance.json")
+    plan = plan_build(dataclasses.replace(ind, body=dataclasses.replace(ind.body, **body)), kit)
+    measured = plan.check.wheel_base_mm
+    assert wheel_base_record(plan) == {"wheel_base_mm": round(measured, 1)}
+    for w in plan.warnings:
+        if w.startswith("wheel base"):
+            assert f"built {measured / 10:.3g} cm (measured in the model)" in w, w
+    assert plan.built.wheel_base == pytest.approx(measured / 10, abs=1e-4)
