@@ -58,7 +58,7 @@ MAX_SPACERS = 4
 RCX_WHEEL_RADIUS_MM = (15.0, 22.0)
 #: the order the steps are built in, and what each adds ({brick}: the brick's short name)
 STEPS = (("motors", "Join the two motors with the rear cross beam and four friction pins."),
-         ("castor", "Pin the ball castor behind the cross beam with two long pins."),
+         ("castor", "Pin the ball castor behind the cross beam with two long pins.", "back"),
          ("wheels", "Push an axle into each motor hub, then the half bushes and the wheel."),
          ("brick", "Lay the {brick} on top of the motors."),
          ("towers", "Fasten the {brick} on each side with two standing beams and long pins: one into the motor, "
@@ -81,12 +81,12 @@ def wheel_parts(lib: str, wheel: Wheel) -> WheelParts:
     return WheelParts(rim, tyre, zlo, zhi, r)
 
 
-RCX_STEPS = (("brick", "Start with the RCX, its bottom up."),
+RCX_STEPS = (("brick", "Start with the RCX, its bottom up.", "bottom"),
              ("motors", "Press the two mini-motors into the RCX's bottom, crosswise, each output axle out to its "
-                        "side."),
-             ("wheels", "Push a wheel onto each motor's output axle."),
+                        "side.", "bottom"),
+             ("wheels", "Push a wheel onto each motor's output axle.", "bottom"),
              ("castor", "Press the Technic brick (or two) under the RCX's last stud row and pin the ball castor "
-                        "behind it with two long pins."),
+                        "behind it with two long pins.", "bottom"),
              ("frame", "Turn the RCX over and build the sensor frame on its top: a 1 x 16 Technic brick across "
                        "each of the two rear stud rows, a 1 x 14 along each side on their ends, a 1 x 16 across "
                        "the front."),
@@ -100,20 +100,23 @@ def model_text(pieces: list[Piece], title: str, note: str, loose: list[tuple[str
 
     The main model (``0 FILE model.ldr``) places one submodel per build step, in STEP order; each
     submodel (``0 FILE NN-step.ldr``) holds that sub-assembly's parts in the robot's own frame, so
-    it is placed at the origin.
+    it is placed at the origin. *steps* are (name, words) or (name, words, viewpoint): a step seen
+    best from elsewhere than LeoCAD's home view (``back``, ``bottom``) says so in a ``0 // view:``
+    line after its ``0 // step:`` line.
     """
     lines = ["0 FILE model.ldr", f"0 {title}", "0 Name: model.ldr", "0 Author: circuitc build-sheet", f"0 // {note}",
              "0 // Parts from the LDraw parts library, licensed CC BY 4.0 by LDraw.org",
              "0 // Units: LDU (1 LDU = 0.4 mm); the robot faces -Z, -Y is up, its left is +X"]
     subs: list[str] = []
     number = 0
-    for step, words in steps:
+    for step, words, *view in steps:
         group = [p for p in pieces if p.step == step]
         if not group:
             continue
         number += 1
         name = f"{number:02d}-{step}.ldr"
-        lines += [f"0 // step: {words.format(brick=brick)}", f"1 16 0 0 0 1 0 0 0 1 0 0 0 1 {name}", "0 STEP"]
+        lines += [f"0 // step: {words.format(brick=brick)}", *(f"0 // view: {v}" for v in view),
+                  f"1 16 0 0 0 1 0 0 0 1 0 0 0 1 {name}", "0 STEP"]
         subs += ["0 NOFILE", f"0 FILE {name}", f"0 {title}: {step}", f"0 Name: {name}",
                  "0 Author: circuitc build-sheet"]
         for p in group:

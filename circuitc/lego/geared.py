@@ -151,6 +151,6 @@ GEARED_WHEELS_STEP = ("Lay a 15-hole beam along each motor's side, two of its ho
                       "gear, the half bushes and the wheel.")
 
 
-def geared_steps(steps: tuple[tuple[str, str], ...]) -> tuple[tuple[str, str], ...]:
+def geared_steps(steps: tuple[tuple[str, ...], ...]) -> tuple[tuple[str, ...], ...]:
     """Return *steps* with the wheels step's words for the geared drive."""
-    return tuple((name, GEARED_WHEELS_STEP if name == "wheels" else words) for name, words in steps)
+    return tuple((name, GEARED_WHEELS_STEP if name == "wheels" else words, *view) for name, words, *view in steps)

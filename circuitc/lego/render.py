@@ -2,7 +2,8 @@
 
 LeoCAD (Debian package ``leocad``) renders headless under ``xvfb-run`` (package ``xvfb``):
 ``leocad -l LIBRARY -i step.png -f 1 -t N model.ldr`` saves ``step01.png`` .. ``stepNN.png``, the
-model as it stands after each ``0 STEP``; ``--viewpoint top|front|left`` picks the camera.
+model as it stands after each ``0 STEP``; ``--viewpoint home|top|front|back|left|bottom`` picks the camera, for
+each step the one its ``0 // view:`` line names.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import shutil
 import subprocess
 import tempfile
 from pathlib import Path
+from typing import Sequence
 
 from circuitc.errors import CircuitcError
 
@@ -38,12 +40,13 @@ def _run(cmd: list[str], cwd: Path) -> None:
         raise CircuitcError("leocad", f"rendering failed (status {done.returncode}): {last[0]}")
 
 
-def render_model(model: str, lib: str, steps: int) -> dict[str, bytes]:
-    """Render *model* (LDraw text with *steps* steps) with library *lib*; return PNG bytes by name.
+def render_model(model: str, lib: str, step_views: Sequence[str]) -> dict[str, bytes]:
+    """Render *model* (LDraw text with one step for each of *step_views*) with library *lib*; return PNG bytes by name.
 
-    Names: ``step01.png`` .. for the steps, ``view-home.png``, ``view-top.png``, ``view-front.png``,
-    ``view-left.png`` for the finished model. Raises :class:`CircuitcError` when LeoCAD is missing
-    or fails.
+    Step k is drawn from LeoCAD's viewpoint ``step_views[k - 1]`` (``home``, ``back``, ``bottom``, ...): the
+    model is drawn step by step once per viewpoint named. Names: ``step01.png`` .. for the steps,
+    ``view-home.png``, ``view-top.png``, ``view-front.png``, ``view-left.png`` for the finished model. Raises
+    :class:`CircuitcError` when LeoCAD is missing or fails.
     """
     prefix = renderer()
     if prefix is None:
@@ -54,10 +57,13 @@ def render_model(model: str, lib: str, steps: int) -> dict[str, bytes]:
         root = Path(tmp)
         (root / "model.ldr").write_text(model, encoding="utf-8")
         size = ["-w", str(WIDTH), "-h", str(HEIGHT)]
-        _run(prefix + ["-l", lib, "-i", "step.png", *size, "-f", "1", "-t", str(steps), "--viewpoint", "home",
-                       "model.ldr"], root)
-        for k in range(1, steps + 1):
-            path = root / f"step{k:02d}.png"
+        steps = len(step_views)
+        for view in dict.fromkeys(step_views):
+            (root / view).mkdir()
+            _run(prefix + ["-l", lib, "-i", f"{view}/step.png", *size, "-f", "1", "-t", str(steps), "--viewpoint",
+                           view, "model.ldr"], root)
+        for k, view in enumerate(step_views, start=1):
+            path = root / view / f"step{k:02d}.png"
             if not path.is_file():
                 raise CircuitcError("leocad", f"rendered no picture of step {k}")
             out[path.name] = path.read_bytes()

@@ -167,10 +167,18 @@ def _context(sheet_ind: Individual, plan: BuildPlan, bom: list[BomRow], svg: str
 
 
 def _steps(model: str) -> list[dict]:
-    """Return each build step of *model*: its words and the parts it adds (file, count)."""
+    """Return each build step of *model*: its words, the parts it adds (file, count) and the viewpoint its picture
+    is drawn from (``0 // view:``, else LeoCAD's ``home``)."""
     if not model:
         return []
-    words = [line[len("0 // step: "):] for line in model.splitlines() if line.startswith("0 // step: ")]
+    words: list[str] = []
+    views: list[str] = []
+    for line in model.splitlines():
+        if line.startswith("0 // step: "):
+            words.append(line[len("0 // step: "):])
+            views.append("home")
+        elif line.startswith("0 // view: ") and views:
+            views[-1] = line[len("0 // view: "):].strip()
     parts = parse_model(model)
     out = []
     for k, text in enumerate(words):
@@ -178,7 +186,8 @@ def _steps(model: str) -> list[dict]:
         for p in parts:
             if p.step == k:
                 counts[p.file] = counts.get(p.file, 0) + 1
-        out.append({"number": k + 1, "text": text, "parts": [f"{n} x {f}" for f, n in counts.items()]})
+        out.append({"number": k + 1, "text": text, "parts": [f"{n} x {f}" for f, n in counts.items()],
+                    "view": views[k]})
     return out
 
 
@@ -247,7 +256,7 @@ def make_sheet(ind: Individual, kit: str, *, source: str = "", multiplexer: bool
     ctx = _context(ind, plan, bom, svg, source, catalog, resim)
     images: dict[str, bytes] = {}
     if pictures and plan.model:
-        images = render_model(plan.model, plan.library, len(ctx["steps"]))
+        images = render_model(plan.model, plan.library, [step["view"] for step in ctx["steps"]])
     ctx["pictures"] = {name: base64.b64encode(data).decode("ascii") for name, data in images.items()}
     files = {
         "sheet.html": env.get_template("lego/sheet.html.j2").render(**ctx),

@@ -4,6 +4,7 @@ and the co-evolved robot builds from the RCX kit (random valid bodies: tests/leg
 from __future__ import annotations
 
 import dataclasses
+import io
 import subprocess
 from pathlib import Path
 
@@ -19,7 +20,7 @@ from circuitc.lego.checked_model import RCX_WHEEL_RADIUS_MM, wheel_parts
 from circuitc.lego.library import part_geometry
 from circuitc.lego.model import parse_model
 from circuitc.lego.rcx_chassis import MOTOR_X_CHOICES, rcx_chassis, wheel_base_ldu
-from circuitc.lego.sheet import make_sheet
+from circuitc.lego.sheet import make_sheet, plan_build
 from tests.lego.ldraw_lib import ldraw_library
 from tests.lego.test_check import index_of, moved, text_of
 from tests.lego.test_designs import assert_buildable
@@ -181,3 +182,26 @@ def test_a_body_at_the_wheel_base_floor_builds_within_the_body_bounds(radius_cm)
     assert_buildable(sheet)
     built = sheet.plan.check.wheel_base_mm / 10
     assert BOUNDS["wheel_base"][0] <= built <= 9.5
+
+
+def _changed(before: bytes, after: bytes) -> int:
+    a, b = (np.asarray(Image.open(io.BytesIO(x)).convert("RGB"), dtype=int) for x in (before, after))
+    return int(np.any(np.abs(a - b) > 16, axis=2).sum())
+
+
+def test_each_step_picture_is_drawn_from_where_its_parts_show(lib):
+    # from LeoCAD's home view the NXT castor hid behind the motors (92 pixels changed) and the RCX's
+    # bottom-up steps were drawn top up
+    require_tool("leocad")
+    require_tool("xvfb-run")
+    from circuitc.lego.sheet import _steps
+    from circuitc.lego.render import render_model
+
+    ind = load_individual(EXAMPLES / "evolved-coevolve-obstacle-avoidance.json")
+    for kit, views in (("rcx", ["bottom"] * 4 + ["home"] * 2), ("nxt", ["home", "back"] + ["home"] * 5)):
+        model = plan_build(ind, kit).model
+        assert [s["view"] for s in _steps(model)] == views
+        pictures = render_model(model, lib, views)
+        area = 640 * 480
+        for k in range(2, len(views) + 1):                # every step visibly adds its parts
+            assert _changed(pictures[f"step{k - 1:02d}.png"], pictures[f"step{k:02d}.png"]) > 0.005 * area, (kit, k)
