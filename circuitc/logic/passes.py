@@ -49,7 +49,7 @@ combination some sensor reading produces, for every state.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Callable, Generator, Sequence
+from typing import Generator, Sequence
 
 from circuitc.logic.aig import Aig
 from circuitc.logic.atoms import SensorAbove, SensorAboveSensor
@@ -57,6 +57,7 @@ from circuitc.logic.bdd import MAX_VARS, Bdd, BddOverflow
 from circuitc.logic.factor import Expr, build, factor, literals
 from circuitc.logic.minimize import espresso_cover
 from circuitc.logic.theory import Theory
+from circuitc.logic.trampoline import drive
 
 
 @dataclass(frozen=True)
@@ -351,7 +352,7 @@ class _Resynth:
         return out[0]
 
     def run(self, lit: int, care: int) -> Resynthesis:
-        """Generator form of the resynthesis of literal *lit* under *care* (see :func:`_drive`).
+        """Generator form of the resynthesis of literal *lit* under *care* (see :func:`~circuitc.logic.trampoline.drive`).
 
         Yields ``(literal, care)`` requests for children and receives their results; returns
         ``(cost, expr, bdd)``.
@@ -432,24 +433,6 @@ class _Resynth:
 
 
 
-def _drive(gen_fn: Callable[[int, int], Resynthesis], lit: int, care: int) -> Candidate:
-    """Run the generator-based recursion with an explicit stack (no Python recursion)."""
-    stack = [gen_fn(lit, care)]
-    send: Candidate | None = None
-    while True:
-        gen = stack[-1]
-        try:
-            request = next(gen) if send is None else gen.send(send)
-        except StopIteration as stop:
-            stack.pop()
-            send = stop.value
-            if not stack:
-                return send
-            continue
-        stack.append(gen_fn(*request))
-        send = None
-
-
 def dc_resynthesis(aig: Aig, theory: Theory, options: Options = Options(), log: PassLog | None = None,
                    cares: CareSets | None = None, report: bool = False):
     """Resynthesise every output under the theory's care set (see the module docstring).
@@ -478,7 +461,7 @@ def dc_resynthesis(aig: Aig, theory: Theory, options: Options = Options(), log: 
             care, complete = cares.get(variables, bdd)
             if not complete and log:
                 log.notes.append("theory don't-care cover truncated for an output (sound, less reduction)")
-            _, expr, _ = _drive(rs.run, lit, care)
+            _, expr, _ = drive(rs.run, lit, care)
         except BddOverflow:
             expr = rs.original_expr(lit)
             failed += 1

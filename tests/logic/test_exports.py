@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 
+from circuitc.errors import CircuitcError
 from circuitc.logic import compile_tree
 from circuitc.logic.corpus import evolved_like
 from circuitc.logic.export.aiger import netlist_aiger
@@ -21,6 +22,7 @@ from circuitc.logic.export.blif import netlist_blif
 from circuitc.logic.export.dot import netlist_dot, render, side_by_side, tree_dot
 from circuitc.logic.export.verilog import _BitBuilder, _Writer, above_chain, bit_gates, greater_chain, netlist_verilog
 from circuitc.logic.external import abc_cec, abc_stats, yosys_blif
+from circuitc.logic.netlist import GateKind
 from circuitc.logic.prove import boundary_readings
 from circuitc.tree import PAPER_BRAIN, BatchInterpreter, parse
 from tests.logic.helpers import eval_aag, eval_bit_verilog, eval_blif, parse_blif, verilog_testbench
@@ -288,3 +290,61 @@ def test_verilog_cec_falls_back_to_a_sequential_check_and_tells_circuits_apart()
     other = compile_tree(parse("(PROG (OR (> IR1 IR0) (DELAY (> IR0 IR1))) (DELAY (> IR0 IR0)))"))
     assert not abc_cec(*_verilog_blifs(c.netlist, other.original, keep_state=False))
     assert not abc_cec(*_verilog_blifs(c.netlist, other.original))
+
+
+WIDE = ("(PROG (OR " + " ".join(f"(> IR 0.{i:02d} 0.5)" for i in range(30)) + ") (AND "
+        + " ".join(f"(> IR 0.{i:02d} 0.{i + 10:02d})" for i in range(14)) + "))")
+
+
+def test_wide_gates_are_blif_tables_yosys_reads_and_abc_proves_equal(tmp_path, monkeypatch):
+    # a 30-input OR was one table of 30 rows of 30 columns: Yosys's read_blif takes at most 12 inputs
+    from circuitc.logic.export.blif import MAX_TABLE_INPUTS
+
+    c = compile_tree(parse(WIDE))
+    for net in (c.netlist, c.original):
+        assert max(len(g.fanins) for g in net.topological() if g.kind in (GateKind.AND, GateKind.OR)) > 12
+        text = netlist_blif(net, combinational=True)
+        assert max(len(line.split()) - 2 for line in text.splitlines() if line.startswith(".names")) <= 12
+        raw, state = atom_vectors(c)
+        words, _ = net.evaluate_batch(raw, state)
+        names = {g.atom.ident(net.layout): g.atom for g in net.comparators()}
+        for r, w in zip(raw[:200], words):
+            val = eval_blif(text, {n: a.holds(r) for n, a in names.items()})
+            assert sum(val[f"y{i}"] << i for i in range(net.n_outputs)) == w
+    assert MAX_TABLE_INPUTS == 12
+    require_tool("yosys")
+    path = tmp_path / "wide.blif"
+    path.write_text(netlist_blif(c.netlist))
+    done = subprocess.run(["yosys", "-q", "-p", f"read_blif {path}; write_blif {tmp_path / 'again.blif'}"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    require_tool("berkeley-abc")
+    split = netlist_blif(c.netlist)
+    monkeypatch.setattr("circuitc.logic.export.blif.MAX_TABLE_INPUTS", 1000)      # one table a gate, as before
+    assert abc_cec(split, netlist_blif(c.netlist))
+
+
+def _deep_chain(depth: int) -> str:
+    s = "(> IR1 0.3)"
+    for i in range(depth):
+        s = f"({'AND' if i % 2 else 'OR'} (> IR{i % 8} 0.{(i * 37) % 1000:03d}) {s})"
+    return f"(PROG {s})"
+
+
+def test_a_tree_near_the_nesting_limit_exports_as_verilog_icarus_compiles(tmp_path):
+    # the bit-level builder called itself once a netlist level: about 495 levels hit Python's recursion limit
+    c = compile_tree(parse(_deep_chain(995)))
+    text = netlist_verilog(c.netlist)
+    assert "module circuit" in text
+    require_tool("iverilog")
+    (tmp_path / "d.v").write_text(text)
+    done = subprocess.run(["iverilog", "-Wall", "-o", str(tmp_path / "d.vvp"), str(tmp_path / "d.v")],
+                          capture_output=True, text=True)
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+
+
+def test_graphviz_taking_too_long_is_a_one_line_error(monkeypatch):
+    require_tool("dot")
+    monkeypatch.setattr("circuitc.logic.export.dot.DOT_TIMEOUT_S", 0.001)
+    with pytest.raises(CircuitcError, match="Graphviz 'dot' took more than 0.001 s to lay out the graph"):
+        render(tree_dot(parse(_deep_chain(300))), "svg", "show")

@@ -1,7 +1,8 @@
 """BLIF at the Boolean level: inputs are the atoms, each gate one ``.names`` table.
 
 :func:`netlist_blif` writes a compiled netlist: model ``circuit``, one input per comparator
-atom (named after it, ``IR2_gt_531``), outputs ``y0 .. y{k-1}``, and each delay as
+atom (named after it, ``IR2_gt_531``), outputs ``y0 .. y{k-1}``, an AND or OR wider than
+:data:`MAX_TABLE_INPUTS` as a tree of narrower tables, and each delay as
 ``.latch d_k q_k 0`` (initial value 0), so the file is sequential exactly like the tree.
 With ``combinational=True`` the delays are cut instead: ``q_k`` become inputs and ``d_k``
 outputs (the form equivalence checkers and the ABC comparison use).
@@ -62,6 +63,33 @@ _ROWS: dict[GateKind, Callable[[GateInfo, int], list[str]]] = {
 }
 
 
+#: the most inputs a ``.names`` table gets: Yosys's ``read_blif`` refuses wider input planes ("fewer than 13
+#: signals"), and an OR's table grows as the square of its width
+MAX_TABLE_INPUTS = 12
+
+
+def _gate_tables(out: str, kind: GateKind, gate: GateInfo, ins: list[str]) -> list[str]:
+    """The ``.names`` tables of one gate driving *out*: a wide AND or OR is a tree of tables of at most
+    :data:`MAX_TABLE_INPUTS` inputs (its inner signals ``<out>_<k>``), as both are associative."""
+    lines: list[str] = []
+    level = list(ins)
+    k = 0
+    while len(level) > MAX_TABLE_INPUTS:
+        merged = []
+        for start in range(0, len(level), MAX_TABLE_INPUTS):
+            part = level[start:start + MAX_TABLE_INPUTS]
+            if len(part) == 1:
+                merged.append(part[0])
+                continue
+            inner = f"{out}_{k}"
+            k += 1
+            lines.append(_table(inner, part, _ROWS[kind](gate, len(part))))
+            merged.append(inner)
+        level = merged
+    lines.append(_table(out, level, _ROWS[kind](gate, len(level))))
+    return lines
+
+
 def netlist_blif(net: Netlist, combinational: bool = False, model: str = "circuit") -> str:
     """Return BLIF text for a :class:`~circuitc.logic.netlist.Netlist` (see the module doc).
 
@@ -80,8 +108,7 @@ def netlist_blif(net: Netlist, combinational: bool = False, model: str = "circui
         if g.kind in (GateKind.CMP, GateKind.DELAY):
             continue
         name[g.id] = f"n{g.id}"
-        ins_g = [name[f] for f in g.fanins]
-        lines.append(_table(name[g.id], ins_g, _ROWS[g.kind](g, len(ins_g))))
+        lines += _gate_tables(name[g.id], g.kind, g, [name[f] for f in g.fanins])
     for i, o in enumerate(net.outputs):
         lines.append(_table(f"y{i}", [name[o]], ["1 1"]))
     for k, d in enumerate(net.next_state()):

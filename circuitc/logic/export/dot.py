@@ -108,16 +108,25 @@ def side_by_side(tree: Node, net, title: str = "") -> str:
     return _graph(body, title)
 
 
+#: how long Graphviz may take to lay out one picture (a tree 1000 deep takes longer)
+DOT_TIMEOUT_S = 120.0
+
+
 def render(dot_text: str, fmt: str, where: str = "dot") -> bytes:
     """Render DOT text with Graphviz ``dot`` to *fmt* (``svg`` or ``png``); return the bytes.
 
-    Raises :class:`CircuitcError` when ``dot`` is missing or fails.
+    Raises :class:`CircuitcError` when ``dot`` is missing, fails or takes more than :data:`DOT_TIMEOUT_S`.
     """
     exe = shutil.which("dot")
     if exe is None:
         raise CircuitcError(where, "Graphviz 'dot' is not installed (Debian: apt install graphviz); "
                                    "use --format dot to write the graph source instead")
-    proc = subprocess.run([exe, f"-T{fmt}"], input=dot_text.encode(), capture_output=True, timeout=120)
+    try:
+        proc = subprocess.run([exe, f"-T{fmt}"], input=dot_text.encode(), capture_output=True, timeout=DOT_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        raise CircuitcError(where, f"Graphviz 'dot' took more than {DOT_TIMEOUT_S:g} s to lay out the graph "
+                                   f"({dot_text.count(chr(10))} lines of DOT); use --format dot to write the graph "
+                                   "source instead") from None
     if proc.returncode != 0:
         message = proc.stderr.decode(errors="replace").strip().splitlines()
         raise CircuitcError(where, f"dot failed: {message[-1] if message else 'exit ' + str(proc.returncode)}")

@@ -33,11 +33,12 @@ forms (``comparators=``):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, Generator
 
 from circuitc.logic.atoms import SensorAbove
 from circuitc.logic.netlist import GateInfo, GateKind
 from circuitc.logic.theory import reading_bounds
+from circuitc.logic.trampoline import drive
 from circuitc.tree.interpret import RAW_MAX
 
 BITS = 10
@@ -300,8 +301,13 @@ class _BitBuilder:
         """The literal of gate *gid*, where only readings within *bounds* matter (None: all).
 
         A gate used once takes the bounds its user passes; a shared gate is built once for
-        every use, so with none.
+        every use, so with none. The walk down the netlist runs on an explicit stack
+        (:func:`~circuitc.logic.trampoline.drive`), so any depth the notation allows builds.
         """
+        return drive(self._build, gid, bounds)
+
+    def _build(self, gid: int, bounds) -> Generator[tuple, str, str]:
+        """:meth:`build` as a step of :func:`drive`: yields ``(fanin, bounds)`` for each input it needs."""
         g = self.gates[gid]
         if g.kind is GateKind.CMP:
             return self.comparator(gid, bounds)
@@ -314,14 +320,14 @@ class _BitBuilder:
         if self.uses.get(gid, 0) > 1:
             bounds = None
         if g.kind is GateKind.NOT:
-            inner = self.build(g.fanins[0], bounds)
+            inner = yield (g.fanins[0], bounds)
             lit = self.w.wire(f"n{gid}", _neg(inner))
         else:
-            lit = self._gate(g, bounds)
+            lit = yield from self._gate(g, bounds)
         self.built[gid] = lit
         return lit
 
-    def _gate(self, g, bounds) -> str:
+    def _gate(self, g, bounds) -> Generator[tuple, str, str]:
         """An AND or OR gate: each input built where the others let it matter.
 
         A comparator input held at the value that lets the others matter (true in an AND,
@@ -344,7 +350,7 @@ class _BitBuilder:
                 lit = self.comparator(cmp_gid, inner, sig)
                 operands.append(lit if positive else _neg(lit))
             else:
-                operands.append(self.build(f, inner))
+                operands.append((yield (f, inner)))
         return self._join(g.id, operands, is_or)
 
     @staticmethod
