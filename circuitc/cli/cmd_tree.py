@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import json
-import math
 import re
 import sys
+from fractions import Fraction
 from typing import Any
 
 from circuitc.body import BodyPlan
@@ -55,12 +55,16 @@ def run_parse(args) -> int:
     return 0
 
 
+#: the longest normalized item read; with an exponent of at most three digits, its Fraction stays small
+MAX_ITEM_CHARS = 64
 _RAW_ITEM = re.compile(r"[0-9]+\Z", re.ASCII)
-_NORMALIZED_ITEM = re.compile(r"(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z", re.ASCII)
+_NORMALIZED_ITEM = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]{1,3})?\Z", re.ASCII)
 
 
-def _parse_vector(text: str, option: str, raw: bool) -> list[float]:
-    values: list[float] = []
+def _parse_vector(text: str, option: str, raw: bool) -> list[int] | list[Fraction]:
+    """The readings of one ``--raw`` or ``--normalized`` vector: raw integers, or normalized values kept exact as
+    written (``0.1`` is 1/10, as in the tree's own numbers, not the nearest binary float)."""
+    values: list = []
     for i, item in enumerate(text.split(",")):
         item = item.strip()
         if raw:
@@ -70,8 +74,8 @@ def _parse_vector(text: str, option: str, raw: bool) -> list[float]:
                 raise CircuitcError(option, f"raw reading {item} is outside 0..1023")
             values.append(int(item))
         else:
-            value = float(item) if _NORMALIZED_ITEM.match(item) else math.nan
-            if not 0.0 <= value <= 1.0:
+            value = Fraction(item) if _NORMALIZED_ITEM.match(item) and len(item) <= MAX_ITEM_CHARS else None
+            if value is None or not 0 <= value <= 1:
                 raise CircuitcError(option, f"item {i + 1} {item!r} is not a number in [0, 1]")
             values.append(value)
     return values

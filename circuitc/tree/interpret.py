@@ -142,7 +142,7 @@ def flatten(tree: Node) -> tuple[list[tuple[Node, int | None]], list[list[int]]]
     return order, children
 
 
-def _reading_values(readings: Sequence[float], raw: bool, layout: SensorLayout) -> list[Fraction]:
+def _reading_values(readings: Sequence[float | Fraction], raw: bool, layout: SensorLayout) -> list[Fraction]:
     """The exact value of each reading (raw/1023 for raw readings), after checking them."""
     if len(readings) != len(layout):
         raise CircuitcError("readings",
@@ -152,7 +152,7 @@ def _reading_values(readings: Sequence[float], raw: bool, layout: SensorLayout) 
         return [Fraction(int(r), RAW_MAX) for r in readings]
     if not all(math.isfinite(float(r)) for r in readings):
         raise CircuitcError("readings", "normalized readings must be finite numbers")
-    return [Fraction(float(r)) for r in readings]
+    return [r if isinstance(r, Fraction) else Fraction(float(r)) for r in readings]
 
 
 def _start_state(state: Sequence[bool] | None, n_delays: int) -> tuple[bool, ...]:
@@ -171,13 +171,14 @@ _GATE_TRUTH: dict[Op, Callable[[list[bool]], bool]] = {
 }
 
 
-def evaluate(tree: Node, readings: Sequence[float], state: Sequence[bool] | None = None,
+def evaluate(tree: Node, readings: Sequence[float | Fraction], state: Sequence[bool] | None = None,
              raw: bool = False, layout: SensorLayout | None = None) -> tuple[int, tuple[bool, ...]]:
     """Evaluate *tree* once, exactly; return ``(word, next_state)``.
 
-    Takes the tree, one sensor vector in the layout's order (normalized floats, or raw
-    integers 0..1023 when *raw*), the delay state (default: all 0) and the layout (default:
-    :func:`sensor_layout` of the tree). Bit i of ``word`` is PROG output i.
+    Takes the tree, one sensor vector in the layout's order (normalized floats, taken at their
+    exact binary value, or Fractions, taken as they are; or raw integers 0..1023 when *raw*), the
+    delay state (default: all 0) and the layout (default: :func:`sensor_layout` of the tree). Bit
+    i of ``word`` is PROG output i.
     """
     layout = layout or sensor_layout(tree)
     values = _reading_values(readings, raw, layout)

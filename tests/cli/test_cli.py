@@ -129,3 +129,21 @@ def test_errors_are_one_line_exit_2_no_traceback(tmp_path, argv, expected):
     assert err.count("\n") == 1 and err.startswith("circuitc: error: ")
     assert "Traceback" not in err
     assert expected in err
+
+
+@pytest.mark.parametrize("reading, word", [("0.1", 2), ("0.3", 1), ("0.10000000000000001", 3), ("-0.0", 2),
+                                           ("1e-999", 2), ("1", 1)])
+def test_eval_takes_normalized_readings_exactly_as_written(reading, word, tmp_path, capsys):
+    # as a binary float 0.1 is above the tree's exact 1/10 and 0.3 below its 3/10
+    tree = tmp_path / "t.txt"
+    tree.write_text("(PROG (> IR0 0.1) (> 0.3 IR0))")
+    assert main(["eval", str(tree), f"--normalized={reading},0,0,0,0,0,0,0", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["steps"][0]["word"] == word
+
+
+@pytest.mark.parametrize("reading", ["-0.1", "1e9999", "1.0000001", "1e1000"])
+def test_eval_refuses_normalized_readings_outside_the_unit_interval(reading, tmp_path, capsys):
+    tree = tmp_path / "t.txt"
+    tree.write_text("(PROG (> IR0 0.1) (> 0.3 IR0))")
+    assert main(["eval", str(tree), f"--normalized={reading},0,0,0,0,0,0,0"]) == 2
+    assert "is not a number in [0, 1]" in capsys.readouterr().err
