@@ -29,9 +29,12 @@ SEARCH_DIRS = ("parts", "p", "models", "parts/s", "p/48", "p/8", "")
 
 
 def default_library() -> Path | None:
-    """Return the LDraw library named by ``LDRAWDIR`` or shipped beside the project, else None."""
+    """Return the LDraw library named by ``LDRAWDIR`` or shipped beside the project, else None; raise a one-line
+    error naming ``LDRAWDIR`` when it names a folder that is no library."""
     env = os.environ.get("LDRAWDIR")
     if env:
+        if not (Path(env) / "parts").is_dir() or not (Path(env) / "p").is_dir():
+            raise CircuitcError("LDRAWDIR", f"{env} is not an LDraw library (it needs parts/ and p/ folders)")
         return Path(env)
     here = Path(__file__).resolve()
     for up in here.parents:

@@ -78,3 +78,12 @@ def test_any_library_line_parses_or_is_a_one_line_error(kind, words):
         assert err.where == "p.dat:2"
     else:
         assert title == "a part" and tris.shape[1:] == (3, 3)
+
+
+def test_an_ldrawdir_that_is_no_library_is_named_in_the_error(monkeypatch, tmp_path):
+    from circuitc.lego.library import default_library
+
+    monkeypatch.setenv("LDRAWDIR", str(tmp_path / "nowhere"))
+    with pytest.raises(CircuitcError) as err:
+        default_library()
+    assert err.value.where == "LDRAWDIR" and "is not an LDraw library" in err.value.what
