@@ -165,15 +165,16 @@ def castor_row(radius: float, rear_y: float = 0.0) -> float:
     return min(CASTOR_ROWS, key=lambda row: (abs(rear_y - row + CASTOR_BALL_Y - radius), row))
 
 
-def spaced_wheel_base(wheel: WheelParts, hub_face: float, spacers: int) -> float:
-    """Return the wheel base (LDU, between the tyres' centres) with *spacers* half bushes between a hub face at
-    x = *hub_face* and each wheel: the wheel's inner face (its ``z_lo``) rests on the last bush."""
-    return 2 * (hub_face + 10.0 * spacers - wheel.z_lo)
+def wheel_centre_x(wheel: WheelParts, hub_face: float, spacers: int) -> float:
+    """Return how far (LDU) each wheel's centre sits from the middle with *spacers* half bushes between a hub face
+    at x = *hub_face* and the wheel: its inner face (its ``z_lo``) rests on the last bush. The wheel base is twice
+    this."""
+    return hub_face + 10.0 * spacers - wheel.z_lo
 
 
 def spacers_for(wheel: WheelParts, hub_face: float, half_base: float) -> int:
     """Return the count of half bushes (maybe out of range) that puts each wheel's centre nearest *half_base* LDU
-    from the middle, with the hub face at x = *hub_face* (the inverse of :func:`spaced_wheel_base`)."""
+    from the middle, with the hub face at x = *hub_face* (the inverse of :func:`wheel_centre_x`)."""
     return round((half_base - hub_face + wheel.z_lo) / 10)
 
 
@@ -182,7 +183,7 @@ def nxt_chassis(wheel: WheelParts, spacers: int, axles: dict[int, str], motor: s
     """Return the NXT chassis: motors, rear beam, castor, brick on its towers, wheels on their axles.
 
     *spacers* half bushes sit between each hub and its wheel; *axles* maps axle lengths (studs)
-    to their files. The wheel base is then :func:`spaced_wheel_base` of ``HUB_FACE_X``.
+    to their files. Each wheel's centre is :func:`wheel_centre_x` of ``HUB_FACE_X`` from the middle.
     """
     out: list[Piece] = []
     eye = np.eye(3)
@@ -212,7 +213,7 @@ def nxt_chassis(wheel: WheelParts, spacers: int, axles: dict[int, str], motor: s
         for i in range(spacers):
             out.append(Piece("4265a.dat", LIGHT_BLUISH_GREY, (side * (HUB_FACE_X + 5 + 10 * i), 0, 0),
                              rot_y(90 * side), "wheels"))
-        x0 = inner - wheel.z_lo
+        x0 = wheel_centre_x(wheel, HUB_FACE_X, spacers)
         turn = rot_y(90 * side)
         if wheel.tyre:
             out.append(Piece(wheel.rim, LIGHT_BLUISH_GREY, (side * x0, 0, 0), turn, "wheels", comment=f"{name} rim"))

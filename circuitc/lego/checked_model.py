@@ -25,7 +25,6 @@ from circuitc.lego.chassis import (
     WheelParts,
     mount_sensors,
     nxt_chassis,
-    spaced_wheel_base,
     spacers_for,
 )
 from circuitc.lego.check import BEARING_TOL_DEG, CheckReport, check_model
@@ -221,18 +220,17 @@ class _Chassis:
 
 
 def _rcx_design(plan: BuildPlan, lib: str, shape: WheelParts, want: float, motor_file: str,
-                wanted: list, warnings: list[str]) -> _Chassis:
+                wanted: list) -> _Chassis:
     """Design the RCX chassis with its motors placed nearest half the evolved wheel base *want* (LDU), among the
-    placements whose wheel base a body plan allows (with some wheels the narrowest is below its floor)."""
+    placements whose wheel base a body plan allows (with some wheels the narrowest is below its floor). How far
+    the base built is off the evolved one is told from the checked model (:func:`_settle_warnings`)."""
     floor_cm = BOUNDS["wheel_base"][0]
-    allowed = [x for x in MOTOR_X_CHOICES if wheel_base_ldu(shape, x) * 0.04 >= floor_cm - 1e-9]
-    nearest = min(MOTOR_X_CHOICES, key=lambda x: (abs(wheel_base_ldu(shape, x) / 2 - want), x))
-    motor_x = min(allowed, key=lambda x: (abs(wheel_base_ldu(shape, x) / 2 - want), x))
-    base = wheel_base_ldu(shape, motor_x)
-    if abs(base / 2 - want) > 10:
-        warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
-                        f"{'least' if base / 2 > want else 'most'} (motors {motor_x:g} LDU either side of the "
-                        f"middle), not the evolved {plan.evolved.wheel_base:g} cm")
+
+    def off(x: float) -> tuple[float, float]:
+        return abs(wheel_base_ldu(shape, x) / 2 - want), x
+
+    nearest = min(MOTOR_X_CHOICES, key=off)
+    motor_x = min((x for x in MOTOR_X_CHOICES if wheel_base_ldu(shape, x) * 0.04 >= floor_cm - 1e-9), key=off)
     spacing = f"motors {motor_x * 0.4:g} mm either side of the middle, wheels straight on their output axles"
     if nearest != motor_x:
         spacing += (f"; the nearer {wheel_base_ldu(shape, nearest) * 0.04:.2f} cm, motors {nearest * 0.4:g} mm "
@@ -244,17 +242,11 @@ def _rcx_design(plan: BuildPlan, lib: str, shape: WheelParts, want: float, motor
 
 
 def _nxt_design(plan: BuildPlan, catalog: Catalog, lib: str, shape: WheelParts, want: float, motor_file: str,
-                variant: GearVariant | None, hub_face: float, wanted: list, warnings: list[str]) -> _Chassis:
+                variant: GearVariant | None, hub_face: float, wanted: list) -> _Chassis:
     """Design the NXT/EV3 chassis with the half-bush spacers nearest half the evolved wheel base *want* (LDU),
-    directly driven or through *variant*'s gears."""
-    spacers = spacers_for(shape, hub_face, want)
-    if spacers < 0 or spacers > MAX_SPACERS:
-        clipped = min(max(spacers, 0), MAX_SPACERS)
-        base = spaced_wheel_base(shape, hub_face, clipped)
-        warnings.append(f"wheel base: the chassis holds {base * 0.04:.2f} cm at the "
-                        f"{'least' if spacers < 0 else 'most'} ({clipped} half bushes a side), "
-                        f"not the evolved {plan.evolved.wheel_base:g} cm")
-        spacers = clipped
+    directly driven or through *variant*'s gears (0 to :data:`MAX_SPACERS` a side; how far the base built is off
+    the evolved one is told from the checked model, :func:`_settle_warnings`)."""
+    spacers = min(max(spacers_for(shape, hub_face, want), 0), MAX_SPACERS)
     spacing = f"{spacers} half bushes between hub and wheel"
     layout = LAYOUTS[plan.kit.key][0]
     axles = {n: p.file for n, p in catalog.axles.items()}
@@ -405,10 +397,9 @@ def build_checked_model(plan: BuildPlan, catalog: Catalog, lib: str, title: str,
     wanted = [(m.terminal.name, m.evolved_position * 2 * math.pi, m.part.part.file, m.part.facing_ldraw)
               for m in plan.sensors]
     if rcx:
-        chassis = _rcx_design(plan, lib, shape, want, motor_file, wanted, warnings)
+        chassis = _rcx_design(plan, lib, shape, want, motor_file, wanted)
     else:
-        chassis = _nxt_design(plan, catalog, lib, shape, want, motor_file, variant, hub_faces[variant], wanted,
-                              warnings)
+        chassis = _nxt_design(plan, catalog, lib, shape, want, motor_file, variant, hub_faces[variant], wanted)
     for (name, _, _, _), b in zip(wanted, chassis.built_bearings):
         if math.isnan(b) and not variant:
             raise CircuitcError("brain", f"sensor {name}: no free place on the sensor frame for it")

@@ -25,7 +25,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from circuitc.lego.chassis import BLACK, LIGHT_BLUISH_GREY, Piece, WheelParts, rot_y, rot_z
+from circuitc.lego.chassis import BLACK, LIGHT_BLUISH_GREY, Piece, WheelParts, rot_y, rot_z, wheel_centre_x
 
 #: the side beam's inner face (the motor's side face at its side holes) and its centre (LDU)
 SIDE_BEAM_X = 100.0
@@ -79,8 +79,8 @@ def min_wheel_radius_ldu(variant: GearVariant) -> float:
 def geared_wheels(wheel: WheelParts, spacers: int, axles: dict[int, str], variant: GearVariant) -> list[Piece]:
     """Return the pieces of the geared drive on both sides (step ``wheels``), replacing the direct drive's.
 
-    *spacers* half bushes sit between the driven gear and the wheel; the wheel base is then
-    :func:`~circuitc.lego.chassis.spaced_wheel_base` of ``GEARED_HUB_FACE_X``.
+    *spacers* half bushes sit between the driven gear and the wheel; each wheel's centre is
+    :func:`~circuitc.lego.chassis.wheel_centre_x` of ``GEARED_HUB_FACE_X`` from the middle.
     """
     out: list[Piece] = []
     eye = np.eye(3)
@@ -103,7 +103,7 @@ def geared_wheels(wheel: WheelParts, spacers: int, axles: dict[int, str], varian
         for i in range(spacers):
             out.append(Piece("4265a.dat", LIGHT_BLUISH_GREY, (side * (GEARED_HUB_FACE_X + 5 + 10 * i), 0, ahead),
                              turn, "wheels"))
-        x0 = inner - wheel.z_lo
+        x0 = wheel_centre_x(wheel, GEARED_HUB_FACE_X, spacers)
         if wheel.tyre:
             out.append(Piece(wheel.rim, LIGHT_BLUISH_GREY, (side * x0, 0, ahead), turn, "wheels", comment=f"{name} rim"))
             out.append(Piece(wheel.tyre, BLACK, (side * x0, 0, ahead), turn, "wheels", "tyre", {"side": name}))
